@@ -1,0 +1,41 @@
+"""Exceptions with a stable meaning for the CLI's exit codes.
+
+``InputError`` (exit code 2) is bad user input: a scenario file, a plugin name, a
+missing engine package. Its message is a single ``FILE: FIELD: problem`` line.
+``DivergenceError`` is a simulation that blew up; the runner records the episode as
+``diverged`` and carries on.
+"""
+
+from __future__ import annotations
+
+
+class FallbenchError(Exception):
+    """Base class of every error fallbench raises on purpose."""
+
+
+class InputError(FallbenchError):
+    """Bad input. ``lines`` holds one ``FILE: FIELD: problem`` line per problem."""
+
+    def __init__(self, *lines: str):
+        self.lines = [line for line in lines if line]
+        super().__init__("\n".join(self.lines))
+
+    @classmethod
+    def at(cls, source: str, field: str, problem: str) -> InputError:
+        return cls(f"{source}: {field}: {problem}")
+
+
+class PluginError(InputError):
+    """An unknown, duplicate or unusable plugin."""
+
+
+class MissingDependencyError(PluginError):
+    """A plugin whose engine package is not installed."""
+
+
+class DivergenceError(FallbenchError):
+    """The simulated state became non-finite or exploded."""
+
+    def __init__(self, message: str, time_s: float | None = None):
+        self.time_s = time_s
+        super().__init__(message if time_s is None else f"{message} at t={time_s:.4f} s")

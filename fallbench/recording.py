@@ -1,0 +1,130 @@
+"""Per-step episode data in preallocated arrays, and its compact on-disk form.
+
+Conventions (the same for every engine):
+
+- World frame W: z up, x the robot's initial forward direction, origin on the floor.
+- ``base_pos_W``: the root link's origin; ``base_quat_xyzw``: its orientation (x, y, z, w).
+- ``base_linvel_W`` / ``base_angvel_W``: the root origin's linear and the root's angular
+  velocity, both expressed in W.
+- ``joint_pos_rad`` / ``joint_vel_radps``: actuated joints in ``joint_names`` order.
+- ``contact_force_N[k, i]``: ground normal force on link ``link_names[i]`` during step k;
+  ``contact_point_W[k, i]``: its force-weighted mean contact point (NaN when no contact).
+- Row k is the state at ``time_s[k]``, after step k was integrated.
+
+Derived quantities (CoM, energies, link poses) are filled in afterwards from the joint
+state by :mod:`fallbench.kinematics`, so they mean the same on every engine.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+RAW_FIELDS = (
+    "time_s",
+    "base_pos_W",
+    "base_quat_xyzw",
+    "base_linvel_W",
+    "base_angvel_W",
+    "joint_pos_rad",
+    "joint_vel_radps",
+    "contact_force_N",
+    "contact_point_W",
+    "push_force_W",
+)
+DERIVED_FIELDS = (
+    "com_pos_W",
+    "com_vel_W",
+    "ke_com_J",
+    "ke_full_J",
+    "pe_J",
+    "link_pos_W",
+    "link_quat_xyzw",
+    "link_vel_W",
+    "imu_acc_W",
+)
+
+
+@dataclass
+class EpisodeRecord:
+    """Everything recorded in one episode. Arrays have one row per step."""
+
+    link_names: list[str]
+    joint_names: list[str]
+    timestep_s: float
+    mass_kg: float
+    meta: dict = field(default_factory=dict)
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    n: int = 0
+
+    @classmethod
+    def allocate(
+        cls, link_names: list[str], joint_names: list[str], timestep_s: float,
+        mass_kg: float, n_steps: int, meta: dict | None = None,
+    ) -> EpisodeRecord:
+        nl, nj = len(link_names), len(joint_names)
+        shapes = {
+            "time_s": (n_steps,),
+            "base_pos_W": (n_steps, 3),
+            "base_quat_xyzw": (n_steps, 4),
+            "base_linvel_W": (n_steps, 3),
+            "base_angvel_W": (n_steps, 3),
+            "joint_pos_rad": (n_steps, nj),
+            "joint_vel_radps": (n_steps, nj),
+            "contact_force_N": (n_steps, nl),
+            "contact_point_W": (n_steps, nl, 3),
+            "push_force_W": (n_steps, 3),
+        }
+        arrays = {k: np.full(s, np.nan) for k, s in shapes.items()}
+        return cls(list(link_names), list(joint_names), timestep_s, mass_kg, dict(meta or {}),
+                   arrays, 0)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.arrays[key][: self.n] if key in RAW_FIELDS else self.arrays[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.arrays
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return self["time_s"]
+
+    def link_index(self, link: str) -> int:
+        return self.link_names.index(link)
+
+    def truncate(self) -> None:
+        """Drop unused preallocated rows (after an early stop or a divergence)."""
+        for key in RAW_FIELDS:
+            self.arrays[key] = self.arrays[key][: self.n]
+
+    # Storage ---------------------------------------------------------------------
+    def save(self, path: str | Path) -> None:
+        """Write a compressed ``.npz`` (float32 for the bulky arrays)."""
+        self.truncate()
+        header = {
+            "link_names": self.link_names,
+            "joint_names": self.joint_names,
+            "timestep_s": self.timestep_s,
+            "mass_kg": self.mass_kg,
+            "meta": self.meta,
+        }
+        out = {}
+        for key, value in self.arrays.items():
+            bulky = value.ndim >= 2 and key not in ("base_pos_W", "base_quat_xyzw")
+            out[key] = value.astype(np.float32) if bulky else value
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez_compressed(tmp, header=np.array(json.dumps(header)), **out)
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> EpisodeRecord:
+        with np.load(path, allow_pickle=False) as data:
+            header = json.loads(str(data["header"]))
+            arrays = {k: data[k].astype(np.float64) for k in data.files if k != "header"}
+        n = len(arrays["time_s"])
+        return cls(header["link_names"], header["joint_names"], header["timestep_s"],
+                   header["mass_kg"], header["meta"], arrays, n)

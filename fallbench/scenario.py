@@ -1,0 +1,215 @@
+"""Scenario files: strict YAML schemas and their one-line error messages.
+
+A scenario is data: it names registered parts (robot, simulators, controllers), their
+parameters, and the sweep of pushes. Every problem is reported as one
+``FILE: FIELD: problem`` line.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    NonNegativeInt,
+    PositiveFloat,
+    ValidationError,
+    field_validator,
+)
+
+from fallbench.errors import InputError, MissingDependencyError, PluginError
+
+
+class ControllerSpec(BaseModel):
+    """A controller entry: a registered name and its parameters."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str
+    label: str | None = Field(None, description="column/label in results; default: name")
+    params: dict[str, Any] = Field(default_factory=dict)
+
+    @property
+    def display(self) -> str:
+        return self.label or self.name
+
+
+class PushSpec(BaseModel):
+    """Horizontal pushes at the CoM of ``body``, from behind.
+
+    ``angles_deg`` are measured from the forward direction, clockwise seen from the top
+    (the paper's convention): 0 pushes straight forward, 30 forward and to the right.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+    body: str = Field("trunk", description="a robot role or link name")
+    duration_s: PositiveFloat
+    magnitudes_N: list[PositiveFloat] = Field(min_length=1)
+    angles_deg: list[float] = Field(min_length=1)
+
+    @field_validator("angles_deg")
+    @classmethod
+    def _finite(cls, angles: list[float]) -> list[float]:
+        if not all(math.isfinite(a) for a in angles):
+            raise ValueError("angles must be finite numbers")
+        return angles
+
+
+class Scenario(BaseModel):
+    """The contents of a scenario YAML file."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$", description="results go to results/<name>/")
+    description: str = ""
+    robot: str
+    simulators: list[str] = Field(min_length=1)
+    controllers: list[str | ControllerSpec] = Field(min_length=1)
+    timestep_s: PositiveFloat = Field(description="physics time step")
+    settle_s: PositiveFloat = Field(description="standing time before the push")
+    duration_s: PositiveFloat = Field(description="simulated time from the push start")
+    seed: NonNegativeInt = 0
+    push: PushSpec
+    engine: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="per-simulator settings, e.g. {mujoco: {friction: 1}}")
+    mcap: bool = Field(True, description="write an MCAP recording per episode")
+
+    @field_validator("controllers")
+    @classmethod
+    def _normalise(cls, entries: list[str | ControllerSpec]) -> list[str | ControllerSpec]:
+        labels = [e if isinstance(e, str) else e.display for e in entries]
+        dup = sorted({x for x in labels if labels.count(x) > 1})
+        if dup:
+            raise ValueError(f"controller labels repeat ({', '.join(dup)}); give each a `label`")
+        return entries
+
+    def controller_specs(self) -> list[ControllerSpec]:
+        return [ControllerSpec(name=e) if isinstance(e, str) else e for e in self.controllers]
+
+    def episodes(self) -> list[EpisodeSpec]:
+        """Every (simulator, controller, push) combination, in a fixed order."""
+        out = []
+        for sim, ctrl, mag, ang in itertools.product(
+            self.simulators, self.controller_specs(), self.push.magnitudes_N,
+            self.push.angles_deg,
+        ):
+            out.append(EpisodeSpec(sim, ctrl, float(mag), float(ang)))
+        return out
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    simulator: str
+    controller: ControllerSpec
+    push_N: float
+    angle_deg: float
+
+    @property
+    def episode_id(self) -> str:
+        return (f"{self.simulator}__{self.controller.display}__"
+                f"{self.push_N:g}N_{self.angle_deg:g}deg")
+
+
+# Loading and error formatting ----------------------------------------------------------
+def _loc(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif part in ("str", "ControllerSpec"):  # union branch names add nothing
+            continue
+        else:
+            out += f".{part}" if out else str(part)
+    return out or "-"
+
+
+def format_validation_error(source: str, exc: ValidationError, prefix: str = "") -> InputError:
+    lines = []
+    for err in exc.errors():
+        loc = _loc(tuple(err["loc"]))
+        field = f"{prefix}.{loc}" if prefix and loc != "-" else (prefix or loc)
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key (check the spelling; `fallbench schema` lists the keys)"
+        elif "input" in err and err["type"] not in ("missing",):
+            msg = f"{msg} (got {err['input']!r})"
+        lines.append(f"{source}: {field}: {msg}")
+    # One line per field: a union of str|model reports each branch; keep the first.
+    seen, unique = set(), []
+    for line in lines:
+        key = line.split(": ")[1]
+        if key not in seen:
+            seen.add(key)
+            unique.append(line)
+    return InputError(*unique)
+
+
+def load_scenario(path: str | Path, *, check_plugins: bool = True) -> Scenario:
+    """Read and validate a scenario file; raise :class:`InputError` on any problem."""
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise InputError.at(source, "-", "file not found") from None
+    except OSError as exc:
+        raise InputError.at(source, "-", f"cannot read file ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "-"
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise InputError.at(source, where, f"YAML syntax error: {problem}") from None
+    if not isinstance(data, dict):
+        raise InputError.at(source, "-", "a scenario must be a YAML mapping of keys to values")
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise format_validation_error(source, exc) from None
+    if check_plugins:
+        check_scenario_plugins(scenario, source)
+    return scenario
+
+
+def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> None:
+    """Check names against the registries and ``params`` against each plugin's model."""
+    from fallbench.plugins import get_plugin_manager
+
+    pm = manager or get_plugin_manager()
+
+    def load(kind: str, name: str, field: str):
+        try:
+            return pm.registry(kind).load(name)
+        except (PluginError, MissingDependencyError) as exc:
+            raise InputError.at(source, field, str(exc)) from None
+
+    robot = load("robot", scenario.robot, "robot")()
+    if scenario.push.body not in robot.meta.roles and scenario.push.body not in robot.link_names:
+        raise InputError.at(source, "push.body", (
+            f"'{scenario.push.body}' is neither a role nor a link of robot '{robot.name}' "
+            f"(roles: {', '.join(sorted(robot.meta.roles))})"))
+    sims = {}
+    for i, name in enumerate(scenario.simulators):
+        sims[name] = load("simulator", name, f"simulators[{i}]")
+    for i, spec in enumerate(scenario.controller_specs()):
+        field = f"controllers[{i}]"
+        cls = load("controller", spec.name, field)
+        try:
+            cls.Params.model_validate(spec.params)
+        except ValidationError as exc:
+            raise format_validation_error(source, exc, f"{field}.params") from None
+    for name, settings in scenario.engine.items():
+        if name not in sims:
+            known = ", ".join(scenario.simulators)
+            raise InputError.at(source, f"engine.{name}", (
+                f"settings for a simulator this scenario does not run (it runs: {known})"))
+        try:
+            sims[name].Settings.model_validate(settings)
+        except ValidationError as exc:
+            raise format_validation_error(source, exc, f"engine.{name}") from None

@@ -1,0 +1,100 @@
+"""A minimal URDF reader for the metadata the core needs (no engine, no pinocchio)."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class UrdfCollision:
+    kind: str  # "box" | "cylinder" | "sphere" (other kinds are kept but not supported)
+    size: tuple[float, ...]  # box (x, y, z); cylinder (radius, length); sphere (radius,)
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class UrdfLink:
+    name: str
+    mass_kg: float
+    collisions: tuple[UrdfCollision, ...]
+
+    @property
+    def has_collision(self) -> bool:
+        return bool(self.collisions)
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    lower_rad: float
+    upper_rad: float
+    effort_Nm: float
+    velocity_radps: float
+
+
+@dataclass(frozen=True)
+class UrdfModel:
+    name: str
+    links: tuple[UrdfLink, ...]
+    joints: tuple[UrdfJoint, ...]
+
+    @property
+    def total_mass_kg(self) -> float:
+        return sum(link.mass_kg for link in self.links)
+
+    @property
+    def root(self) -> str:
+        children = {j.child for j in self.joints}
+        return next(link.name for link in self.links if link.name not in children)
+
+    def joint(self, name: str) -> UrdfJoint:
+        return next(j for j in self.joints if j.name == name)
+
+
+@lru_cache(maxsize=16)
+def parse_urdf(path: str | Path) -> UrdfModel:
+    root = ET.parse(path).getroot()
+    links = []
+    for el in root.findall("link"):
+        mass = el.find("inertial/mass")
+        mass_kg = float(mass.get("value")) if mass is not None else 0.0
+        links.append(UrdfLink(el.get("name"), mass_kg,
+                              tuple(_collision(c) for c in el.findall("collision"))))
+    joints = []
+    for el in root.findall("joint"):
+        limit = el.find("limit")
+        get = (lambda key, lim=limit: float(lim.get(key, 0.0)) if lim is not None else 0.0)
+        joints.append(UrdfJoint(el.get("name"), el.get("type"), el.find("parent").get("link"),
+                                el.find("child").get("link"), get("lower"), get("upper"),
+                                get("effort"), get("velocity")))
+    return UrdfModel(root.get("name"), tuple(links), tuple(joints))
+
+
+def _floats(text: str | None, n: int) -> tuple[float, ...]:
+    return tuple(float(x) for x in text.split()) if text else (0.0,) * n
+
+
+def _collision(el: ET.Element) -> UrdfCollision:
+    origin = el.find("origin")
+    xyz = _floats(origin.get("xyz") if origin is not None else None, 3)
+    rpy = _floats(origin.get("rpy") if origin is not None else None, 3)
+    geom = el.find("geometry")
+    shape = geom[0] if geom is not None and len(geom) else None
+    if shape is None:
+        return UrdfCollision("none", (), xyz, rpy)
+    if shape.tag == "box":
+        size = _floats(shape.get("size"), 3)
+    elif shape.tag == "cylinder":
+        size = (float(shape.get("radius")), float(shape.get("length")))
+    elif shape.tag == "sphere":
+        size = (float(shape.get("radius")),)
+    else:
+        size = ()
+    return UrdfCollision(shape.tag, size, xyz, rpy)

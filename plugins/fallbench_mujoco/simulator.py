@@ -1,0 +1,263 @@
+"""The MuJoCo simulator backend.
+
+The robot's URDF is loaded with ``MjSpec`` (no MJCF copy is kept): a free joint is
+added at the root, static bodies are not fused, robot-robot contacts are filtered,
+and a floor plane is added. Joint PD runs in MuJoCo's own affine actuators
+(tau = kp (q_des - q) - kd qd, clamped to the URDF effort), so the control law
+costs no Python work per step.
+
+Timing note: after ``mj_step`` the contacts (and their forces) describe the state at
+the start of the step, while ``qpos``/``qvel`` are the integrated state.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import mujoco
+import numpy as np
+from pydantic import Field
+
+from fallbench.robot import Robot
+from fallbench.simulator import JointCommand, Simulator, SimSettings, State
+
+
+class MujocoSettings(SimSettings):
+    solref_timeconst_s: float = Field(
+        0.005, gt=0, description="contact stiffness time constant (MuJoCo solref[0]); >= 2 dt")
+    solref_dampratio: float = Field(1.0, gt=0, description="contact damping ratio (solref[1])")
+    cone: Literal["elliptic", "pyramidal"] = "elliptic"
+    integrator: Literal["implicitfast", "euler", "rk4", "implicit"] = "implicitfast"
+    solver: Literal["newton", "cg", "pgs"] = "newton"
+    iterations: int = Field(100, gt=0)
+
+
+_INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+}
+_SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG,
+            "pgs": mujoco.mjtSolver.mjSOL_PGS}
+_CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
+
+FLOOR_CONTYPE, ROBOT_CONTYPE = 1, 2  # robot geoms collide with the floor, not each other
+
+
+def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.MjModel:
+    """Compile the robot's URDF into an MjModel with floor, free joint and actuators."""
+    spec = mujoco.MjSpec.from_file(str(robot.urdf_path))
+    spec.compiler.fusestatic = False
+    spec.compiler.discardvisual = True
+    spec.option.timestep = timestep_s
+    spec.option.gravity = [0.0, 0.0, -s.gravity_mps2]
+    spec.option.integrator = _INTEGRATORS[s.integrator]
+    spec.option.solver = _SOLVERS[s.solver]
+    spec.option.cone = _CONES[s.cone]
+    spec.option.iterations = s.iterations
+    root = spec.body(robot.link_names[0])
+    root.add_freejoint(name="root")
+
+    solref = [s.solref_timeconst_s, s.solref_dampratio]
+    friction = [s.friction, 0.005, 0.0001]  # sliding, torsional (m), rolling (m)
+    for geom in spec.geoms:
+        geom.contype, geom.conaffinity = ROBOT_CONTYPE, FLOOR_CONTYPE
+        geom.solref, geom.friction, geom.condim = solref, friction, 3
+    floor = spec.worldbody.add_geom(
+        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0])
+    floor.contype, floor.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
+    floor.solref, floor.friction, floor.condim = solref, friction, 3
+
+    for joint in robot.joint_names:
+        act = spec.add_actuator(name=joint, target=joint)
+        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    model = spec.compile()
+    # Actuator force limits: the URDF effort limits (also imported as joint force limits).
+    for i, joint in enumerate(robot.joint_names):
+        jid = model.joint(joint).id
+        model.actuator_forcerange[i] = model.jnt_actfrcrange[jid]
+        model.actuator_forcelimited[i] = model.jnt_actfrclimited[jid]
+    return model
+
+
+class MujocoSimulator(Simulator):
+    name = "mujoco"
+    Settings = MujocoSettings
+
+    def __init__(self, robot: Robot, timestep_s: float, settings=None):
+        super().__init__(robot, timestep_s, settings)
+        self.model = build_model(robot, self.timestep_s, self.settings)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._floor = m.geom("floor").id
+        self._body_ids = np.array([m.body(link).id for link in self.link_names])
+        # body id -> link index (world/floor -> -1)
+        self._link_of_body = np.full(m.nbody, -1)
+        self._link_of_body[self._body_ids] = np.arange(len(self.link_names))
+        self._link_of_geom = self._link_of_body[m.geom_bodyid]
+        jids = [m.joint(j).id for j in self.joint_names]
+        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
+        self._vadr = np.array([m.jnt_dofadr[j] for j in jids])
+        self._forces = np.zeros(len(self.link_names))
+        self._forces_stale = True
+        self._raw: dict[str, np.ndarray] | None = None
+
+    # Lifecycle ---------------------------------------------------------------------
+    def reset(self, base_height_m: float) -> None:
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        posture = self.robot.standing_posture()
+        d.qpos[:3] = [0.0, 0.0, base_height_m]
+        d.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+        d.qpos[self._qadr] = [posture[j] for j in self.joint_names]
+        d.xfrc_applied[:] = 0.0
+        self.apply(JointCommand(d.qpos[self._qadr].copy(), np.zeros(m.nu), np.zeros(m.nu)))
+        mujoco.mj_forward(m, d)
+        self._forces[:] = 0.0
+        self._forces_stale = False
+
+    def step(self) -> None:
+        mujoco.mj_step(self.model, self.data)
+        self._forces_stale = True
+        raw = self._raw
+        if raw is not None:
+            k = self._rec_k
+            if k < len(raw["time_s"]):
+                d = self.data
+                raw["time_s"][k] = d.time
+                raw["qpos"][k] = d.qpos
+                raw["qvel"][k] = d.qvel
+                raw["contact_force_N"][k] = self.contact_normal_forces()
+                self._rec_k = k + 1
+
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    # Inputs ------------------------------------------------------------------------
+    def set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
+        body = self.model.body(link).id
+        self.data.xfrc_applied[body, :3] = 0.0 if force_W is None else force_W
+        self.data.xfrc_applied[body, 3:] = 0.0
+
+    def apply(self, command: JointCommand) -> None:
+        m, d = self.model, self.data
+        m.actuator_gainprm[:, 0] = command.kp_Nm_per_rad
+        m.actuator_biasprm[:, 1] = -np.asarray(command.kp_Nm_per_rad)
+        m.actuator_biasprm[:, 2] = -np.asarray(command.kd_Nms_per_rad)
+        d.ctrl[:] = command.q_des_rad
+        d.qfrc_applied[self._vadr] = 0.0 if command.tau_ff_Nm is None else command.tau_ff_Nm
+
+    # Outputs -----------------------------------------------------------------------
+    def state(self) -> State:
+        d = self.data
+        quat_wxyz = d.qpos[3:7]
+        R_W_base = np.empty(9)
+        mujoco.mju_quat2Mat(R_W_base, quat_wxyz)
+        return State(
+            time_s=float(d.time),
+            base_pos_W=d.qpos[:3].copy(),
+            base_quat_xyzw=np.r_[quat_wxyz[1:], quat_wxyz[0]],
+            base_linvel_W=d.qvel[:3].copy(),  # free joint: linear velocity in world
+            base_angvel_W=R_W_base.reshape(3, 3) @ d.qvel[3:6],  # angular is body-local
+            joint_pos_rad=d.qpos[self._qadr].copy(),
+            joint_vel_radps=d.qvel[self._vadr].copy(),
+        )
+
+    def contact_normal_forces(self) -> np.ndarray:
+        if self._forces_stale:
+            d = self.data
+            forces = self._forces
+            forces[:] = 0.0
+            if d.ncon:
+                con = d.contact
+                geom = con.geom
+                # Each contact involves the floor and one robot geom.
+                robot_geom = np.where(geom[:, 0] == self._floor, geom[:, 1], geom[:, 0])
+                normal = d.efc_force[con.efc_address]  # first row = normal (elliptic)
+                if self.settings.cone == "pyramidal":
+                    normal = np.array([self._pyramid_normal(i) for i in range(d.ncon)])
+                forces += np.bincount(self._link_of_geom[robot_geom], weights=normal,
+                                      minlength=len(forces))
+            self._forces_stale = False
+        return self._forces.copy()
+
+    def _pyramid_normal(self, i: int) -> float:
+        f6 = np.zeros(6)
+        mujoco.mj_contactForce(self.model, self.data, i, f6)
+        return f6[0]
+
+    def com_pos_W(self) -> np.ndarray:
+        return self.data.subtree_com[self._body_ids[0]].copy()
+
+    def total_mass_kg(self) -> float:
+        return float(self.model.body_subtreemass[self._body_ids[0]])
+
+    def link_pose(self, link: str) -> tuple[np.ndarray, np.ndarray]:
+        mujoco.mj_kinematics(self.model, self.data)
+        body = self.model.body(link).id
+        q = self.data.xquat[body]
+        return self.data.xpos[body].copy(), np.r_[q[1:], q[0]]
+
+    def diverged(self) -> str | None:
+        d = self.data
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            return "MuJoCo reported bad accelerations (mjWARN_BADQACC) and reset the state"
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            return "non-finite state"
+        return super().diverged()
+
+    def report(self) -> dict[str, Any]:
+        s = self.settings
+        return {
+            "engine": "mujoco",
+            "version": mujoco.__version__,
+            "timestep_s": self.model.opt.timestep,
+            "gravity_mps2": s.gravity_mps2,
+            "friction": s.friction,
+            "friction_combination": "max of the two geoms (same value on all geoms)",
+            "contact_model": "soft (MuJoCo convex optimisation)",
+            "solref": [s.solref_timeconst_s, s.solref_dampratio],
+            "solimp": list(map(float, self.model.geom_solimp[self._floor])),
+            "cone": s.cone,
+            "integrator": s.integrator,
+            "solver": s.solver,
+            "iterations": s.iterations,
+            "pd": "MuJoCo affine actuators, forcerange = URDF effort",
+        }
+
+    # Recording: raw engine arrays per step, converted once at the end. -------------
+    def start_recording(self, n_steps: int) -> None:
+        m = self.model
+        self._raw = {
+            "time_s": np.full(n_steps, np.nan),
+            "qpos": np.full((n_steps, m.nq), np.nan),
+            "qvel": np.full((n_steps, m.nv), np.nan),
+            "contact_force_N": np.full((n_steps, len(self.link_names)), np.nan),
+        }
+        self._rec_k = 0
+
+    def stop_recording(self) -> dict[str, np.ndarray]:
+        raw, n = self._raw, self._rec_k
+        self._raw = None
+        if raw is None:
+            return {}
+        qpos, qvel = raw["qpos"][:n], raw["qvel"][:n]
+        quat_wxyz = qpos[:, 3:7]
+        rot = np.empty((n, 9))
+        for k in range(n):
+            mujoco.mju_quat2Mat(rot[k], quat_wxyz[k])
+        angvel_W = np.einsum("kij,kj->ki", rot.reshape(n, 3, 3), qvel[:, 3:6])
+        return {
+            "time_s": raw["time_s"][:n],
+            "base_pos_W": qpos[:, :3],
+            "base_quat_xyzw": np.concatenate([quat_wxyz[:, 1:], quat_wxyz[:, :1]], axis=1),
+            "base_linvel_W": qvel[:, :3],
+            "base_angvel_W": angvel_W,
+            "joint_pos_rad": qpos[:, self._qadr],
+            "joint_vel_radps": qvel[:, self._vadr],
+            "contact_force_N": raw["contact_force_N"][:n],
+        }
