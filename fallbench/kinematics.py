@@ -11,10 +11,13 @@ from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
+from scipy.spatial.transform import Rotation
 
+from fallbench.recording import frame_indices
 from fallbench.robot import Robot
 
 GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity used by every backend
+POSE_PERIOD_S = 0.01  # s, link poses are derived at this period (recordings, pictures)
 
 
 class Kinematics:
@@ -87,33 +90,46 @@ class Kinematics:
         q[2] = self.standing_base_height()
         return q
 
-    def derive(self, rec) -> None:
-        """Fill the derived arrays of an :class:`~fallbench.recording.EpisodeRecord`."""
+    def derive(self, rec, pose_period_s: float = POSE_PERIOD_S) -> None:
+        """Fill the derived arrays of an :class:`~fallbench.recording.EpisodeRecord`.
+
+        CoM, energies and the IMU link's velocity are computed at every step; link poses
+        (for recordings and pictures) at the rows ``frame_indices(time_s, pose_period_s)``
+        only, NaN elsewhere.
+        """
         n, nl = rec.n, len(rec.link_names)
         model, data = self.model, self.data
+        Q, V = self.q_v_rows(rec)
         com = np.empty((n, 3))
         com_vel = np.empty((n, 3))
         ke_full = np.empty(n)
-        link_pos = np.empty((n, nl, 3))
-        link_quat = np.empty((n, nl, 4))
-        link_vel = np.empty((n, nl, 3))
-        bp, bq = rec["base_pos_W"], rec["base_quat_xyzw"]
-        bl, ba = rec["base_linvel_W"], rec["base_angvel_W"]
-        jp, jv = rec["joint_pos_rad"], rec["joint_vel_radps"]
+        imu = rec.link_index(self.robot.link("imu"))
+        imu_fid = self.frame_ids[imu]
+        imu_vel = np.empty((n, 3))
         world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        velocity_level = pin.KinematicLevel.VELOCITY
         for k in range(n):
-            q = self.q(bp[k], bq[k] / np.linalg.norm(bq[k]), jp[k])
-            v = self.v(bq[k] / np.linalg.norm(bq[k]), bl[k], ba[k], jv[k])
-            pin.forwardKinematics(model, data, q, v)
-            pin.updateFramePlacements(model, data)
-            com[k] = pin.centerOfMass(model, data, q, v)
+            pin.forwardKinematics(model, data, Q[k], V[k])
+            pin.centerOfMass(model, data, velocity_level, False)
+            com[k] = data.com[0]
             com_vel[k] = data.vcom[0]
-            ke_full[k] = pin.computeKineticEnergy(model, data, q, v)
+            ke_full[k] = pin.computeKineticEnergy(model, data)
+            pin.updateFramePlacement(model, data, imu_fid)
+            imu_vel[k] = pin.getFrameVelocity(model, data, imu_fid, world_aligned).linear
+        rows = frame_indices(rec.time_s, pose_period_s)
+        link_pos = np.full((n, nl, 3), np.nan)
+        rot = np.empty((len(rows), nl, 3, 3))
+        for j, k in enumerate(rows):
+            pin.framesForwardKinematics(model, data, Q[k])
             for i, fid in enumerate(self.frame_ids):
                 placement = data.oMf[fid]
                 link_pos[k, i] = placement.translation
-                link_quat[k, i] = pin.Quaternion(placement.rotation).coeffs()
-                link_vel[k, i] = pin.getFrameVelocity(model, data, fid, world_aligned).linear
+                rot[j, i] = placement.rotation
+        link_quat = np.full((n, nl, 4), np.nan)
+        link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
+            len(rows), nl, 4)
+        link_vel = np.full((n, nl, 3), np.nan)
+        link_vel[:, imu] = imu_vel
         mass = self.mass_kg
         rec.arrays.update(
             com_pos_W=com,
@@ -125,6 +141,21 @@ class Kinematics:
             link_quat_xyzw=link_quat,
             link_vel_W=link_vel,
         )
+
+    def q_v_rows(self, rec) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio q (n, nq) and v (n, nv) for every row of a recording, vectorised."""
+        n = rec.n
+        quat = rec["base_quat_xyzw"] / np.linalg.norm(rec["base_quat_xyzw"], axis=1)[:, None]
+        R_W_base = Rotation.from_quat(quat).as_matrix()  # (n, 3, 3)
+        Q = np.zeros((n, self.model.nq))
+        Q[:, :3] = rec["base_pos_W"]
+        Q[:, 3:7] = quat
+        Q[:, self._q_idx] = rec["joint_pos_rad"]
+        V = np.zeros((n, self.model.nv))
+        V[:, :3] = np.einsum("kji,kj->ki", R_W_base, rec["base_linvel_W"])
+        V[:, 3:6] = np.einsum("kji,kj->ki", R_W_base, rec["base_angvel_W"])
+        V[:, self._v_idx] = rec["joint_vel_radps"]
+        return Q, V
 
     def lowest_point_velocity_W(self, q: np.ndarray, v: np.ndarray, link: str) -> np.ndarray:
         """World velocity of the lowest collision point of ``link`` (rigidly attached)."""

@@ -35,7 +35,7 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from fallbench.recording import EpisodeRecord
+from fallbench.recording import EpisodeRecord, frame_indices
 
 _SEP = (",", ":")
 _TIME = {
@@ -122,20 +122,6 @@ def _contact_schema(link_names: list[str]) -> dict[str, Any]:
             "forces_N": {"type": "object", "properties": {name: num for name in link_names}},
         },
     }
-
-
-def frame_indices(time_s: np.ndarray, frame_period_s: float) -> np.ndarray:
-    """Indices of the first sample in each ``frame_period_s`` bin, plus the last sample."""
-    n = len(time_s)
-    if n == 0:
-        return np.zeros(0, dtype=np.int64)
-    if frame_period_s <= 0:
-        return np.arange(n)
-    bins = np.floor((time_s - time_s[0]) / frame_period_s + 1e-6).astype(np.int64)
-    idx = np.flatnonzero(np.diff(bins, prepend=bins[0] - 1) != 0)
-    if idx[-1] != n - 1:
-        idx = np.append(idx, n - 1)
-    return idx
 
 
 def _nullable(values: np.ndarray) -> list:

@@ -19,16 +19,19 @@ from fallbench.recording import EpisodeRecord
 DPI = 150
 
 
-def _link_colors(recs: Mapping[str, EpisodeRecord]) -> dict[str, tuple]:
-    """One colour per link name, the same in every subplot."""
+def _link_colors(recs: Mapping[str, EpisodeRecord], min_peak_N: float) -> dict[str, tuple]:
+    """One distinct colour per drawn link name, the same in every subplot."""
     from matplotlib import colormaps
 
     names: list[str] = []
     for rec in recs.values():
-        names += [n for n in rec.link_names if n not in names]
-    cmap = colormaps["tab20"]
-    extra = colormaps["Dark2"]
-    return {n: cmap(i % 20) if i < 20 else extra((i - 20) % 8) for i, n in enumerate(names)}
+        force = np.nan_to_num(np.asarray(rec["contact_force_N"], dtype=float), nan=0.0)
+        peaks = force.max(axis=0) if len(force) else np.zeros(len(rec.link_names))
+        names += [n for n, p in zip(rec.link_names, peaks, strict=True)
+                  if p > min_peak_N and n not in names]
+    palette = list(colormaps["tab10"].colors) + list(colormaps["Dark2"].colors)
+    palette += list(colormaps["tab20b"].colors)
+    return {n: palette[i % len(palette)] for i, n in enumerate(names)}
 
 
 def _mark_events(ax: Axes, rec: EpisodeRecord) -> None:
@@ -74,7 +77,7 @@ def plot_forces(
     Returns:
         The PNG path.
     """
-    colors = _link_colors(recs)
+    colors = _link_colors(recs, min_peak_N)
     fig, axes = _stacked(len(recs), 2.8)
     for ax, (label, rec) in zip(axes, recs.items(), strict=False):
         t = rec["time_s"]

@@ -7,8 +7,7 @@ Conventions (the same for every engine):
 - ``base_linvel_W`` / ``base_angvel_W``: the root origin's linear and the root's angular
   velocity, both expressed in W.
 - ``joint_pos_rad`` / ``joint_vel_radps``: actuated joints in ``joint_names`` order.
-- ``contact_force_N[k, i]``: ground normal force on link ``link_names[i]`` during step k;
-  ``contact_point_W[k, i]``: its force-weighted mean contact point (NaN when no contact).
+- ``contact_force_N[k, i]``: ground normal force on link ``link_names[i]`` during step k.
 - Row k is the state at ``time_s[k]``, after step k was integrated.
 
 Derived quantities (CoM, energies, link poses) are filled in afterwards from the joint
@@ -32,7 +31,6 @@ RAW_FIELDS = (
     "joint_pos_rad",
     "joint_vel_radps",
     "contact_force_N",
-    "contact_point_W",
     "push_force_W",
 )
 DERIVED_FIELDS = (
@@ -75,7 +73,6 @@ class EpisodeRecord:
             "joint_pos_rad": (n_steps, nj),
             "joint_vel_radps": (n_steps, nj),
             "contact_force_N": (n_steps, nl),
-            "contact_point_W": (n_steps, nl, 3),
             "push_force_W": (n_steps, 3),
         }
         arrays = {k: np.full(s, np.nan) for k, s in shapes.items()}
@@ -128,3 +125,17 @@ class EpisodeRecord:
         n = len(arrays["time_s"])
         return cls(header["link_names"], header["joint_names"], header["timestep_s"],
                    header["mass_kg"], header["meta"], arrays, n)
+
+
+def frame_indices(time_s: np.ndarray, frame_period_s: float) -> np.ndarray:
+    """Indices of the first sample in each ``frame_period_s`` bin, plus the last sample."""
+    n = len(time_s)
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    if frame_period_s <= 0:
+        return np.arange(n)
+    bins = np.floor((time_s - time_s[0]) / frame_period_s + 1e-6).astype(np.int64)
+    idx = np.flatnonzero(np.diff(bins, prepend=bins[0] - 1) != 0)
+    if idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    return idx

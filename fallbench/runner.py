@@ -100,7 +100,7 @@ class EpisodeRunner:
         push_link = self.robot.link(sc.push.body)
         force_W = push_force_W(spec.push_N, spec.angle_deg)
         push = np.zeros((n_total, 3))
-        push[n_settle:n_settle + n_push] = force_W
+        push[n_settle:n_settle + n_push] = force_W  # recorded as applied during each step
         meta = {
             "simulator": spec.simulator, "robot": self.robot.name,
             "controller": spec.controller.display, "controller_name": spec.controller.name,
@@ -109,8 +109,6 @@ class EpisodeRunner:
             "push_start_s": n_settle * dt, "push_end_s": (n_settle + n_push) * dt,
             "trigger_s": (n_settle + n_push) * dt, "timestep_s": dt,
         }
-        record = EpisodeRecord.allocate(self.robot.link_names, self.robot.joint_names, dt,
-                                        self.kin.mass_kg, n_total, meta)
         sim.reset(self.base_height_m)
         command = controller.reset(sim)
         if command is not None:
@@ -138,10 +136,9 @@ class EpisodeRunner:
             status, error = "diverged", str(exc)
         raw = sim.stop_recording()
         n = len(raw.get("time_s", ()))
-        for key, value in raw.items():
-            record.arrays[key][:n] = value
-        record.arrays["push_force_W"][:] = push
-        record.n = n
+        raw["push_force_W"] = push[:n]
+        record = EpisodeRecord(self.robot.link_names, self.robot.joint_names, dt,
+                               self.kin.mass_kg, meta, raw, n)
         if status == "diverged":
             # Keep only the finite prefix of the data for the metrics.
             finite = np.all(np.isfinite(record["joint_vel_radps"]), axis=1)

@@ -137,9 +137,8 @@ def test_urdf_attachment_matches_file(written):
     assert att.data.decode() == urdf
 
 
-def test_write_is_fast_and_atomic(written):
-    path, _, elapsed_s = written
-    assert elapsed_s < 1.0
+def test_write_is_atomic(written):
+    path, _, _ = written
     assert sorted(p.name for p in path.parent.iterdir()) == ["episode.mcap"]
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import Field
 
 from fallbench.robot import Robot
-from fallbench.simulator import JointCommand, Simulator, SimSettings, State
+from fallbench.simulator import JointCommand, SimSettings, Simulator, State
 
 
 class MujocoSettings(SimSettings):
@@ -168,27 +168,17 @@ class MujocoSimulator(Simulator):
         )
 
     def contact_normal_forces(self) -> np.ndarray:
+        """Vertical contact force per link from ``cfrc_ext`` (the floor is the plane z = 0).
+
+        On a flat floor the normal is +z and friction is horizontal, so the z component
+        of each body's external force, minus the push we applied, is its normal force.
+        """
         if self._forces_stale:
-            d = self.data
-            forces = self._forces
-            forces[:] = 0.0
-            if d.ncon:
-                con = d.contact
-                geom = con.geom
-                # Each contact involves the floor and one robot geom.
-                robot_geom = np.where(geom[:, 0] == self._floor, geom[:, 1], geom[:, 0])
-                normal = d.efc_force[con.efc_address]  # first row = normal (elliptic)
-                if self.settings.cone == "pyramidal":
-                    normal = np.array([self._pyramid_normal(i) for i in range(d.ncon)])
-                forces += np.bincount(self._link_of_geom[robot_geom], weights=normal,
-                                      minlength=len(forces))
+            m, d, b = self.model, self.data, self._body_ids
+            mujoco.mj_rnePostConstraint(m, d)
+            np.subtract(d.cfrc_ext[b, 5], d.xfrc_applied[b, 2], out=self._forces)
             self._forces_stale = False
         return self._forces.copy()
-
-    def _pyramid_normal(self, i: int) -> float:
-        f6 = np.zeros(6)
-        mujoco.mj_contactForce(self.model, self.data, i, f6)
-        return f6[0]
 
     def com_pos_W(self) -> np.ndarray:
         return self.data.subtree_com[self._body_ids[0]].copy()

@@ -1,0 +1,168 @@
+"""The ``fallbench`` command line.
+
+Exit codes: 0 success, 1 runtime failure, 2 bad input (one ``FILE: FIELD: problem``
+line per problem, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from fallbench.errors import FallbenchError, InputError
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
+SHOW_COLUMNS = [
+    ("simulator", "sim"), ("controller", "controller"), ("push_N", "push N"),
+    ("angle_deg", "deg"), ("status", "status"), ("peak_force_N", "peak N"),
+    ("peak_force_body", "at"), ("peak_force_10ms_N", "10ms peak N"),
+    ("impulse_Ns", "impulse Ns"), ("max_impact_velocity_mps", "v_imp m/s"),
+    ("first_contact_body", "first contact"), ("max_kinetic_energy_J", "max KE J"),
+    ("final_com_height_m", "final CoM m"),
+]
+
+out = Console(width=None if sys.stdout.isatty() else 200)
+err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+def _num(value: str) -> str:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
+
+
+def cmd_validate(args) -> int:
+    from fallbench.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    n = len(scenario.episodes())
+    out.print(f"{args.scenario}: ok ({n} episodes: {len(scenario.simulators)} simulator(s) x "
+              f"{len(scenario.controllers)} controller(s) x {len(scenario.push.magnitudes_N)} "
+              f"magnitude(s) x {len(scenario.push.angles_deg)} angle(s))")
+    return EXIT_OK
+
+
+def cmd_schema(args) -> int:
+    from fallbench.scenario import Scenario
+
+    print(json.dumps(Scenario.model_json_schema(), indent=2))
+    return EXIT_OK
+
+
+def cmd_plugins(args) -> int:
+    from fallbench.plugins import get_plugin_manager
+
+    table = Table("kind", "name", "provider", "available", "description")
+    for entry in get_plugin_manager().entries():
+        avail = "yes" if entry.available else f"no: {entry.install_hint or 'missing deps'}"
+        table.add_row(entry.kind, entry.name, entry.provider, avail, entry.description)
+    out.print(table)
+    return EXIT_OK
+
+
+def cmd_show(args) -> int:
+    from fallbench.results import read_summary
+
+    path = Path(args.results) / "summary.csv"
+    if not path.is_file():
+        raise InputError.at(str(args.results), "-", "no summary.csv here (run `fallbench run`)")
+    table = Table(*[title for _, title in SHOW_COLUMNS], title=str(path))
+    for row in read_summary(path):
+        table.add_row(*[_num(row.get(key, "")) for key, _ in SHOW_COLUMNS])
+    out.print(table)
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    from fallbench.report import write_single_push_plots
+    from fallbench.results import ResultsDir
+    from fallbench.runner import EpisodeRunner
+    from fallbench.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    results = ResultsDir(args.out or Path("results") / scenario.name, scenario)
+    runner = EpisodeRunner(scenario)
+    reports = {name: runner.simulator(name).report() for name in scenario.simulators}
+    robot = runner.robot
+    results.write_run_json(reports, {"name": robot.name, "urdf": str(robot.urdf_path),
+                                     "mass_kg": runner.kin.mass_kg,
+                                     "standing_base_height_m": runner.base_height_m})
+    episodes = scenario.episodes()
+    todo = [e for e in episodes if args.force or not results.is_done(e)]
+    if len(todo) < len(episodes):
+        out.print(f"skipping {len(episodes) - len(todo)} finished episode(s) (--force reruns)")
+    failures = 0
+    columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TimeElapsedColumn()]
+    try:
+        with Progress(*columns, console=err, transient=False) as progress:
+            task = progress.add_task("episodes", total=len(todo))
+            for spec in todo:
+                progress.update(task, description=spec.episode_id)
+                result = runner.run(spec)
+                results.write_episode(result, urdf_path=robot.urdf_path, mcap=scenario.mcap)
+                results.write_summary()
+                if result.status == "error":
+                    failures += 1
+                    err.print(f"{spec.episode_id}: error: {result.row['error']}")
+                elif result.status == "diverged":
+                    err.print(f"{spec.episode_id}: diverged: {result.row['error']}")
+                progress.advance(task)
+    except KeyboardInterrupt:
+        results.write_summary()
+        err.print(f"interrupted: finished episodes are kept in {results.root}; "
+                  "rerun to continue")
+        return 130
+    summary = results.write_summary()
+    if len(scenario.push.magnitudes_N) == 1 and len(scenario.push.angles_deg) == 1:
+        for path in write_single_push_plots(results, scenario):
+            out.print(f"plot: {path}")
+    out.print(f"summary: {summary}")
+    cmd_show(argparse.Namespace(results=results.root))
+    return EXIT_FAILURE if failures else EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="fallbench", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="run a scenario")
+    p.add_argument("scenario")
+    p.add_argument("--out", help="results folder (default: results/<scenario name>)")
+    p.add_argument("--force", action="store_true", help="rerun finished episodes")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("validate", help="check a scenario file without running it")
+    p.add_argument("scenario")
+    p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("plugins", help="list simulators, robots, controllers and learners")
+    p.set_defaults(func=cmd_plugins)
+    p = sub.add_parser("show", help="print the summary of a results folder")
+    p.add_argument("results")
+    p.set_defaults(func=cmd_show)
+    p = sub.add_parser("schema", help="print the scenario JSON schema")
+    p.set_defaults(func=cmd_schema)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except InputError as exc:
+        for line in exc.lines:
+            err.print(line, markup=False)
+        return EXIT_BAD_INPUT
+    except FallbenchError as exc:
+        err.print(f"error: {exc}", markup=False)
+        return EXIT_FAILURE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

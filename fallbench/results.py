@@ -1,0 +1,157 @@
+"""The results folder of a run: summary.csv, run.json and per-episode files.
+
+Layout of ``results/<scenario>/``::
+
+    run.json                  versions, engine settings, the scenario, the git commit
+    summary.csv               one row per finished episode, in scenario order
+    episodes/<id>.json        the episode's summary row, its per-link impacts, a config hash
+    episodes/<id>.npz         its time series (see fallbench.recording)
+    episodes/<id>.mcap        its recording (open in Foxglove)
+    plots/                    figures
+
+Each episode is written as soon as it finishes (the ``.json`` last, atomically), so an
+interrupted sweep keeps what it finished and a rerun skips it.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import json
+import os
+import platform
+import subprocess
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from fallbench.runner import SUMMARY_COLUMNS, EpisodeResult
+from fallbench.scenario import EpisodeSpec, Scenario
+
+PACKAGES = ("fallbench", "numpy", "pin", "pydantic", "mujoco", "pybullet", "dartpy", "placo",
+            "mcap")
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def package_versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return out
+
+
+def git_commit() -> dict[str, Any]:
+    here = Path(__file__).resolve().parent
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, timeout=5).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, timeout=5).stdout
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+    return {"commit": sha or None, "dirty": bool(dirty.strip()) if sha else None}
+
+
+def episode_config_hash(scenario: Scenario, spec: EpisodeSpec) -> str:
+    """What determines an episode's result; a rerun reuses an episode only if it matches."""
+    relevant = {
+        "robot": scenario.robot, "timestep_s": scenario.timestep_s,
+        "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
+        "seed": scenario.seed, "push_body": scenario.push.body,
+        "push_duration_s": scenario.push.duration_s,
+        "engine": scenario.engine.get(spec.simulator, {}),
+        "simulator": spec.simulator, "controller": spec.controller.model_dump(),
+        "push_N": spec.push_N, "angle_deg": spec.angle_deg,
+    }
+    blob = json.dumps(relevant, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+class ResultsDir:
+    def __init__(self, root: str | Path, scenario: Scenario):
+        self.root = Path(root)
+        self.scenario = scenario
+        self.episodes_dir = self.root / "episodes"
+        self.plots_dir = self.root / "plots"
+        self.episodes_dir.mkdir(parents=True, exist_ok=True)
+
+    def path(self, spec: EpisodeSpec, suffix: str) -> Path:
+        return self.episodes_dir / f"{spec.episode_id}{suffix}"
+
+    def is_done(self, spec: EpisodeSpec) -> bool:
+        path = self.path(spec, ".json")
+        if not path.is_file():
+            return False
+        try:
+            saved = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError):
+            return False
+        return saved.get("config_hash") == episode_config_hash(self.scenario, spec)
+
+    def write_run_json(self, simulator_reports: dict[str, dict], robot_info: dict) -> None:
+        info = {
+            "scenario": self.scenario.model_dump(mode="json"),
+            "versions": package_versions(),
+            "git": git_commit(),
+            "robot": robot_info,
+            "simulators": simulator_reports,
+            "platform": {"machine": platform.machine(), "system": platform.system(),
+                         "cpu_count": os.cpu_count()},
+        }
+        atomic_write_text(self.root / "run.json", json.dumps(info, indent=2, default=str))
+
+    def write_episode(self, result: EpisodeResult, *, urdf_path: Path | None,
+                      mcap: bool = True) -> None:
+        spec = result.spec
+        if result.record is not None and result.record.n:
+            result.record.save(self.path(spec, ".npz"))
+            if mcap and "link_pos_W" in result.record:
+                from fallbench.mcap_io import write_episode_mcap
+
+                write_episode_mcap(self.path(spec, ".mcap"), result.record, urdf_path)
+        payload = {
+            "row": result.row,
+            "per_link": [dataclasses.asdict(x) for x in result.per_link],
+            "config_hash": episode_config_hash(self.scenario, spec),
+        }
+        atomic_write_text(self.path(spec, ".json"), json.dumps(payload, indent=1))
+
+    def rows(self) -> list[dict]:
+        """Summary rows of every finished episode of this scenario, in scenario order."""
+        out = []
+        for spec in self.scenario.episodes():
+            path = self.path(spec, ".json")
+            if path.is_file():
+                out.append(json.loads(path.read_text())["row"])
+        return out
+
+    def write_summary(self) -> Path:
+        path = self.root / "summary.csv"
+        tmp = path.with_name(".summary.csv.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
+            writer.writeheader()
+            for row in self.rows():
+                writer.writerow({k: _fmt(row.get(k, "")) for k in SUMMARY_COLUMNS})
+        os.replace(tmp, path)
+        return path
+
+
+def _fmt(value: Any) -> Any:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return value
+
+
+def read_summary(path: str | Path) -> list[dict[str, str]]:
+    with Path(path).open(newline="") as f:
+        return list(csv.DictReader(f))

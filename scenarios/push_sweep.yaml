@@ -1,0 +1,17 @@
+# The Tripod Fall paper's training set (section III-A, Table I): 21 pushes of 0.1 s
+# from behind at the trunk's centre of mass, 240-360 N in 20 N steps, at 0/20/30 deg
+# (from the forward direction, clockwise seen from the top).
+name: push_sweep
+description: Paper's 21 training pushes on the full-size humanoid
+robot: fullsize
+simulators: [mujoco]
+controllers: [none, limp]
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
+  angles_deg: [0, 20, 30]
