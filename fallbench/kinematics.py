@@ -166,7 +166,8 @@ class Kinematics:
         pin.updateFramePlacements(self.model, self.data)
         fid = self.frame_ids[i]
         point_W = link_lowest_point(self, i)
-        twist = pin.getFrameVelocity(self.model, self.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        twist = pin.getFrameVelocity(self.model, self.data, fid,
+                                     pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         return twist.linear + np.cross(twist.angular, point_W - self.data.oMf[fid].translation)
 
     def record_q_v(self, rec, k: int) -> tuple[np.ndarray, np.ndarray]:

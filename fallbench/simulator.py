@@ -189,5 +189,5 @@ class Simulator(ABC):
         self._rec = None
         return {key: value[:n] for key, value in rec.items()}
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - optional hook, nothing to release by default
         """Release engine resources."""

@@ -70,10 +70,11 @@ def parse_urdf(path: str | Path) -> UrdfModel:
     joints = []
     for el in root.findall("joint"):
         limit = el.find("limit")
-        get = (lambda key, lim=limit: float(lim.get(key, 0.0)) if lim is not None else 0.0)
+        lim = {key: float(limit.get(key, 0.0)) if limit is not None else 0.0
+               for key in ("lower", "upper", "effort", "velocity")}
         joints.append(UrdfJoint(el.get("name"), el.get("type"), el.find("parent").get("link"),
-                                el.find("child").get("link"), get("lower"), get("upper"),
-                                get("effort"), get("velocity")))
+                                el.find("child").get("link"), lim["lower"], lim["upper"],
+                                lim["effort"], lim["velocity"]))
     return UrdfModel(root.get("name"), tuple(links), tuple(joints))
 
 
