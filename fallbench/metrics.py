@@ -11,7 +11,9 @@ Definitions (``dt`` = the recording's time step):
 
 - raw peak: the largest per-step normal force;
 - windowed peak: the largest ``WINDOW_S`` (10 ms) trailing moving average of the force;
-- impulse: the sum of force x dt;
+- impulse: the sum of force x dt over the ``IMPULSE_WINDOW_S`` (50 ms) after the link's
+  first impact contact, so that lying on the floor afterwards does not count; the
+  episode-long sum is kept as ``total_impulse_Ns`` per link;
 - impact velocity: the downward speed of the link's lowest collision point one step
   before its first impact contact;
 - kinetic energy: 0.5 m |v_CoM|^2 (as the paper plots it) and the full-body value;
@@ -31,6 +33,7 @@ from fallbench.recording import EpisodeRecord
 WINDOW_S = 0.010  # s, windowed-peak averaging window
 LIFTOFF_S = 0.005  # s, a foot without force this long has left the ground
 CONTACT_THRESHOLD_N = 1.0  # N, a force above this is a contact
+IMPULSE_WINDOW_S = 0.050  # s, impact impulse window after a link's first contact
 
 
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
@@ -66,6 +69,7 @@ class LinkImpact:
     peak_N: float
     peak_10ms_N: float
     impulse_Ns: float
+    total_impulse_Ns: float
     first_contact_s: float
     impact_velocity_mps: float
 
@@ -77,6 +81,7 @@ def link_impacts(rec: EpisodeRecord, start: int, support: list[int], kin=None
     forces = impact_forces(rec["contact_force_N"][start:], support, dt)
     windowed = moving_average(forces, int(round(WINDOW_S / dt)))
     t = rec.time_s[start:]
+    impulse_steps = int(round(IMPULSE_WINDOW_S / dt))
     out = []
     for i, link in enumerate(rec.link_names):
         hit = np.flatnonzero(forces[:, i] > CONTACT_THRESHOLD_N)
@@ -87,8 +92,10 @@ def link_impacts(rec: EpisodeRecord, start: int, support: list[int], kin=None
         if kin is not None:
             q, v = kin.record_q_v(rec, max(start + k0 - 1, 0))
             velocity = float(-kin.lowest_point_velocity_W(q, v, link)[2])
+        impulse_Ns = forces[k0:k0 + impulse_steps, i].sum() * dt
         out.append(LinkImpact(link, float(forces[:, i].max()), float(windowed[:, i].max()),
-                              float(forces[:, i].sum() * dt), float(t[k0]), velocity))
+                              float(impulse_Ns), float(forces[:, i].sum() * dt), float(t[k0]),
+                              velocity))
     return out
 
 

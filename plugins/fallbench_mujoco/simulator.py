@@ -17,9 +17,17 @@ from typing import Any, Literal
 import mujoco
 import numpy as np
 from pydantic import Field
+from scipy.spatial.transform import Rotation
 
 from fallbench.robot import Robot
-from fallbench.simulator import JointCommand, SimSettings, Simulator, State
+from fallbench.simulator import (
+    MAX_JOINT_SPEED_RADPS,
+    MAX_LINEAR_SPEED_MPS,
+    JointCommand,
+    SimSettings,
+    Simulator,
+    State,
+)
 
 
 class MujocoSettings(SimSettings):
@@ -103,7 +111,8 @@ class MujocoSimulator(Simulator):
         self._vadr = np.array([m.jnt_dofadr[j] for j in jids])
         self._forces = np.zeros(len(self.link_names))
         self._forces_stale = True
-        self._raw: dict[str, np.ndarray] | None = None
+        self._rec_n = 0  # rows of the open recording (0: not recording)
+        self._xfrc_log: list[tuple[int, int, float]] = []
 
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
@@ -120,18 +129,17 @@ class MujocoSimulator(Simulator):
         self._forces_stale = False
 
     def step(self) -> None:
-        mujoco.mj_step(self.model, self.data)
+        m, d = self.model, self.data
+        mujoco.mj_step(m, d)
         self._forces_stale = True
-        raw = self._raw
-        if raw is not None:
-            k = self._rec_k
-            if k < len(raw["time_s"]):
-                d = self.data
-                raw["time_s"][k] = d.time
-                raw["qpos"][k] = d.qpos
-                raw["qvel"][k] = d.qvel
-                raw["contact_force_N"][k] = self.contact_normal_forces()
-                self._rec_k = k + 1
+        k = self._rec_k
+        if k < self._rec_n:  # recording: raw engine arrays, converted once at the end
+            mujoco.mj_rnePostConstraint(m, d)  # fills cfrc_ext for this step's contacts
+            self._raw_t[k] = d.time
+            self._raw_qpos[k] = d.qpos
+            self._raw_qvel[k] = d.qvel
+            self._raw_fz[k] = d.cfrc_ext[:, 5]
+            self._rec_k = k + 1
 
     @property
     def time_s(self) -> float:
@@ -142,6 +150,8 @@ class MujocoSimulator(Simulator):
         body = self.model.body(link).id
         self.data.xfrc_applied[body, :3] = 0.0 if force_W is None else force_W
         self.data.xfrc_applied[body, 3:] = 0.0
+        if self._rec_n:  # cfrc_ext includes xfrc_applied: remember it to take it out
+            self._xfrc_log.append((self._rec_k, body, float(self.data.xfrc_applied[body, 2])))
 
     def apply(self, command: JointCommand) -> None:
         m, d = self.model, self.data
@@ -196,9 +206,15 @@ class MujocoSimulator(Simulator):
         d = self.data
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
             return "MuJoCo reported bad accelerations (mjWARN_BADQACC) and reset the state"
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        base_speed = np.abs(d.qvel[:3]).max()
+        joint_speed = np.abs(d.qvel[6:]).max(initial=0.0)
+        if not np.isfinite(base_speed + joint_speed):
             return "non-finite state"
-        return super().diverged()
+        if base_speed > MAX_LINEAR_SPEED_MPS:
+            return "base speed above 100 m/s"
+        if joint_speed > MAX_JOINT_SPEED_RADPS:
+            return "joint speed above 1000 rad/s"
+        return None
 
     def report(self) -> dict[str, Any]:
         s = self.settings
@@ -222,32 +238,32 @@ class MujocoSimulator(Simulator):
     # Recording: raw engine arrays per step, converted once at the end. -------------
     def start_recording(self, n_steps: int) -> None:
         m = self.model
-        self._raw = {
-            "time_s": np.full(n_steps, np.nan),
-            "qpos": np.full((n_steps, m.nq), np.nan),
-            "qvel": np.full((n_steps, m.nv), np.nan),
-            "contact_force_N": np.full((n_steps, len(self.link_names)), np.nan),
-        }
-        self._rec_k = 0
+        self._raw_t = np.full(n_steps, np.nan)
+        self._raw_qpos = np.full((n_steps, m.nq), np.nan)
+        self._raw_qvel = np.full((n_steps, m.nv), np.nan)
+        self._raw_fz = np.full((n_steps, m.nbody), np.nan)
+        self._xfrc_log = [(0, b, float(self.data.xfrc_applied[b, 2])) for b in range(m.nbody)
+                          if self.data.xfrc_applied[b, 2]]
+        self._rec_k, self._rec_n = 0, n_steps
 
     def stop_recording(self) -> dict[str, np.ndarray]:
-        raw, n = self._raw, self._rec_k
-        self._raw = None
-        if raw is None:
-            return {}
-        qpos, qvel = raw["qpos"][:n], raw["qvel"][:n]
+        n = self._rec_k
+        self._rec_k = self._rec_n = 0
+        qpos, qvel = self._raw_qpos[:n], self._raw_qvel[:n]
+        # cfrc_ext z = contact normal force + the vertical part of xfrc_applied.
+        fz_applied = np.zeros((n, self.model.nbody))
+        for k, body, fz in self._xfrc_log:
+            fz_applied[k:, body] = fz
+        forces = (self._raw_fz[:n] - fz_applied)[:, self._body_ids]
         quat_wxyz = qpos[:, 3:7]
-        rot = np.empty((n, 9))
-        for k in range(n):
-            mujoco.mju_quat2Mat(rot[k], quat_wxyz[k])
-        angvel_W = np.einsum("kij,kj->ki", rot.reshape(n, 3, 3), qvel[:, 3:6])
+        R_W_base = Rotation.from_quat(quat_wxyz, scalar_first=True).as_matrix()
         return {
-            "time_s": raw["time_s"][:n],
-            "base_pos_W": qpos[:, :3],
+            "time_s": self._raw_t[:n].copy(),
+            "base_pos_W": qpos[:, :3].copy(),
             "base_quat_xyzw": np.concatenate([quat_wxyz[:, 1:], quat_wxyz[:, :1]], axis=1),
-            "base_linvel_W": qvel[:, :3],
-            "base_angvel_W": angvel_W,
+            "base_linvel_W": qvel[:, :3].copy(),  # free joint: world-frame linear velocity
+            "base_angvel_W": np.einsum("kij,kj->ki", R_W_base, qvel[:, 3:6]),  # body-local
             "joint_pos_rad": qpos[:, self._qadr],
             "joint_vel_radps": qvel[:, self._vadr],
-            "contact_force_N": raw["contact_force_N"][:n],
+            "contact_force_N": forces,
         }

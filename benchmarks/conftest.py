@@ -1,0 +1,22 @@
+"""Print speed ratios against the bare engine loop at the end of a benchmark run."""
+
+from __future__ import annotations
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    session = getattr(config, "_benchmarksession", None)
+    if session is None or not session.benchmarks:
+        return
+    groups: dict[str, dict[str, float]] = {}
+    for bench in session.benchmarks:
+        if bench.stats is None:
+            continue
+        groups.setdefault(bench.group or "", {})[bench.name] = bench.stats.median
+    tr = terminalreporter
+    tr.write_sep("-", "speed relative to the bare engine loop (median times, same run)")
+    for group, medians in sorted(groups.items()):
+        bare = next((t for name, t in medians.items() if "bare" in name), None)
+        if not bare:
+            continue
+        for name, t in sorted(medians.items(), key=lambda kv: kv[1]):
+            tr.write_line(f"{group:24s} {name:48s} {t * 1e3:9.1f} ms  speed {bare / t:5.2f}x")
