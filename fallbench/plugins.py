@@ -29,6 +29,8 @@ ENV_VAR = "FALLBENCH_PLUGINS"
 KINDS = ("simulator", "robot", "controller", "learner")
 BUILTIN_PLUGINS = {
     "mujoco": "fallbench_mujoco",
+    "pybullet": "fallbench_pybullet",
+    "dart": "fallbench_dart",
     "controllers": "fallbench_controllers",
     "robots": "fallbench_robots",
 }

@@ -11,7 +11,7 @@ import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
 from pydantic import (
@@ -19,12 +19,14 @@ from pydantic import (
     ConfigDict,
     Field,
     NonNegativeInt,
-    PositiveFloat,
     ValidationError,
     field_validator,
 )
 
 from fallbench.errors import InputError, MissingDependencyError, PluginError
+
+#: A finite number > 0 (pydantic's PositiveFloat lets ``.inf`` through).
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
 
 class ControllerSpec(BaseModel):
@@ -131,6 +133,8 @@ def _loc(loc: tuple) -> str:
 def format_validation_error(source: str, exc: ValidationError, prefix: str = "") -> InputError:
     lines = []
     for err in exc.errors():
+        if err["loc"][-1:] == ("str",) and isinstance(err.get("input"), dict):
+            continue  # a mapping was meant as the model branch of a `str | Model` union
         loc = _loc(tuple(err["loc"]))
         field = f"{prefix}.{loc}" if prefix and loc != "-" else (prefix or loc)
         msg = err["msg"]
@@ -157,6 +161,8 @@ def load_scenario(path: str | Path, *, check_plugins: bool = True) -> Scenario:
         text = path.read_text()
     except FileNotFoundError:
         raise InputError.at(source, "-", "file not found") from None
+    except UnicodeDecodeError as exc:
+        raise InputError.at(source, "-", f"not a UTF-8 text file ({exc.reason})") from None
     except OSError as exc:
         raise InputError.at(source, "-", f"cannot read file ({exc.strerror})") from None
     try:

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fallbench_robots import fullsize
 from mcap.reader import make_reader
 
 from fallbench.mcap_io import read_mcap, write_episode_mcap
 from fallbench.recording import EpisodeRecord
+from fallbench_robots import fullsize
 
 DT_S = 0.001
 N_STEPS = 3500

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fallbench_robots import fullsize
 
 from fallbench.plots import plot_energies, plot_forces, plot_pe_ke
 from fallbench.recording import EpisodeRecord
+from fallbench_robots import fullsize
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

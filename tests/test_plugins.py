@@ -1,0 +1,275 @@
+"""Plugin discovery, registries, FALLBENCH_PLUGINS and the `fallbench plugins` command."""
+
+from __future__ import annotations
+
+import inspect
+import re
+from pathlib import Path
+
+import numpy as np
+import pluggy
+import pytest
+
+import fallbench
+from fallbench import hookspecs
+from fallbench.cli import main
+from fallbench.controller import Controller, ControllerParams
+from fallbench.errors import MissingDependencyError, PluginError
+from fallbench.learner import Learner
+from fallbench.plugins import ENV_VAR, PluginManager, reset_plugin_manager
+from fallbench.robot import Robot
+from fallbench.simulator import JointCommand
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(autouse=True)
+def clean(monkeypatch):
+    """No FALLBENCH_PLUGINS from the caller's shell; the default manager before and after."""
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    reset_plugin_manager()
+    yield
+    reset_plugin_manager()
+
+
+# Third-party plugins defined here -------------------------------------------------
+class CrouchParams(ControllerParams):
+    knee_rad: float = 1.0
+
+
+class Crouch(Controller):
+    name = "test_crouch"
+    Params = CrouchParams
+
+    def trigger(self, t_s, sim):
+        super().trigger(t_s, sim)
+        q = self.q_stand.copy()
+        q[self.robot.joint_names.index("l_knee")] = self.params.knee_rad
+        return JointCommand(q, self.kp, self.kd)
+
+    def command(self, t_s, sim):
+        return None
+
+
+class RandomSearch(Learner):
+    name = "test_random"
+
+    def ask(self):
+        return self.x0 + self.rng.normal(size=self.x0.shape)
+
+    def tell(self, x, cost):
+        if cost < getattr(self, "_best", (None, np.inf))[1]:
+            self._best = (x, cost)
+
+    def best(self):
+        return self._best
+
+
+class ThirdParty:
+    """A plugin object with one hook implementation per hook."""
+
+    @fallbench.hookimpl
+    def register_controllers(self, register):
+        register("test_crouch", Crouch, description="bends a knee")
+
+    @fallbench.hookimpl
+    def register_learners(self, register):
+        register("test_random", RandomSearch)
+
+    @fallbench.hookimpl
+    def register_robots(self, register):
+        register("test_robot", "fallbench_robots:fullsize")
+
+    @fallbench.hookimpl
+    def register_simulators(self, register):
+        register("test_ghost", "fallbench_no_such_engine:Sim",
+                 requires=("fallbench_no_such_engine",), install_hint="pip install ghost-engine")
+
+
+# Built-ins ---------------------------------------------------------------------------
+def test_builtins_come_from_entry_points():
+    pm = PluginManager()
+    providers = {(e.kind, e.name): e.provider for e in pm.entries()}
+    assert providers[("simulator", "mujoco")] == "mujoco"
+    assert providers[("robot", "fullsize")] == "robots"
+    assert providers[("controller", "none")] == "controllers"
+    assert providers[("controller", "limp")] == "controllers"
+    names = {name for name, _ in pm.pm.list_name_plugin()}
+    assert {"mujoco", "controllers", "robots"} <= names
+
+
+def test_builtin_mujoco_is_lazy_and_declares_its_engine():
+    entry = PluginManager().registry("simulator").get("mujoco")
+    assert isinstance(entry.factory, str)
+    assert entry.requires == ("mujoco",)
+    assert "fallbench[mujoco]" in entry.install_hint
+
+
+def test_builtin_robot_loads():
+    robot = PluginManager().robot("fullsize")()
+    assert isinstance(robot, Robot)
+    assert robot.name == "fullsize"
+
+
+# Third-party plugins -------------------------------------------------------------------
+def test_third_party_plugin_registers_every_kind():
+    pm = PluginManager(plugins=[ThirdParty()])
+    ctrl = pm.registry("controller").get("test_crouch")
+    assert ctrl.provider not in ("controllers", "mujoco", "robots")
+    assert ctrl.description == "bends a knee"
+    assert pm.registry("controller").names() == ["limp", "none", "test_crouch"]
+
+    robot = pm.robot("fullsize")()
+    controller = pm.controller("test_crouch")(robot, {"knee_rad": 1.3})
+    assert isinstance(controller, Crouch)
+    assert controller.params.knee_rad == 1.3
+    cmd = controller.trigger(0.5, sim=None)
+    assert cmd.q_des_rad[robot.joint_names.index("l_knee")] == 1.3
+    assert controller.triggered_at_s == 0.5
+
+    learner = pm.learner("test_random")(np.zeros(3), seed=1)
+    x = learner.ask()
+    learner.tell(x, 2.0)
+    assert learner.best()[1] == 2.0
+
+    assert pm.robot("test_robot")().name == "fullsize"
+    assert not pm.registry("simulator").get("test_ghost").available
+
+
+def test_plugin_controller_params_are_validated():
+    pm = PluginManager(plugins=[ThirdParty()])
+    robot = pm.robot("fullsize")()
+    with pytest.raises(ValueError):
+        pm.controller("test_crouch")(robot, {"knee_deg": 60})
+
+
+def test_duplicate_name_names_both_providers():
+    class Clash:
+        __name__ = "clash_plugin"
+
+        @fallbench.hookimpl
+        def register_controllers(self, register):
+            register("limp", Crouch)
+
+    with pytest.raises(PluginError) as info:
+        PluginManager(plugins=[Clash()])
+    message = str(info.value)
+    assert "'limp'" in message
+    assert "clash_plugin" in message
+    assert "controllers" in message
+
+
+def test_unknown_name_suggests_the_close_one():
+    pm = PluginManager()
+    with pytest.raises(PluginError, match="did you mean 'limp'"):
+        pm.controller("limb")
+    with pytest.raises(PluginError, match="did you mean 'mujoco'"):
+        pm.registry("simulator").get("mujocoo")
+    with pytest.raises(PluginError, match="known: "):
+        pm.robot("zzzzzzzz")
+
+
+def test_misspelled_hook_implementation_is_rejected():
+    class Typo:
+        @fallbench.hookimpl
+        def register_controller(self, register):  # singular: no such hook
+            register("typo", Crouch)
+
+    with pytest.raises(pluggy.PluginValidationError, match="register_controller"):
+        PluginManager(plugins=[Typo()])
+
+
+@pytest.mark.parametrize("factory", [42, "no_colon_here", None])
+def test_bad_factory_is_rejected(factory):
+    class BadFactory:
+        @fallbench.hookimpl
+        def register_controllers(self, register):
+            register("bad", factory)
+
+    with pytest.raises(PluginError, match="factory"):
+        PluginManager(plugins=[BadFactory()])
+
+
+def test_bad_name_is_rejected():
+    class BadName:
+        @fallbench.hookimpl
+        def register_controllers(self, register):
+            register("not a name", Crouch)
+
+    with pytest.raises(PluginError, match="identifier"):
+        PluginManager(plugins=[BadName()])
+
+
+def test_missing_requirement_is_listed_unavailable_and_load_gives_the_hint():
+    pm = PluginManager(plugins=[ThirdParty()])
+    entry = pm.registry("simulator").get("test_ghost")
+    assert entry in pm.entries()
+    assert entry.available is False
+    assert entry.missing == ["fallbench_no_such_engine"]
+    with pytest.raises(MissingDependencyError, match="pip install ghost-engine"):
+        entry.load()
+    with pytest.raises(MissingDependencyError, match="pip install ghost-engine"):
+        pm.simulator("test_ghost")
+
+
+# FALLBENCH_PLUGINS -----------------------------------------------------------------------
+def test_empty_env_var_loads_no_plugins(monkeypatch):
+    monkeypatch.setenv(ENV_VAR, "")
+    pm = PluginManager()
+    assert pm.entries() == []
+    assert pm.pm.get_plugins() == set()
+
+
+def test_env_var_selects_plugins(monkeypatch):
+    monkeypatch.setenv(ENV_VAR, "controllers")
+    pm = PluginManager()
+    assert {e.provider for e in pm.entries()} == {"controllers"}
+    assert pm.registry("controller").names() == ["limp", "none"]
+    assert pm.registry("simulator").names() == []
+    assert pm.registry("robot").names() == []
+
+
+def test_env_var_list_with_spaces(monkeypatch):
+    monkeypatch.setenv(ENV_VAR, " robots , mujoco ")
+    pm = PluginManager()
+    assert {e.provider for e in pm.entries()} == {"robots", "mujoco"}
+
+
+def test_explicit_plugins_load_despite_env_var(monkeypatch):
+    monkeypatch.setenv(ENV_VAR, "")
+    pm = PluginManager(plugins=[ThirdParty()])
+    assert pm.registry("controller").names() == ["test_crouch"]
+
+
+# The CLI -------------------------------------------------------------------------------
+def test_plugins_command_lists_the_builtins(capsys):
+    assert main(["plugins"]) == 0
+    out = capsys.readouterr().out
+    for name in ("mujoco", "fullsize", "none", "limp"):
+        assert name in out
+
+
+def test_plugins_command_shows_the_install_hint_of_unavailable_parts(capsys):
+    reset_plugin_manager(PluginManager(plugins=[ThirdParty()]))
+    assert main(["plugins"]) == 0
+    out = capsys.readouterr().out
+    assert "test_ghost" in out
+    assert "ghost-engine" in out
+
+
+# Every hook is tested here and documented ------------------------------------------------
+def hook_names() -> list[str]:
+    marker = f"{fallbench.PROJECT_NAME}_spec"
+    return [name for name, obj in inspect.getmembers(hookspecs, inspect.isfunction)
+            if hasattr(obj, marker)]
+
+
+def test_every_hook_is_tested_and_documented():
+    names = hook_names()
+    assert set(names) == {"register_simulators", "register_robots", "register_controllers",
+                          "register_learners"}
+    docs = (ROOT / "docs" / "plugins.md").read_text()
+    source = Path(__file__).read_text()
+    for name in names:
+        assert re.search(rf"^#+ `{name}`", docs, re.M), f"docs/plugins.md: no section {name}"
+        assert f"def {name}(" in source, f"tests/test_plugins.py never implements {name}"
