@@ -74,8 +74,15 @@ def cmd_show(args) -> int:
     path = Path(args.results) / "summary.csv"
     if not path.is_file():
         raise InputError.at(str(args.results), "-", "no summary.csv here (run `fallbench run`)")
+    rows = read_summary(path)
+    if getattr(args, "markdown", False):
+        print("| " + " | ".join(title for _, title in SHOW_COLUMNS) + " |")
+        print("|" + "---|" * len(SHOW_COLUMNS))
+        for row in rows:
+            print("| " + " | ".join(_num(row.get(key, "")) for key, _ in SHOW_COLUMNS) + " |")
+        return EXIT_OK
     table = Table(*[title for _, title in SHOW_COLUMNS], title=str(path))
-    for row in read_summary(path):
+    for row in rows:
         table.add_row(*[_num(row.get(key, "")) for key, _ in SHOW_COLUMNS])
     out.print(table)
     return EXIT_OK
@@ -145,6 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plugins)
     p = sub.add_parser("show", help="print the summary of a results folder")
     p.add_argument("results")
+    p.add_argument("--markdown", action="store_true", help="print a Markdown table")
     p.set_defaults(func=cmd_show)
     p = sub.add_parser("schema", help="print the scenario JSON schema")
     p.set_defaults(func=cmd_schema)

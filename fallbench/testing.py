@@ -1,0 +1,186 @@
+"""A conformance suite for simulator backends, public so plugin authors can run it.
+
+``check_simulator(make_sim, robot)`` runs each check below on a fresh simulator made by
+``make_sim(robot, timestep_s)`` and returns one :class:`Check` per item; the
+``assert_conformant`` wrapper raises with every failure listed. In a test::
+
+    from fallbench.testing import assert_conformant
+    assert_conformant(MySimulator, robot)
+
+Checks (limits in the :data:`LIMITS` table):
+
+- ``mass``: the engine's total mass equals the URDF mass;
+- ``standing_com``: the engine's standing CoM equals pinocchio's on the same posture;
+- ``support_force``: at rest, the summed foot normal force equals m g;
+- ``standing_drift``: 5 s with the standing PD and no push moves the CoM less than 1 cm;
+- ``finite``: no non-finite values in a recorded episode;
+- ``deterministic``: the same inputs twice give identical recordings;
+- ``drop_impulse``: dropped 5 cm onto its feet, the contact impulse over the landing
+  balances the momentum change (impulse - m g T = m dv) to within 5% of m v_impact;
+- ``timestep``: the time step given is the time step used and reported.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from fallbench.controller import Controller
+from fallbench.kinematics import GRAVITY_MPS2, Kinematics
+from fallbench.robot import Robot
+from fallbench.simulator import Simulator
+
+LIMITS = {
+    "mass_rel": 1e-3,  # 0.1 %
+    "standing_com_m": 0.002,  # 2 mm
+    "support_force_rel": 0.01,  # 1 %
+    "standing_drift_m": 0.01,  # 1 cm
+    "drop_impulse_rel": 0.05,  # 5 % of m v_impact
+}
+DROP_HEIGHT_M = 0.05  # m, feet above the floor at release
+TIMESTEP_S = 0.001  # s
+
+
+@dataclass
+class Check:
+    name: str
+    passed: bool
+    value: float
+    limit: float
+    detail: str = ""
+
+    def __str__(self) -> str:
+        mark = "ok  " if self.passed else "FAIL"
+        return f"{mark} {self.name}: {self.value:.6g} (limit {self.limit:.6g}) {self.detail}"
+
+
+class _Hold(Controller):
+    """Hold the standing posture with the robot's gains (no plugin lookup needed)."""
+
+    def command(self, t_s, sim):
+        return None
+
+
+def _stand(sim: Simulator, robot: Robot, base_height_m: float) -> None:
+    sim.reset(base_height_m)
+    sim.apply(_Hold(robot).reset(sim))
+
+
+def _com_W(kin: Kinematics, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+    import pinocchio as pin
+
+    st = sim.state()
+    quat = st.base_quat_xyzw / np.linalg.norm(st.base_quat_xyzw)
+    q = kin.q(st.base_pos_W, quat, st.joint_pos_rad)
+    v = kin.v(quat, st.base_linvel_W, st.base_angvel_W, st.joint_vel_radps)
+    com = pin.centerOfMass(kin.model, kin.data, q, v)
+    return com.copy(), kin.data.vcom[0].copy()
+
+
+def _episode(sim: Simulator, robot: Robot, base_height_m: float, n_steps: int,
+             push_N: float = 300.0) -> dict[str, np.ndarray]:
+    _stand(sim, robot, base_height_m)
+    sim.start_recording(n_steps)
+    trunk = robot.link("trunk")
+    for k in range(n_steps):
+        if k == 100:
+            sim.set_external_force(trunk, np.array([push_N, 0.0, 0.0]))
+        elif k == 200:
+            sim.set_external_force(trunk, None)
+        sim.step()
+    return sim.stop_recording()
+
+
+def check_simulator(make_sim: Callable[[Robot, float], Simulator], robot: Robot,
+                    timestep_s: float = TIMESTEP_S) -> list[Check]:
+    kin = Kinematics(robot)
+    base_h = kin.standing_base_height()
+    m = kin.mass_kg
+    weight_N = m * GRAVITY_MPS2
+    feet = [robot.link_names.index(robot.link(r)) for r in ("left_foot", "right_foot")]
+    checks: list[Check] = []
+
+    sim = make_sim(robot, timestep_s)
+    rel = abs(sim.total_mass_kg() - robot.total_mass_kg) / robot.total_mass_kg
+    checks.append(Check("mass", rel <= LIMITS["mass_rel"], rel, LIMITS["mass_rel"],
+                        f"engine {sim.total_mass_kg():.4f} kg, URDF {robot.total_mass_kg} kg"))
+
+    _stand(sim, robot, base_h)
+    err = float(np.linalg.norm(sim.com_pos_W() - kin.com(kin.standing_q())))
+    checks.append(Check("standing_com", err <= LIMITS["standing_com_m"], err,
+                        LIMITS["standing_com_m"], "engine CoM vs pinocchio, m"))
+
+    com0 = sim.com_pos_W()
+    n_stand = int(round(5.0 / timestep_s))
+    support = []
+    for k in range(n_stand):
+        sim.step()
+        if k >= n_stand - int(round(0.5 / timestep_s)):
+            support.append(sim.contact_normal_forces()[feet].sum())
+    rel = abs(np.mean(support) - weight_N) / weight_N
+    checks.append(Check("support_force", rel <= LIMITS["support_force_rel"], rel,
+                        LIMITS["support_force_rel"], f"{np.mean(support):.2f} N vs m g "
+                        f"{weight_N:.2f} N"))
+    drift = float(np.linalg.norm((sim.com_pos_W() - com0)[:2]))
+    checks.append(Check("standing_drift", drift <= LIMITS["standing_drift_m"], drift,
+                        LIMITS["standing_drift_m"], "horizontal CoM drift over 5 s, m"))
+    t_expected = n_stand * timestep_s
+    dt_used = float(sim.report().get("timestep_s", float("nan")))
+    ok = abs(sim.time_s - t_expected) < 1e-6 and dt_used == timestep_s
+    checks.append(Check("timestep", ok, dt_used, timestep_s,
+                        f"reported {dt_used}, simulated {sim.time_s:.6f} s in {n_stand} steps"))
+
+    n_ep = int(round(1.0 / timestep_s))
+    first = _episode(sim, robot, base_h, n_ep)
+    finite = all(np.all(np.isfinite(v)) for v in first.values())
+    checks.append(Check("finite", finite, float(finite), 1.0, "recorded 1 s with a 300 N push"))
+    second = _episode(make_sim(robot, timestep_s), robot, base_h, n_ep)
+    same = first.keys() == second.keys() and all(
+        np.array_equal(first[k], second[k], equal_nan=True) for k in first)
+    again = _episode(sim, robot, base_h, n_ep)  # the same instance, after a reset
+    same_reset = all(np.array_equal(first[k], again[k], equal_nan=True) for k in first)
+    checks.append(Check("deterministic", same and same_reset, float(same and same_reset), 1.0,
+                        f"fresh instance identical: {same}; after reset identical: "
+                        f"{same_reset}"))
+
+    checks.append(_drop_check(sim, robot, kin, base_h, m, timestep_s))
+    return checks
+
+
+def _drop_check(sim, robot, kin, base_h, m, dt) -> Check:
+    """Momentum balance of a 5 cm drop onto the feet: sum F dt - m g T = m (v_T - v_0)."""
+    _stand(sim, robot, base_h + DROP_HEIGHT_M)
+    _, v_prev = _com_W(kin, sim)
+    v_impact = None
+    impulse, steps_after, window = 0.0, 0, int(round(0.3 / dt))
+    for _ in range(int(round(1.0 / dt))):
+        sim.step()
+        f = float(sim.contact_normal_forces().sum())
+        if v_impact is None and f > 1.0:
+            v_impact = v_prev[2]
+        _, v_now = _com_W(kin, sim)
+        if v_impact is not None:
+            impulse += f * dt
+            steps_after += 1
+            if steps_after == window:
+                break
+        v_prev = v_now
+    if v_impact is None:
+        return Check("drop_impulse", False, float("nan"), LIMITS["drop_impulse_rel"],
+                     "the robot never touched the floor")
+    T = steps_after * dt
+    expected = m * (v_now[2] - v_impact) + m * GRAVITY_MPS2 * T
+    rel = abs(impulse - expected) / (m * abs(v_impact))
+    return Check("drop_impulse", rel <= LIMITS["drop_impulse_rel"], rel,
+                 LIMITS["drop_impulse_rel"],
+                 f"impulse {impulse:.2f} N s vs m dv + m g T = {expected:.2f} N s "
+                 f"(m v_impact = {m * abs(v_impact):.2f} N s)")
+
+
+def assert_conformant(make_sim: Callable[[Robot, float], Simulator], robot: Robot) -> None:
+    checks = check_simulator(make_sim, robot)
+    failed = [c for c in checks if not c.passed]
+    if failed:
+        raise AssertionError("simulator is not conformant:\n" + "\n".join(map(str, checks)))
