@@ -29,6 +29,8 @@ from typing import Any
 from fallbench.runner import SUMMARY_COLUMNS, EpisodeResult
 from fallbench.scenario import EpisodeSpec, Scenario
 
+#: Bump when the metrics or the episode files change meaning: old episodes then rerun.
+RESULTS_FORMAT = 2
 PACKAGES = ("fallbench", "numpy", "pin", "pydantic", "mujoco", "pybullet", "dartpy", "placo",
             "mcap")
 
@@ -71,6 +73,7 @@ def episode_config_hash(scenario: Scenario, spec: EpisodeSpec) -> str:
         "engine": scenario.engine.get(spec.simulator, {}),
         "simulator": spec.simulator, "controller": spec.controller.model_dump(),
         "push_N": spec.push_N, "angle_deg": spec.angle_deg,
+        "results_format": RESULTS_FORMAT,
     }
     blob = json.dumps(relevant, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
