@@ -97,7 +97,9 @@ def cmd_run(args) -> int:
     scenario = load_scenario(args.scenario)
     results = ResultsDir(args.out or Path("results") / scenario.name, scenario)
     runner = EpisodeRunner(scenario)
-    reports = {name: runner.simulator(name).report() for name in scenario.simulators}
+    study = len(scenario.timesteps_s) > 1  # keys "mujoco" or, in a study, "mujoco@0.001s"
+    reports = {f"{name}@{dt:g}s" if study else name: runner.simulator(name, dt).report()
+               for name in scenario.simulators for dt in scenario.timesteps_s}
     robot = runner.robot
     results.write_run_json(reports, {"name": robot.name, "urdf": str(robot.urdf_path),
                                      "mass_kg": runner.kin.mass_kg,

@@ -66,7 +66,7 @@ def git_commit() -> dict[str, Any]:
 def episode_config_hash(scenario: Scenario, spec: EpisodeSpec) -> str:
     """What determines an episode's result; a rerun reuses an episode only if it matches."""
     relevant = {
-        "robot": scenario.robot, "timestep_s": scenario.timestep_s,
+        "robot": scenario.robot, "timestep_s": spec.timestep_s,
         "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
         "seed": scenario.seed, "push_body": scenario.push.body,
         "push_duration_s": scenario.push.duration_s,

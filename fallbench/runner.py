@@ -51,14 +51,15 @@ class EpisodeRunner:
         self.robot: Robot = self.pm.robot(scenario.robot)()
         self.kin = Kinematics(self.robot)
         self.base_height_m = self.kin.standing_base_height()
-        self._sims: dict[str, Simulator] = {}
+        self._sims: dict[tuple[str, float], Simulator] = {}
 
-    def simulator(self, name: str) -> Simulator:
-        if name not in self._sims:
+    def simulator(self, name: str, timestep_s: float | None = None) -> Simulator:
+        """The (reused) simulator ``name`` at ``timestep_s`` (default: the first one)."""
+        dt = self.scenario.timesteps_s[0] if timestep_s is None else timestep_s
+        if (name, dt) not in self._sims:
             cls = self.pm.simulator(name)
-            self._sims[name] = cls(self.robot, self.scenario.timestep_s,
-                                   self.scenario.engine.get(name, {}))
-        return self._sims[name]
+            self._sims[name, dt] = cls(self.robot, dt, self.scenario.engine.get(name, {}))
+        return self._sims[name, dt]
 
     def controller(self, spec) -> Controller:
         return self.pm.controller(spec.name)(self.robot, spec.params)
@@ -68,11 +69,11 @@ class EpisodeRunner:
         row = {
             "episode_id": spec.episode_id, "simulator": spec.simulator, "robot": self.robot.name,
             "controller": spec.controller.display, "push_N": spec.push_N,
-            "angle_deg": spec.angle_deg, "timestep_s": self.scenario.timestep_s, "error": "",
+            "angle_deg": spec.angle_deg, "timestep_s": spec.timestep_s, "error": "",
         }
         record = None
         try:
-            sim = self.simulator(spec.simulator)
+            sim = self.simulator(spec.simulator, spec.timestep_s)
             controller = self.controller(spec.controller)
             record, status, error = self._simulate(sim, controller, spec)
         except Exception as exc:  # noqa: BLE001 - one broken episode must not stop a sweep

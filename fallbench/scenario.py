@@ -72,7 +72,8 @@ class Scenario(BaseModel):
     robot: str
     simulators: list[str] = Field(min_length=1)
     controllers: list[str | ControllerSpec] = Field(min_length=1)
-    timestep_s: PositiveFloat = Field(description="physics time step")
+    timestep_s: PositiveFloat | list[PositiveFloat] = Field(
+        description="physics time step; a list runs every episode at each step (a study)")
     settle_s: PositiveFloat = Field(description="standing time before the push")
     duration_s: PositiveFloat = Field(description="simulated time from the push start")
     seed: NonNegativeInt = 0
@@ -90,17 +91,29 @@ class Scenario(BaseModel):
             raise ValueError(f"controller labels repeat ({', '.join(dup)}); give each a `label`")
         return entries
 
+    @field_validator("timestep_s")
+    @classmethod
+    def _timesteps(cls, value):
+        if isinstance(value, list) and (not value or len(set(value)) != len(value)):
+            raise ValueError("give at least one time step, each once")
+        return value
+
+    @property
+    def timesteps_s(self) -> list[float]:
+        return list(self.timestep_s) if isinstance(self.timestep_s, list) else [self.timestep_s]
+
     def controller_specs(self) -> list[ControllerSpec]:
         return [ControllerSpec(name=e) if isinstance(e, str) else e for e in self.controllers]
 
     def episodes(self) -> list[EpisodeSpec]:
         """Every (simulator, controller, push) combination, in a fixed order."""
+        study = isinstance(self.timestep_s, list)
         out = []
-        for sim, ctrl, mag, ang in itertools.product(
-            self.simulators, self.controller_specs(), self.push.magnitudes_N,
+        for sim, dt, ctrl, mag, ang in itertools.product(
+            self.simulators, self.timesteps_s, self.controller_specs(), self.push.magnitudes_N,
             self.push.angles_deg,
         ):
-            out.append(EpisodeSpec(sim, ctrl, float(mag), float(ang)))
+            out.append(EpisodeSpec(sim, ctrl, float(mag), float(ang), float(dt), study))
         return out
 
 
@@ -110,10 +123,13 @@ class EpisodeSpec:
     controller: ControllerSpec
     push_N: float
     angle_deg: float
+    timestep_s: float
+    in_timestep_study: bool = False
 
     @property
     def episode_id(self) -> str:
-        return (f"{self.simulator}__{self.controller.display}__"
+        dt = f"__dt{self.timestep_s * 1e3:g}ms" if self.in_timestep_study else ""
+        return (f"{self.simulator}{dt}__{self.controller.display}__"
                 f"{self.push_N:g}N_{self.angle_deg:g}deg")
 
 
@@ -123,8 +139,8 @@ def _loc(loc: tuple) -> str:
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in ("str", "ControllerSpec"):  # union branch names add nothing
-            continue
+        elif part in ("str", "ControllerSpec") or "[" in part or part.startswith("constrained"):
+            continue  # union branch names ("str", "list[constrained-float]") add nothing
         else:
             out += f".{part}" if out else str(part)
     return out or "-"
@@ -132,9 +148,16 @@ def _loc(loc: tuple) -> str:
 
 def format_validation_error(source: str, exc: ValidationError, prefix: str = "") -> InputError:
     lines = []
-    for err in exc.errors():
+    errors = exc.errors()
+    fields = [_loc(tuple(e["loc"])) for e in errors]
+    for err, field_name in zip(errors, fields):
         if err["loc"][-1:] == ("str",) and isinstance(err.get("input"), dict):
             continue  # a mapping was meant as the model branch of a `str | Model` union
+        others = [e for e, f in zip(errors, fields) if e is not err and (
+            f == field_name or f.startswith(field_name + "[") or f.startswith(field_name + "."))]
+        if err["type"].endswith("_type") and any(not e["type"].endswith("_type")
+                                                 for e in others):
+            continue  # the wrong-type report of the union branch the input was not meant for
         loc = _loc(tuple(err["loc"]))
         field = f"{prefix}.{loc}" if prefix and loc != "-" else (prefix or loc)
         msg = err["msg"]
