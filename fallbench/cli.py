@@ -139,6 +139,22 @@ def cmd_run(args) -> int:
     return EXIT_FAILURE if failures else EXIT_OK
 
 
+def cmd_compare(args) -> int:
+    from fallbench.compare import compare_report
+
+    path = Path(args.results)
+    if not (path / "summary.csv").is_file():
+        raise InputError.at(str(path), "-", "no summary.csv here (run `fallbench run`)")
+    written = compare_report(path)
+    if not written:
+        raise InputError.at(str(path), "simulators", (
+            "one engine and one time step: nothing to compare (list several simulators "
+            "or time steps in the scenario)"))
+    for p in written:
+        out.print(f"wrote {p}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fallbench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -156,6 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("results")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
     p.set_defaults(func=cmd_show)
+    p = sub.add_parser("compare", aliases=["report"],
+                       help="compare engines / time steps in a results folder")
+    p.add_argument("results")
+    p.set_defaults(func=cmd_compare)
     p = sub.add_parser("schema", help="print the scenario JSON schema")
     p.set_defaults(func=cmd_schema)
     return parser

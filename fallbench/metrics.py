@@ -128,6 +128,7 @@ def episode_metrics(rec: EpisodeRecord, robot, kin=None) -> dict:
         "peak_force_body": peak.link if peak else "",
         "peak_force_10ms_N": max((imp.peak_10ms_N for imp in impacts), default=0.0),
         "impulse_Ns": sum(imp.impulse_Ns for imp in impacts),
+        "impulse_non_foot_Ns": sum(imp.impulse_Ns for imp in non_foot),
         "max_impact_velocity_mps": max((imp.impact_velocity_mps for imp in impacts),
                                        default=0.0),
         "first_contact_body": non_foot[0].link if non_foot else "",

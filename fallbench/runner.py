@@ -22,7 +22,7 @@ DIVERGENCE_CHECK_STEPS = 20  # check for a blow-up every this many steps
 
 SUMMARY_COLUMNS = [
     "episode_id", "simulator", "robot", "controller", "push_N", "angle_deg", "status",
-    "peak_force_N", "peak_force_body", "peak_force_10ms_N", "impulse_Ns",
+    "peak_force_N", "peak_force_body", "peak_force_10ms_N", "impulse_Ns", "impulse_non_foot_Ns",
     "max_impact_velocity_mps", "first_contact_body", "first_contact_time_s", "contact_order",
     "peak_hand_force_N", "peak_hand_force_10ms_N", "peak_swing_foot_force_N",
     "peak_swing_foot_force_10ms_N", "max_kinetic_energy_J", "max_kinetic_energy_full_J",
