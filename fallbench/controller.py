@@ -36,6 +36,8 @@ class Controller(ABC):
             params = self.Params.model_validate(params or {})
         self.params = params
         self.triggered_at_s: float | None = None
+        #: What the controller decided (e.g. its step point), stored with the episode.
+        self.info: dict = {}
         joints = robot.joint_names
         self.kp = np.array([robot.gains(j).kp_Nm_per_rad for j in joints])
         self.kd = np.array([robot.gains(j).kd_Nms_per_rad for j in joints])

@@ -55,6 +55,12 @@ class Kinematics:
         v[self._v_idx] = joint_vel_radps
         return v
 
+    def q_v_of(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio q and v of a :class:`fallbench.simulator.State`."""
+        quat = state.base_quat_xyzw / np.linalg.norm(state.base_quat_xyzw)
+        return (self.q(state.base_pos_W, quat, state.joint_pos_rad),
+                self.v(quat, state.base_linvel_W, state.base_angvel_W, state.joint_vel_radps))
+
     def neutral_q(self, posture: dict[str, float], base_pos_W=(0.0, 0.0, 0.0)) -> np.ndarray:
         joints = [posture.get(j, 0.0) for j in self.robot.joint_names]
         return self.q(base_pos_W, (0.0, 0.0, 0.0, 1.0), joints)
@@ -177,3 +183,14 @@ class Kinematics:
         v = self.v(quat, rec["base_linvel_W"][k], rec["base_angvel_W"][k],
                    rec["joint_vel_radps"][k])
         return q, v
+
+
+_CACHE: dict = {}
+
+
+def kinematics_for(robot: Robot) -> Kinematics:
+    """A shared :class:`Kinematics` per robot URDF (building one takes a few ms)."""
+    key = str(robot.urdf_path)
+    if key not in _CACHE:
+        _CACHE[key] = Kinematics(robot)
+    return _CACHE[key]

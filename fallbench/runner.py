@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -27,7 +28,7 @@ SUMMARY_COLUMNS = [
     "peak_hand_force_N", "peak_hand_force_10ms_N", "peak_swing_foot_force_N",
     "peak_swing_foot_force_10ms_N", "max_kinetic_energy_J", "max_kinetic_energy_full_J",
     "initial_com_height_m", "min_com_height_m", "final_com_height_m", "min_potential_energy_J",
-    "peak_trunk_accel_mps2", "timestep_s", "wall_s", "error",
+    "peak_trunk_accel_mps2", "timestep_s", "wall_s", "error", "controller_info",
 ]
 
 
@@ -88,6 +89,8 @@ class EpisodeRunner:
             row.update(metrics)
         row["status"] = status
         row["error"] = error
+        if record is not None and record.meta.get("controller_info"):
+            row["controller_info"] = json.dumps(record.meta["controller_info"], sort_keys=True)
         row["wall_s"] = round(time.perf_counter() - wall0, 3)
         return EpisodeResult(spec, status, {c: row.get(c, "") for c in SUMMARY_COLUMNS},
                              record, per_link)
@@ -135,6 +138,7 @@ class EpisodeRunner:
             sim.check()
         except DivergenceError as exc:
             status, error = "diverged", str(exc)
+        meta["controller_info"] = dict(getattr(controller, "info", {}) or {})
         raw = sim.stop_recording()
         n = len(raw.get("time_s", ()))
         raw["push_force_W"] = push[:n]

@@ -11,3 +11,8 @@ def register_controllers(register) -> None:
              description="hold the standing posture with the robot's PD gains (no fall control)")
     register("limp", "fallbench_controllers.baselines:Limp",
              description="zero joint torque from the trigger on")
+    register("knee", "fallbench_controllers.baselines:KneeFall",
+             description="safe knee landing (Fujiwara et al. 2004): knees first, arms forward")
+    register("tripod", "fallbench_controllers.tripod:Tripod", requires=("placo",),
+             install_hint="pip install placo==0.10.2 pin==3.8.0",
+             description="step, stretch both arms, land on two hands (Yun & Goswami)")

@@ -1,10 +1,11 @@
-"""Baselines: no fall control, and a limp robot."""
+"""Baselines: no fall control, a limp robot, and the knee fall."""
 
 from __future__ import annotations
 
 import numpy as np
+from pydantic import Field
 
-from fallbench.controller import Controller
+from fallbench.controller import Controller, ControllerParams
 from fallbench.simulator import JointCommand
 
 
@@ -26,6 +27,41 @@ class Limp(Controller):
         super().trigger(t_s, sim)
         zeros = np.zeros(len(self.q_stand))
         return JointCommand(self.q_stand.copy(), zeros, zeros.copy())
+
+    def command(self, t_s, sim):
+        return None
+
+
+class KneeParams(ControllerParams):
+    knee_rad: float = Field(1.9, description="knee flexion target (positive bends)")
+    hip_pitch_rad: float = Field(-0.5, description="hip pitch target (negative flexes)")
+    ankle_pitch_rad: float = Field(0.3, description="ankle pitch target")
+    shoulder_pitch_rad: float = Field(-1.3, description="arms forward (negative raises forward)")
+    elbow_rad: float = Field(-0.4, description="elbows slightly bent to take the load")
+
+
+class KneeFall(Controller):
+    """Fujiwara et al.'s safe knee landing: bend hips and knees so the knees touch first,
+    with the arms forward to take what follows. Joint-space targets from the trigger on,
+    tracked with the robot's PD gains."""
+
+    name = "knee"
+    Params = KneeParams
+
+    def trigger(self, t_s, sim):
+        super().trigger(t_s, sim)
+        p, r = self.params, self.robot
+        q = self.q_stand.copy()
+        idx = {j: i for i, j in enumerate(r.joint_names)}
+        for side in ("left", "right"):
+            leg, arm = r.group(f"{side}_leg"), r.group(f"{side}_arm")
+            q[idx[leg[2]]] = p.hip_pitch_rad
+            q[idx[leg[3]]] = p.knee_rad
+            q[idx[leg[4]]] = p.ankle_pitch_rad
+            q[idx[arm[0]]] = p.shoulder_pitch_rad
+            q[idx[arm[2]]] = p.elbow_rad
+        self.info["targets_rad"] = {j: float(q[idx[j]]) for j in r.joint_names}
+        return JointCommand(q, self.kp.copy(), self.kd.copy())
 
     def command(self, t_s, sim):
         return None

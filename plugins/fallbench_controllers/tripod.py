@@ -1,0 +1,250 @@
+"""The tripod fall controller (Yun & Goswami), kinematic version.
+
+From the trigger on, the robot steps with its right foot to a chosen point, brings both
+straight arms to chosen shoulder angles, locks its legs when the swing foot lands and
+its arms when they reach their targets, and so lands on two hands with its CoM high.
+
+The six parameters are the paper's: the step point (x, y) on the floor, in the world
+frame of the initial stance (origin between the feet, x forward), and the shoulder
+pitch and roll of each arm. Their defaults are the paper's initial values: the step at
+the midpoint between the initial right-foot location and the GFPE, and shoulder angles
+of 0 and 20 deg.
+
+Shoulder angles, paper convention -> this robot's joints:
+
+- pitch 0 deg puts the straight arm perpendicular to the trunk, pointing forward, seen
+  from the side; a positive pitch raises it toward the head. Our shoulder pitch turns
+  about +y with the arm hanging at 0, so ``q_pitch = -(90 deg + pitch)`` on both sides;
+- roll is abduction (outward); our roll joints turn about +x with the same axis on both
+  sides, so ``q_roll = +roll`` on the left arm and ``-roll`` on the right.
+
+The motion around the six parameters (all in :class:`TripodParams`): a short weight
+shift onto the stance (left) foot, then a swing of the right foot to the step point
+along a smooth arc, with hip and knee flexion and a forward trunk bend so that the
+shoulders are lower when the hands arrive. Whole-body inverse kinematics (placo) keeps
+the stance foot at its pose at the trigger, moves the swing foot and bends the trunk;
+the arms are driven in joint space with straight elbows and wrists. An unreachable step
+point is clipped to the leg's reach, and the clipping is recorded.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import Field
+
+from fallbench.controller import Controller, ControllerParams
+from fallbench.gfpe import gfpe
+from fallbench.kinematics import kinematics_for
+from fallbench.simulator import JointCommand
+
+CONTACT_N = 20.0  # N, swing-foot force that counts as touchdown
+IK_PERIOD_S = 0.005  # s, inverse kinematics update period
+ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock
+
+
+class TripodParams(ControllerParams):
+    step_x_m: float | None = Field(
+        None, description="step point x (m, initial stance frame); default: paper's midpoint")
+    step_y_m: float | None = Field(
+        None, description="step point y (m, initial stance frame); default: paper's midpoint")
+    left_shoulder_pitch_deg: float = Field(0.0, description="paper convention (see module)")
+    left_shoulder_roll_deg: float = Field(20.0, description="paper convention (abduction)")
+    right_shoulder_pitch_deg: float = Field(0.0, description="paper convention (see module)")
+    right_shoulder_roll_deg: float = Field(20.0, description="paper convention (abduction)")
+    # The motion around the six parameters.
+    weight_shift_s: float = Field(0.06, ge=0, description="shift onto the stance foot first")
+    weight_shift_m: float = Field(0.04, ge=0, description="lateral CoM shift toward stance")
+    swing_s: float = Field(0.28, gt=0, description="swing duration")
+    step_height_m: float = Field(0.05, ge=0, description="swing-foot clearance")
+    trunk_pitch_deg: float = Field(35.0, description="forward trunk bend at the end of the swing")
+    arm_s: float = Field(0.25, gt=0, description="time to bring the arms to their targets")
+    max_step_m: float = Field(0.55, gt=0, description="reach: max stance-to-swing foot distance")
+    min_feet_gap_m: float = Field(0.14, ge=0, description="min lateral gap between the feet")
+    lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
+
+    def six(self) -> list[float | None]:
+        return [self.step_x_m, self.step_y_m, self.left_shoulder_pitch_deg,
+                self.left_shoulder_roll_deg, self.right_shoulder_pitch_deg,
+                self.right_shoulder_roll_deg]
+
+
+def smoothstep(s: float) -> float:
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10 - 15 * s + 6 * s * s)  # quintic: zero velocity and acceleration
+
+
+class Tripod(Controller):
+    """Step, stretch both arms, lock, and land in a tripod."""
+
+    name = "tripod"
+    Params = TripodParams
+
+    def __init__(self, robot, params=None):
+        super().__init__(robot, params)
+        import placo
+
+        self.kin = kinematics_for(robot)
+        self.ik_robot = placo.RobotWrapper(str(robot.urdf_path), placo.Flags.ignore_collisions)
+        self.joints = robot.joint_names
+        self.idx = {j: i for i, j in enumerate(self.joints)}
+        self.legs = robot.group("left_leg") + robot.group("right_leg")
+        self.arms = robot.group("left_arm") + robot.group("right_arm")
+        self.leg_idx = np.array([self.idx[j] for j in self.legs])
+        self.arm_idx = np.array([self.idx[j] for j in self.arms])
+        self.stance_foot = robot.link("left_foot")
+        self.swing_foot = robot.link("right_foot")
+        self.swing_link = robot.link_names.index(self.swing_foot)
+
+    # Episode phases ------------------------------------------------------------------
+    def reset(self, sim):
+        cmd = super().reset(sim)
+        q_stand = self.kin.standing_q()
+        pos, _ = self.kin.link_poses(q_stand)
+        self.right_foot_stand_W = pos[self.robot.link_names.index(self.swing_foot)].copy()
+        self.phase = "stand"
+        self.info = {}
+        return cmd
+
+    def trigger(self, t_s, sim):
+        super().trigger(t_s, sim)
+        import placo
+
+        p = self.params
+        st = sim.state()
+        q, v = self.kin.q_v_of(st)
+        est = gfpe(self.kin, q, v)
+        step = self._step_target(est.point_W)
+        model = self.ik_robot.model
+        q_ik = q.copy()  # the measured state, nudged inside the joint limits for the QP
+        q_ik[7:] = np.clip(q[7:], model.lowerPositionLimit[7:] + 1e-4,
+                           model.upperPositionLimit[7:] - 1e-4)
+        self.ik_robot.state.q = q_ik
+        self.ik_robot.update_kinematics()
+        T_stance = self.ik_robot.get_T_world_frame(self.stance_foot).copy()
+        T_swing0 = self.ik_robot.get_T_world_frame(self.swing_foot).copy()
+        self.solver = placo.KinematicsSolver(self.ik_robot)
+        self.solver.mask_fbase(False)
+        self.solver.enable_joint_limits(True)
+        self.solver.enable_velocity_limits(False)
+        for j in self.arms:
+            self.solver.mask_dof(j)
+        stance = self.solver.add_frame_task(self.stance_foot, T_stance)
+        stance.configure("stance", "hard", 1.0)
+        self.swing_task = self.solver.add_frame_task(self.swing_foot, T_swing0)
+        self.swing_task.configure("swing", "soft", 10.0, 1.0)
+        self.com_task = self.solver.add_com_task(self.ik_robot.com_world())
+        self.com_task.configure("com", "soft", 1.0)
+        self.com_task.mask.set_axises("y")
+        self.trunk_task = self.solver.add_orientation_task(
+            self.robot.link("trunk"), self.ik_robot.get_T_world_frame(self.robot.link("trunk"))[:3, :3])
+        self.trunk_task.configure("trunk", "soft", 0.5)
+        self.solver.add_regularization_task(1e-3)
+        # The swing starts from the foot's pose at the trigger and ends flat at the step.
+        self.swing_from = T_swing0[:3, 3].copy()
+        self.swing_to = np.array([step[0], step[1], self.right_foot_stand_W[2]])
+        self.com_y0 = float(self.ik_robot.com_world()[1])
+        self.stance_y = float(T_stance[1, 3])
+        self.trunk_R0 = self.ik_robot.get_T_world_frame(self.robot.link("trunk"))[:3, :3].copy()
+        self.arm_from = st.joint_pos_rad[self.arm_idx].copy()
+        self.arm_to = self._arm_targets()
+        self.t0 = t_s
+        self.next_ik_s = t_s
+        self.q_des = st.joint_pos_rad.copy()
+        self.kp_now, self.kd_now = self.kp.copy(), self.kd.copy()
+        self.legs_locked = self.arms_locked = False
+        self.lifted = False
+        self.phase = "swing"
+        self.info.update(gfpe_x_m=float(est.point_W[0]), gfpe_y_m=float(est.point_W[1]),
+                         step_x_m=float(step[0]), step_y_m=float(step[1]))
+        return self.command(t_s, sim)
+
+    def command(self, t_s, sim):
+        if self.phase == "stand":
+            return None
+        p = self.params
+        changed = False
+        st = None
+        if not self.legs_locked:
+            force = sim.contact_normal_forces()[self.swing_link]
+            s_swing = (t_s - self.t0 - p.weight_shift_s) / p.swing_s
+            self.lifted = self.lifted or (s_swing > 0 and force < 1.0)
+            if self.lifted and s_swing > 0.5 and force > CONTACT_N:
+                st = sim.state()
+                self.q_des[self.leg_idx] = st.joint_pos_rad[self.leg_idx]
+                self.kp_now[self.leg_idx] = self.kp[self.leg_idx] * p.lock_gain_scale
+                self.kd_now[self.leg_idx] = self.kd[self.leg_idx] * p.lock_gain_scale
+                self.legs_locked = True
+                self.info["touchdown_s"] = float(t_s)
+                changed = True
+            elif t_s >= self.next_ik_s:
+                self._solve_ik(t_s)
+                self.next_ik_s = t_s + IK_PERIOD_S
+                changed = True
+        if not self.arms_locked:
+            s_arm = smoothstep((t_s - self.t0) / p.arm_s)
+            self.q_des[self.arm_idx] = self.arm_from + s_arm * (self.arm_to - self.arm_from)
+            changed = True
+            if s_arm >= 1.0:
+                st = st or sim.state()
+                if np.max(np.abs(st.joint_pos_rad[self.arm_idx] - self.arm_to)) < ARM_LOCK_TOL_RAD:
+                    self.kp_now[self.arm_idx] = self.kp[self.arm_idx] * p.lock_gain_scale
+                    self.kd_now[self.arm_idx] = self.kd[self.arm_idx] * p.lock_gain_scale
+                    self.arms_locked = True
+                    self.info["arms_locked_s"] = float(t_s)
+        if not changed:
+            return None
+        return JointCommand(self.q_des.copy(), self.kp_now.copy(), self.kd_now.copy())
+
+    # Helpers -------------------------------------------------------------------------
+    def _step_target(self, gfpe_W: np.ndarray) -> np.ndarray:
+        """The step point from the parameters, clipped to what the leg can reach."""
+        p = self.params
+        mid = 0.5 * (self.right_foot_stand_W[:2] + gfpe_W[:2])
+        target = np.array([mid[0] if p.step_x_m is None else p.step_x_m,
+                           mid[1] if p.step_y_m is None else p.step_y_m])
+        asked = target.copy()
+        stance = self.kin.link_poses(self.kin.standing_q())[0][
+            self.robot.link_names.index(self.stance_foot)][:2]
+        target[1] = min(target[1], stance[1] - p.min_feet_gap_m)
+        offset = target - stance
+        if np.linalg.norm(offset) > p.max_step_m:
+            target = stance + offset / np.linalg.norm(offset) * p.max_step_m
+        self.info["step_clipped"] = bool(np.linalg.norm(target - asked) > 1e-9)
+        return target
+
+    def _arm_targets(self) -> np.ndarray:
+        p = self.params
+        targets = {
+            self.robot.group("left_arm")[0]: -math.radians(90.0 + p.left_shoulder_pitch_deg),
+            self.robot.group("left_arm")[1]: math.radians(p.left_shoulder_roll_deg),
+            self.robot.group("right_arm")[0]: -math.radians(90.0 + p.right_shoulder_pitch_deg),
+            self.robot.group("right_arm")[1]: -math.radians(p.right_shoulder_roll_deg),
+        }
+        return np.array([targets.get(j, 0.0) for j in self.arms])  # elbows, wrists straight
+
+    def _solve_ik(self, t_s: float) -> None:
+        p = self.params
+        tau = t_s - self.t0
+        shift = smoothstep(tau / p.weight_shift_s) if p.weight_shift_s > 0 else 1.0
+        s = (tau - p.weight_shift_s) / p.swing_s
+        a = smoothstep(s)
+        pos = self.swing_from + a * (self.swing_to - self.swing_from)
+        if 0.0 < s < 1.0:
+            pos[2] += p.step_height_m * math.sin(math.pi * s)
+        T = np.eye(4)
+        T[:3, 3] = pos
+        self.swing_task.T_world_frame = T
+        toward = math.copysign(1.0, self.stance_y - self.com_y0)
+        self.com_task.target_world = np.array([0.0, self.com_y0 + toward * shift
+                                               * p.weight_shift_m, 0.0])
+        pitch = math.radians(p.trunk_pitch_deg) * smoothstep(s)
+        c, sn = math.cos(pitch), math.sin(pitch)
+        R_pitch = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
+        self.trunk_task.R_world_frame = R_pitch @ self.trunk_R0
+        for _ in range(2):
+            self.solver.solve(True)
+        self.ik_robot.update_kinematics()
+        for j in self.legs:
+            self.q_des[self.idx[j]] = self.ik_robot.get_joint(j)
