@@ -111,7 +111,6 @@ class Tripod(Controller):
         super().trigger(t_s, sim)
         import placo
 
-        p = self.params
         st = sim.state()
         q, v = self.kin.q_v_of(st)
         est = gfpe(self.kin, q, v)
@@ -137,8 +136,9 @@ class Tripod(Controller):
         self.com_task = self.solver.add_com_task(self.ik_robot.com_world())
         self.com_task.configure("com", "soft", 1.0)
         self.com_task.mask.set_axises("y")
-        self.trunk_task = self.solver.add_orientation_task(
-            self.robot.link("trunk"), self.ik_robot.get_T_world_frame(self.robot.link("trunk"))[:3, :3])
+        trunk = self.robot.link("trunk")
+        self.trunk_R0 = self.ik_robot.get_T_world_frame(trunk)[:3, :3].copy()
+        self.trunk_task = self.solver.add_orientation_task(trunk, self.trunk_R0)
         self.trunk_task.configure("trunk", "soft", 0.5)
         self.solver.add_regularization_task(1e-3)
         # The swing starts from the foot's pose at the trigger and ends flat at the step.
@@ -146,7 +146,6 @@ class Tripod(Controller):
         self.swing_to = np.array([step[0], step[1], self.right_foot_stand_W[2]])
         self.com_y0 = float(self.ik_robot.com_world()[1])
         self.stance_y = float(T_stance[1, 3])
-        self.trunk_R0 = self.ik_robot.get_T_world_frame(self.robot.link("trunk"))[:3, :3].copy()
         self.arm_from = st.joint_pos_rad[self.arm_idx].copy()
         self.arm_to = self._arm_targets()
         self.t0 = t_s

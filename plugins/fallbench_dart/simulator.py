@@ -73,10 +73,6 @@ _DETECTORS = {
     "fcl": dart.collision.FCLCollisionDetector,
     "dart": dart.collision.DARTCollisionDetector,
 }
-_LCP_SOLVERS = {
-    "dantzig": dart.constraint.DantzigBoxedLcpSolver,
-    "pgs": dart.constraint.PgsBoxedLcpSolver,
-}
 
 FLOOR_SIZE_M = (100.0, 100.0, 1.0)  # floor box; its top face is z = 0
 RESTITUTION = 0.0
@@ -90,11 +86,17 @@ class DartSettings(SimSettings):
         "left/right-symmetric impulses on a symmetric fall; 'fcl' (DART's own default) and "
         "'dart' did not (ENGINE_NOTES).")
     lcp_solver: Literal["dantzig", "pgs"] = Field(
-        "dantzig", description="primary boxed-LCP solver of the contact/limit constraints "
-        "(DART falls back to its secondary PGS solver when the primary one fails)")
+        "dantzig", description="boxed-LCP solver of the contact and joint-limit constraints: "
+        "'dantzig' (DART default; falls back to PGS when Dantzig fails) or 'pgs' alone "
+        "(projected Gauss-Seidel, DART's default options: 30 iterations, fixed order)")
     split_impulse: bool = Field(
         False, description="DART split-impulse penetration correction (off: DART default, "
         "penetration is corrected by the ERP bias velocity)")
+    implicit_pd_damping: bool = Field(
+        True, description="integrate the PD's -kd qd term implicitly through DART's joint "
+        "damping (as MuJoCo's implicitfast does for its actuators). Explicit -kd qd is "
+        "unstable where kd dt / I > 2: the wrist (I = 1.3e-3 kg m^2, kd = 3) at 1 ms "
+        "chatters at 20 rad/s with it off")
     enforce_velocity_limits: bool = Field(
         False, description="let DART's joint-limit constraint also clamp joint speeds to "
         "the URDF velocity limits (MuJoCo and PyBullet do not; off by default)")
@@ -149,7 +151,10 @@ class DartSimulator(Simulator):
         deactivation.mEnabled = False
         world.setDeactivationOptions(deactivation)
         solver = world.getConstraintSolver()
-        solver.setBoxedLcpSolver(_LCP_SOLVERS[s.lcp_solver]())
+        if s.lcp_solver == "pgs":  # dartpy binds no LCP-solver constructors: reuse DART's PGS
+            pgs = solver.getSecondaryBoxedLcpSolver()
+            solver.setSecondaryBoxedLcpSolver(None)
+            solver.setBoxedLcpSolver(pgs)
         solver.setSplitImpulseEnabled(s.split_impulse)
 
         skel = dart.utils.DartLoader().parseSkeleton(str(robot.urdf_path))
@@ -157,6 +162,7 @@ class DartSimulator(Simulator):
             raise RuntimeError(f"DART could not load {robot.urdf_path}")
         self.skeleton = skel
         skel.disableSelfCollisionCheck()
+        self._implicit_kd = s.implicit_pd_damping
         self._configure_robot(skel, s)
         world.addSkeleton(skel)
         self.floor = _floor_skeleton(s.friction)
@@ -199,8 +205,10 @@ class DartSimulator(Simulator):
     # Setup ---------------------------------------------------------------------------
     def _configure_robot(self, skel, s: DartSettings) -> None:
         damping = _urdf_damping(self.robot.urdf_path)
-        for joint in self.joint_names:
-            j = skel.getJoint(joint)
+        self._joints = [skel.getJoint(joint) for joint in self.joint_names]
+        self._damping_urdf = np.array([damping.get(joint, 0.0) for joint in self.joint_names])
+        self._kd_in_joint = np.zeros(len(self.joint_names))  # PD kd held in DART's damping
+        for joint, j in zip(self.joint_names, self._joints, strict=True):
             if j is None or j.getNumDofs() != 1:
                 raise RuntimeError(f"DART joint {joint!r} missing or not 1-DOF")
             j.setLimitEnforcement(True)
@@ -253,11 +261,16 @@ class DartSimulator(Simulator):
         skel, pos, vel, tau = self.skeleton, self._pos, self._vel, self._tau
         dofs = self._dofs
         # tau = kp (q_des - q) - kd qd + tau_ff, clipped to the URDF effort
+        kd_qd = self._kd * vel[dofs]
         np.subtract(self._q_des, pos[dofs], out=tau)
         tau *= self._kp
-        tau -= self._kd * vel[dofs]
+        tau -= kd_qd
         tau += self._tau_ff
         np.clip(tau, -self._effort, self._effort, out=tau)
+        if self._implicit_kd:
+            # DART's joint damping (urdf + kd) adds -kd qd_next, implicitly: the applied
+            # total is clip(tau) - kd dt qdd, i.e. tau with qd taken at the step's end.
+            tau += kd_qd
         self._gen_forces[dofs] = tau
         skel.setForces(self._gen_forces)  # cleared by World.step(): set every step
         if self._push is not None:
@@ -291,6 +304,14 @@ class DartSimulator(Simulator):
         self._q_des = np.array(command.q_des_rad, dtype=float)
         self._kp = np.array(command.kp_Nm_per_rad, dtype=float)
         self._kd = np.array(command.kd_Nms_per_rad, dtype=float)
+        if self._implicit_kd:
+            changed = np.flatnonzero(self._kd != self._kd_in_joint)
+            for i in changed:
+                self._joints[i].setDampingCoefficient(0, self._damping_urdf[i] + self._kd[i])
+            if len(changed):
+                self._kd_in_joint[changed] = self._kd[changed]
+                for tree in range(self.skeleton.getNumTrees()):
+                    self.skeleton.dirtyArticulatedInertia(tree)
         if command.tau_ff_Nm is None:
             self._tau_ff = np.zeros(len(self.joint_names))
         else:
@@ -372,6 +393,7 @@ class DartSimulator(Simulator):
 
     def report(self) -> dict[str, Any]:
         s, solver = self.settings, self.world.getConstraintSolver()
+        secondary = solver.getSecondaryBoxedLcpSolver()
         return {
             "engine": "dart",
             "version": dart.__version__,
@@ -384,17 +406,20 @@ class DartSimulator(Simulator):
             "restitution_combination": "product of the two shapes",
             "contact_model": "rigid (boxed LCP, DART's built-in ERP/CFM)",
             "collision_detector": self.world.getCollisionDetector().getType(),
-            "lcp_solver": s.lcp_solver,
-            "secondary_lcp_solver": "pgs",
+            "lcp_solver": solver.getBoxedLcpSolver().getType(),
+            "secondary_lcp_solver": (secondary.getType() if secondary is not None else None),
             "split_impulse": bool(solver.isSplitImpulseEnabled()),
             "deactivation": bool(self.world.getDeactivationOptions().mEnabled),
             "self_collision": bool(self.skeleton.isEnabledSelfCollisionCheck()),
             "joint_position_limits": "enforced (LCP joint-limit constraint)",
             "joint_velocity_limits": "URDF" if s.enforce_velocity_limits else "none",
-            "joint_damping": "URDF <dynamics damping>",
+            "joint_damping": "URDF <dynamics damping>"
+                             + (" + PD kd (implicit)" if s.implicit_pd_damping else ""),
             "integrator": "semi-implicit Euler (DART World.step)",
             "pd": "Python, tau = kp (q_des - q) - kd qd + tau_ff clipped to URDF effort, "
-                  "applied with Skeleton.setForces every step",
+                  "applied with Skeleton.setForces every step"
+                  + ("; the -kd qd term integrated implicitly by DART's joint damping"
+                     if s.implicit_pd_damping else ""),
             "floor": f"static box {FLOOR_SIZE_M} m, top face z = 0",
         }
 

@@ -62,7 +62,8 @@ Engine differences that remain (properties of the contact models, not of the set
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from typing import Any, Literal
 
 import numpy as np
 import pybullet
@@ -80,6 +81,11 @@ from fallbench.simulator import (
 )
 
 PLANE_FRICTION = 1.0  # the plane's own coefficient; the pair gets robot x plane = friction
+#: Explicit PD stability margins used by ``substeps: auto`` (the hard limits are 2 and 2).
+AUTO_DAMPING_LIMIT = 1.6  # max (kd + damping) h / I_eff (20 % below the limit 2)
+AUTO_SPRING_LIMIT = 1.0  # max h sqrt(kp / I_eff)
+AUTO_MAX_SUBSTEPS = 64
+FLUSH_HEIGHT_M = 1000.0  # m, where reset() lifts the robot to drop old contact points
 
 
 class PybulletSettings(SimSettings):
@@ -104,6 +110,15 @@ class PybulletSettings(SimSettings):
     deterministic_overlapping_pairs: bool = Field(
         True, description="sort the broadphase's overlapping pairs so that contact order, "
         "and hence the solver's result, does not depend on memory layout")
+    substeps: int | Literal["auto"] = Field(
+        "auto", description="engine steps per fallbench step (engine step h = timestep_s / "
+        "substeps); the Python PD is re-evaluated and the push re-applied every engine step, "
+        "contact forces are averaged over them. pybullet integrates the PD torque explicitly, "
+        "which is unstable when (kd + damping) h / I_eff > 2 for a joint (MuJoCo's "
+        "implicitfast treats kd implicitly). 'auto': the fewest substeps with "
+        f"(kd + damping) h / I_eff <= {AUTO_DAMPING_LIMIT} and h sqrt(kp / I_eff) <= "
+        f"{AUTO_SPRING_LIMIT} for every joint, using the robot's own gains and I_eff = "
+        "1 / (M^-1)_ii of the free-floating robot in its standing posture")
     max_joint_velocity_radps: float = Field(
         1.0e4, gt=0, description="pybullet's cap on every generalised velocity of the robot "
         "(rad/s for joints, also m/s and rad/s for the base); default 100 would clip a fall "
@@ -140,7 +155,7 @@ class PybulletSimulator(Simulator):
         self.client = c = BulletClient(connection_mode=pybullet.DIRECT)
         c.resetSimulation()
         c.setPhysicsEngineParameter(
-            fixedTimeStep=self.timestep_s,
+            fixedTimeStep=self.timestep_s,  # set again below, once substeps are known
             numSubSteps=0,
             numSolverIterations=s.solver_iterations,
             erp=s.erp,
@@ -164,13 +179,14 @@ class PybulletSimulator(Simulator):
         n_pb = c.getNumJoints(b)
         base_name = c.getBodyInfo(b)[0].decode()
         link_index = {base_name: -1}
-        joint_index, effort = {}, {}
+        joint_index, effort, damping = {}, {}, {}
         for j in range(n_pb):
             info = c.getJointInfo(b, j)
             link_index[info[12].decode()] = j
             if info[2] != pybullet.JOINT_FIXED:
                 joint_index[info[1].decode()] = j
                 effort[info[1].decode()] = info[10]
+                damping[info[1].decode()] = info[6]
         missing = [x for x in self.link_names if x not in link_index]
         missing += [x for x in self.joint_names if x not in joint_index]
         if missing:
@@ -208,7 +224,14 @@ class PybulletSimulator(Simulator):
         self._push_link: int | None = None
         self._push_force: list[float] | None = None
         self._k = 0
-        self._stepped = False
+        self._auto_info: dict[str, Any] = {}
+        if s.substeps == "auto":
+            self._n_sub = self._auto_substeps(n_pb, damping)
+        else:
+            self._n_sub = int(s.substeps)
+        c.setPhysicsEngineParameter(fixedTimeStep=self.timestep_s / self._n_sub)
+        self._step_c_link: list[int] = []  # contacts of the last fallbench step
+        self._step_c_force: list[float] = []
         self._rec_n = 0
         self._version = f"pybullet API {pybullet.getAPIVersion()}"
         # BulletClient builds a functools.partial on every attribute access: bind the
@@ -222,6 +245,26 @@ class PybulletSimulator(Simulator):
         self._link_state = c.getLinkState
         self._apply_force = c.applyExternalForce
 
+    def _auto_substeps(self, n_pb: int, damping: dict[str, float]) -> int:
+        """Fewest substeps that keep the explicit PD of every joint stable (with margin)."""
+        c, b = self.client, self.body
+        posture = self.robot.standing_posture()
+        movable = [j for j in range(n_pb) if c.getJointInfo(b, j)[2] != pybullet.JOINT_FIXED]
+        names = [c.getJointInfo(b, j)[1].decode() for j in movable]
+        mass_matrix = np.array(c.calculateMassMatrix(b, [posture[x] for x in names]))
+        inertia = 1.0 / np.diag(np.linalg.inv(mass_matrix))[-len(movable):]  # I_eff per dof
+        need, worst = 1.0, ""
+        for name, i_eff in zip(names, inertia, strict=True):
+            gains = self.robot.gains(name)
+            n_damp = (gains.kd_Nms_per_rad + damping[name]) * self.timestep_s / i_eff
+            n_spring = math.sqrt(gains.kp_Nm_per_rad / i_eff) * self.timestep_s
+            n = max(n_damp / AUTO_DAMPING_LIMIT, n_spring / AUTO_SPRING_LIMIT)
+            if n > need:
+                need, worst = n, name
+        n_sub = min(AUTO_MAX_SUBSTEPS, max(1, math.ceil(need - 1e-9)))
+        self._auto_info = {"limiting_joint": worst, "ratio_at_one_substep": round(float(need), 3)}
+        return n_sub
+
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
         c, b = self.client, self.body
@@ -230,13 +273,19 @@ class PybulletSimulator(Simulator):
         # Put the link origin at (0, 0, h), identity orientation: pybullet wants the CoM.
         origin = np.array([0.0, 0.0, base_height_m])
         com = origin + self._base_inertial_pos  # R_link = I
+        # Bullet keeps contact manifolds (points and their impulses, used to warm-start
+        # the solver) across resetBasePositionAndOrientation. Lift the robot far above
+        # the floor and run collision detection once: every old point is then beyond the
+        # breaking threshold and dropped, so the episode starts like a fresh simulator.
+        c.resetBasePositionAndOrientation(b, [0.0, 0.0, FLUSH_HEIGHT_M], [0.0, 0.0, 0.0, 1.0])
+        c.performCollisionDetection()
         c.resetBasePositionAndOrientation(b, com.tolist(), self._base_inertial_quat.tolist())
         c.resetBaseVelocity(b, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
         for j, q in zip(self._jidx, q0, strict=True):
             c.resetJointState(b, j, float(q), 0.0)
         self._push_link, self._push_force = None, None
         self._k = 0
-        self._stepped = False
+        self._step_c_link, self._step_c_force = [], []
         self._q, self._qd = q0.copy(), np.zeros(len(q0))
         zeros = np.zeros(len(q0))
         self.apply(JointCommand(q0.copy(), zeros, zeros.copy()))
@@ -247,18 +296,24 @@ class PybulletSimulator(Simulator):
         self._qd = np.array(vel)
 
     def step(self) -> None:
-        b = self.body
-        tau = self._kp * (self._q_des - self._q) - self._kd * self._qd + self._tau_ff
-        np.clip(tau, -self._effort, self._effort, out=tau)
-        self._set_motors(b, self._jidx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
-        if self._push_force is not None:  # cleared by every stepSimulation: re-apply
-            link = self._push_link
-            com = self._base_pose(b)[0] if link == -1 else self._link_state(b, link)[0]
-            self._apply_force(b, link, self._push_force, com, pybullet.WORLD_FRAME)
-        self._step_sim()
+        b, plane = self.body, self.plane
+        c_link: list[int] = []
+        c_force: list[float] = []
+        for _ in range(self._n_sub):
+            tau = self._kp * (self._q_des - self._q) - self._kd * self._qd + self._tau_ff
+            np.clip(tau, -self._effort, self._effort, out=tau)
+            self._set_motors(b, self._jidx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
+            if self._push_force is not None:  # cleared by every stepSimulation: re-apply
+                link = self._push_link
+                com = self._base_pose(b)[0] if link == -1 else self._link_state(b, link)[0]
+                self._apply_force(b, link, self._push_force, com, pybullet.WORLD_FRAME)
+            self._step_sim()
+            self._read_joints()
+            cps = self._contacts(b, plane)
+            c_link += [cp[3] for cp in cps]
+            c_force += [cp[9] for cp in cps]
         self._k += 1
-        self._stepped = True
-        self._read_joints()
+        self._step_c_link, self._step_c_force = c_link, c_force
         k = self._rec_k
         if k < self._rec_n:  # recording: raw engine values, converted once at the end
             pos, orn = self._base_pose(b)
@@ -270,10 +325,9 @@ class PybulletSimulator(Simulator):
             raw[10:13] = ang
             self._raw_q[k] = self._q
             self._raw_qd[k] = self._qd
-            cps = self._contacts(b, self.plane)
-            self._raw_nc[k] = len(cps)
-            self._c_link += [cp[3] for cp in cps]
-            self._c_force += [cp[9] for cp in cps]
+            self._raw_nc[k] = len(c_link)
+            self._c_link += c_link
+            self._c_force += c_force
             self._rec_k = k + 1
 
     @property
@@ -319,18 +373,13 @@ class PybulletSimulator(Simulator):
             joint_vel_radps=self._qd.copy(),
         )
 
-    def _forces_from(self, links: np.ndarray, forces: np.ndarray) -> np.ndarray:
-        out = np.zeros(len(self.link_names))
-        if len(links):
-            np.add.at(out, self._pb_to_link[links + 1], forces)
-        return out
-
     def contact_normal_forces(self) -> np.ndarray:
-        if not self._stepped:
-            return np.zeros(len(self.link_names))
-        cps = self.client.getContactPoints(self.body, self.plane)
-        return self._forces_from(np.array([cp[3] for cp in cps], dtype=np.int64),
-                                 np.array([cp[9] for cp in cps], dtype=float))
+        """Normal force per link, averaged over the engine steps of the last step (N)."""
+        out = np.zeros(len(self.link_names))
+        if self._step_c_link:
+            links = np.asarray(self._step_c_link, dtype=np.int64)
+            np.add.at(out, self._pb_to_link[links + 1], self._step_c_force)
+        return out / self._n_sub
 
     def com_pos_W(self) -> np.ndarray:
         c, b = self.client, self.body
@@ -373,7 +422,11 @@ class PybulletSimulator(Simulator):
         return {
             "engine": "pybullet",
             "version": self._version,
-            "timestep_s": params["fixedTimeStep"],
+            "timestep_s": self.timestep_s,
+            "engine_timestep_s": params["fixedTimeStep"],
+            "substeps": self._n_sub,
+            "substeps_setting": s.substeps,
+            **({"substeps_auto": self._auto_info} if self._auto_info else {}),
             "num_sub_steps": params["numSubSteps"],
             "gravity_mps2": -params["gravityAccelerationZ"],
             "friction": s.friction,
@@ -422,6 +475,7 @@ class PybulletSimulator(Simulator):
             rows = np.repeat(np.arange(n), counts)
             cols = self._pb_to_link[np.asarray(self._c_link[:m], dtype=np.int64) + 1]
             np.add.at(forces, (rows, cols), np.asarray(self._c_force[:m], dtype=float))
+            forces /= self._n_sub  # mean over the engine steps = impulse / timestep_s
         self._c_link, self._c_force = [], []
         return {
             "time_s": (self._raw_t0 + 1 + np.arange(n)) * self.timestep_s,
