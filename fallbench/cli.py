@@ -95,8 +95,9 @@ def cmd_run(args) -> int:
     from fallbench.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    results = ResultsDir(args.out or Path("results") / scenario.name, scenario)
     runner = EpisodeRunner(scenario)
+    results = ResultsDir(args.out or Path("results") / scenario.name, scenario,
+                         runner.robot.urdf_path)
     study = len(scenario.timesteps_s) > 1  # keys "mujoco" or, in a study, "mujoco@0.001s"
     reports = {f"{name}@{dt:g}s" if study else name: runner.simulator(name, dt).report()
                for name in scenario.simulators for dt in scenario.timesteps_s}

@@ -9,6 +9,7 @@ from fallbench.recording import EpisodeRecord
 
 def write_single_push_plots(results, scenario) -> list[Path]:
     """Forces (Fig. 8), energies (Fig. 9) and PE vs KE (Fig. 10) per simulator."""
+    from fallbench.pictures import plot_filmstrip, plot_peak_bars
     from fallbench.plots import plot_energies, plot_forces, plot_pe_ke
 
     written = []
@@ -26,4 +27,11 @@ def write_single_push_plots(results, scenario) -> list[Path]:
         written.append(plot_forces(recs, results.plots_dir / f"{stem}_forces.png"))
         written.append(plot_energies(recs, results.plots_dir / f"{stem}_energies.png"))
         written.append(plot_pe_ke(recs, results.plots_dir / f"{stem}_pe_ke.png"))
+        written.append(plot_filmstrip(recs, results.urdf_path, results.plots_dir /
+                                      f"{stem}_filmstrip.png"))
+        rows = [r for r in results.rows() if r["simulator"] == sim and r["status"] == "ok"]
+        if rows:
+            written.append(plot_peak_bars(rows, results.plots_dir / f"{stem}_peak_force.png",
+                                          title=f"Maximum impact force, {sim}, "
+                                          f"{push.magnitudes_N[0]:g} N at {push.angles_deg[0]:g} deg"))
     return written

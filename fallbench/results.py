@@ -80,8 +80,9 @@ def episode_config_hash(scenario: Scenario, spec: EpisodeSpec) -> str:
 
 
 class ResultsDir:
-    def __init__(self, root: str | Path, scenario: Scenario):
+    def __init__(self, root: str | Path, scenario: Scenario, urdf_path: Path | None = None):
         self.root = Path(root)
+        self.urdf_path = urdf_path
         self.scenario = scenario
         self.episodes_dir = self.root / "episodes"
         self.plots_dir = self.root / "plots"

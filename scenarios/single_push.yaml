@@ -3,7 +3,7 @@ name: single_push
 description: 280 N, 0 deg, 0.1 s push; force, energy and PE-KE plots
 robot: fullsize
 simulators: [mujoco]
-controllers: [none, limp]
+controllers: [none, limp, knee, tripod]
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0
