@@ -31,7 +31,8 @@ def write_single_push_plots(results, scenario) -> list[Path]:
                                       f"{stem}_filmstrip.png"))
         rows = [r for r in results.rows() if r["simulator"] == sim and r["status"] == "ok"]
         if rows:
+            title = (f"Maximum impact force, {sim}, {push.magnitudes_N[0]:g} N at "
+                     f"{push.angles_deg[0]:g} deg")
             written.append(plot_peak_bars(rows, results.plots_dir / f"{stem}_peak_force.png",
-                                          title=f"Maximum impact force, {sim}, "
-                                          f"{push.magnitudes_N[0]:g} N at {push.angles_deg[0]:g} deg"))
+                                          title=title))
     return written
