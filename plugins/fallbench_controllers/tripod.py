@@ -61,7 +61,7 @@ class TripodParams(ControllerParams):
     trunk_pitch_deg: float = Field(35.0, description="forward trunk bend at the end of the swing")
     arm_s: float = Field(0.25, gt=0, description="time to bring the arms to their targets")
     max_step_m: float = Field(0.55, gt=0, description="reach: max stance-to-swing foot distance")
-    min_feet_gap_m: float = Field(0.14, ge=0, description="min lateral gap between the feet")
+    min_feet_gap_m: float = Field(0.12, ge=0, description="min lateral gap between the feet")
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
 
     def six(self) -> list[float | None]:
