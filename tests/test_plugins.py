@@ -117,7 +117,7 @@ def test_third_party_plugin_registers_every_kind():
     ctrl = pm.registry("controller").get("test_crouch")
     assert ctrl.provider not in ("controllers", "mujoco", "robots")
     assert ctrl.description == "bends a knee"
-    assert pm.registry("controller").names() == ["limp", "none", "test_crouch"]
+    assert pm.registry("controller").names() == ["knee", "limp", "none", "test_crouch", "tripod"]
 
     robot = pm.robot("fullsize")()
     controller = pm.controller("test_crouch")(robot, {"knee_rad": 1.3})
@@ -224,7 +224,7 @@ def test_env_var_selects_plugins(monkeypatch):
     monkeypatch.setenv(ENV_VAR, "controllers")
     pm = PluginManager()
     assert {e.provider for e in pm.entries()} == {"controllers"}
-    assert pm.registry("controller").names() == ["limp", "none"]
+    assert pm.registry("controller").names() == ["knee", "limp", "none", "tripod"]
     assert pm.registry("simulator").names() == []
     assert pm.registry("robot").names() == []
 

@@ -1,47 +1,75 @@
 """The DART simulator backend (dartpy).
 
-The robot's URDF is loaded with ``dart.utils.DartLoader().parseSkeleton`` (the same file
-MuJoCo and PyBullet load; the loader gives the root link a ``FreeJoint``). Joints, DOFs,
+The robot's URDF is loaded with ``dart.utils.DartLoader().parseSkeleton``: the same file
+MuJoCo and PyBullet load. The loader gives the root link a ``FreeJoint``. Joints, DOFs,
 body nodes and shape nodes are looked up by name, never by index. The floor is a static
-skeleton: one body on a ``WeldJoint`` with a 1 m thick box whose top face is z = 0.
+skeleton: one body on a ``WeldJoint`` with a 1 m thick box whose top face is at z = 0.
 
-Set deliberately, because DART's defaults differ from the other engines:
+These are set on purpose, because DART's defaults differ from the other engines:
 
 - gravity (0, 0, -g) and the time step;
 - sleeping of resting bodies (``DeactivationOptions``, on by default) is turned off;
 - robot self-collision is off (MuJoCo filters robot-robot contacts too);
 - joint position limits are enforced (``setLimitEnforcement``, off by default). DART's
-  limit constraint also enforces the URDF *velocity* limit (6-8 rad/s here), which
-  neither MuJoCo nor PyBullet does: the velocity limits are set to +-inf unless
+  limit constraint then also enforces the URDF *velocity* limit (6-8 rad/s here), which
+  neither MuJoCo nor PyBullet does, so the velocity limits are set to +-inf unless
   ``enforce_velocity_limits`` is on;
-- joint damping is set from the URDF ``<dynamics damping>`` (DartLoader reads it too;
-  setting it again makes the match with MuJoCo/PyBullet explicit);
-- friction: every robot shape and the floor get ``settings.friction``. DART combines the
-  two coefficients of a contact pair with ``min`` (MuJoCo: max, PyBullet: product), so
-  equal values give the same pair coefficient in all three. Restitution is 0 everywhere
-  (DART combines restitution as a product);
-- the collision detector: Bullet by default. The FCL and DART detectors gave asymmetric
+- joint damping: DartLoader reads the URDF ``<dynamics damping>``; it is set again from
+  the URDF so that the match with MuJoCo and PyBullet is explicit. Coulomb joint friction
+  and joint springs are 0;
+- friction: every robot collision shape and the floor get ``settings.friction``. DART
+  combines the two coefficients of a pair with ``min`` (MuJoCo takes the max, PyBullet
+  the product), so equal values give the same pair coefficient in all three. Restitution
+  is 0 everywhere (DART combines restitution as a product);
+- collision detector: Bullet by default. The FCL and DART detectors gave asymmetric
   left/right impulses on a symmetric fall (ENGINE_NOTES); Bullet and ODE did not.
 
-Engine facts measured with dartpy 6.20 (pip wheel) and relied on here:
+Joint PD (the ``JointCommand``): tau = kp (q_des - q) - kd qd + tau_ff, clipped to the
+URDF effort, is computed with numpy each step and set with ``Skeleton.setForces``.
+Two DART properties needed care to match MuJoCo:
+
+1. An explicit -kd qd is unstable where kd dt / I > 2. At 1 ms that holds for the wrist
+   (hand I = 1.3e-3 kg m^2, kd = 3): the arm chatters at 20 rad/s against the effort
+   clip. It also holds for the ankles of a foot in the air. MuJoCo's ``implicitfast``
+   integrates the actuator damping implicitly. Here kd is added to DART's joint damping
+   coefficient, which DART integrates implicitly (``implicit_pd_damping``), and
+   +kd qd is added to the applied torque, so the total is the clipped PD law with qd
+   taken at the end of the step.
+2. DART uses that implicit damping only in its unconstrained step, not in the
+   contact/limit impulse step. Under contact a damper d therefore also absorbs
+   d * (constraint velocity change dv). With kd = 15 the standing robot then sagged as
+   if its legs were much softer: ankle torque 19 N m instead of 2, CoM 8 mm further
+   forward at the push, and the thigh hit the floor 57 ms early. The term -d dv of the
+   previous step (``Skeleton.getVelocityChanges()``) is added to the torque
+   (``damping_constraint_correction``). This fixed-point correction converges to the
+   consistent implicit step, and it restores MuJoCo's standing posture (every leg joint
+   within 2e-4 rad). It corrects the URDF part of the damping too.
+
+Engine facts measured with dartpy 6.20 (pip wheel) that this backend relies on:
 
 - ``FreeJoint`` positions are [rotation vector, translation] of the root link frame in
   the world. Its velocities are [angular velocity, linear velocity of the root origin],
-  both expressed in the *world* frame (checked by finite differences and against
-  ``BodyNode.getAngularVelocity()/getLinearVelocity()``), so they map onto fallbench's
-  ``base_angvel_W`` / ``base_linvel_W`` without a rotation.
-- ``World.step()`` clears joint forces and external body forces after each step: the PD
-  torque and the push are re-applied before every step. ``setForces`` is not clamped to
-  the joint force limits (= URDF effort): the PD torque is clipped here.
+  both expressed in the *world* frame. This was checked by finite differences and
+  against ``BodyNode.getAngularVelocity()/getLinearVelocity()``. They map onto
+  fallbench's ``base_angvel_W`` / ``base_linvel_W`` with no rotation.
+- ``World.step()`` clears joint forces and external body forces after each step, so the
+  PD torque and the push are applied again before every step. ``setForces`` is not
+  clamped to the joint force limits (= URDF effort), so the PD torque is clipped here.
 - ``World.step()`` is semi-implicit Euler: forward dynamics, then collision detection and
-  the LCP at the pre-step positions, then velocities += impulses, positions += dt v.
+  the LCP at the pre-step positions, then velocity += impulse and position += dt v.
   ``Contact.force`` is the contact's LCP impulse / dt for that step (at rest the summed
-  foot force is m g); it acts on ``collisionObject1`` and ``normal`` points from object 2
-  to object 1, so the normal force magnitude is ``force . normal`` in either order.
-- Contacts are rigid (LCP with DART's built-in ERP/CFM), so a single-step peak is about
-  impulse/dt: raw peaks are much higher than MuJoCo's soft contacts. Compare engines on
-  impulse, windowed peaks or energies (see ENGINE_NOTES).
-- On a blow-up DART prints warnings and keeps going: :meth:`DartSimulator.diverged`
+  foot force is m g). It acts on ``collisionObject1``, and ``normal`` points from
+  object 2 to object 1. The ground normal force on a link is the vertical component of
+  the contact force on it, as in the MuJoCo backend (the floor's normal is +z).
+- Contacts are rigid: an LCP with DART's built-in ERP/CFM. A single-step peak is
+  therefore about impulse/dt, and raw peaks are much higher than MuJoCo's soft contacts.
+  Rigid impacts also make light distal links jump: when the forearm hits the floor, the
+  wrist reaches 70 rad/s for about 10 ms (MuJoCo: 3 rad/s). Compare engines on impulse,
+  windowed peaks or energies (see ENGINE_NOTES).
+- Only the Dantzig LCP solver is usable. As the primary solver, PGS fails on the
+  standing robot and DART then zeroes the impulses. dartpy binds no constructors for
+  the LCP solvers.
+- On a blow-up DART prints warnings and keeps going, so :meth:`DartSimulator.diverged`
   checks the state itself.
 """
 
@@ -76,7 +104,7 @@ _DETECTORS = {
 
 FLOOR_SIZE_M = (100.0, 100.0, 1.0)  # floor box; its top face is z = 0
 RESTITUTION = 0.0
-# Root FreeJoint DOFs: [rotation vector (3), translation (3)].
+# Root FreeJoint DOFs: [rotation vector (3), translation (3)], velocities in the world frame.
 _ROT, _POS = slice(0, 3), slice(3, 6)
 
 
@@ -84,19 +112,26 @@ class DartSettings(SimSettings):
     collision_detector: Literal["bullet", "ode", "fcl", "dart"] = Field(
         "bullet", description="DART collision detector. 'bullet' (default) and 'ode' gave "
         "left/right-symmetric impulses on a symmetric fall; 'fcl' (DART's own default) and "
-        "'dart' did not (ENGINE_NOTES).")
-    lcp_solver: Literal["dantzig", "pgs"] = Field(
+        "'dart' did not (ENGINE_NOTES)")
+    lcp_solver: Literal["dantzig"] = Field(
         "dantzig", description="boxed-LCP solver of the contact and joint-limit constraints: "
-        "'dantzig' (DART default; falls back to PGS when Dantzig fails) or 'pgs' alone "
-        "(projected Gauss-Seidel, DART's default options: 30 iterations, fixed order)")
+        "Dantzig, with DART's PGS as fallback (DART's default; Dantzig never failed here). "
+        "PGS as the primary solver is not offered: in dartpy 6.20 it fails on the standing "
+        "robot, DART then zeroes the impulses, and the robot rocks by 2 cm")
     split_impulse: bool = Field(
-        False, description="DART split-impulse penetration correction (off: DART default, "
-        "penetration is corrected by the ERP bias velocity)")
+        False, description="DART's split-impulse penetration correction (off, DART's "
+        "default: penetration is corrected by the contact ERP bias velocity)")
     implicit_pd_damping: bool = Field(
         True, description="integrate the PD's -kd qd term implicitly through DART's joint "
-        "damping (as MuJoCo's implicitfast does for its actuators). Explicit -kd qd is "
-        "unstable where kd dt / I > 2: the wrist (I = 1.3e-3 kg m^2, kd = 3) at 1 ms "
-        "chatters at 20 rad/s with it off")
+        "damping, as MuJoCo's implicitfast does for its actuators. An explicit -kd qd is "
+        "unstable where kd dt / I > 2: at 1 ms the wrist (I = 1.3e-3 kg m^2, kd = 3) "
+        "chatters at 20 rad/s")
+    damping_constraint_correction: bool = Field(
+        True, description="DART integrates joint damping implicitly in its unconstrained "
+        "step but not in the contact/limit impulse step, so under contact a damper d also "
+        "absorbs d * (constraint velocity change). The standing robot then sags as if its "
+        "joints were softer (ankle torque 19 N m instead of 2 with kd = 15). On: add "
+        "-d dv of the previous step, which restores MuJoCo's static equilibrium")
     enforce_velocity_limits: bool = Field(
         False, description="let DART's joint-limit constraint also clamp joint speeds to "
         "the URDF velocity limits (MuJoCo and PyBullet do not; off by default)")
@@ -115,8 +150,7 @@ def rotvec_to_quat_xyzw(rotvec: np.ndarray) -> np.ndarray:
     """Quaternions (x, y, z, w) of rotation vectors, vectorised over leading axes."""
     rotvec = np.asarray(rotvec, dtype=float)
     angle = np.linalg.norm(rotvec, axis=-1, keepdims=True)
-    # sin(a/2) / a, finite at a = 0 (np.sinc(x) = sin(pi x) / (pi x))
-    scale = 0.5 * np.sinc(angle / (2.0 * math.pi))
+    scale = 0.5 * np.sinc(angle / (2.0 * math.pi))  # sin(a/2) / a, finite at a = 0
     return np.concatenate([rotvec * scale, np.cos(0.5 * angle)], axis=-1)
 
 
@@ -137,6 +171,13 @@ def _floor_skeleton(friction: float) -> dart.dynamics.Skeleton:
     return floor
 
 
+def _index(indices: np.ndarray) -> slice | np.ndarray:
+    """A slice where the indices are contiguous (views are cheaper than fancy indexing)."""
+    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
+        return slice(int(indices[0]), int(indices[0]) + len(indices))
+    return indices
+
+
 class DartSimulator(Simulator):
     name = "dart"
     Settings = DartSettings
@@ -150,12 +191,7 @@ class DartSimulator(Simulator):
         deactivation = world.getDeactivationOptions()
         deactivation.mEnabled = False
         world.setDeactivationOptions(deactivation)
-        solver = world.getConstraintSolver()
-        if s.lcp_solver == "pgs":  # dartpy binds no LCP-solver constructors: reuse DART's PGS
-            pgs = solver.getSecondaryBoxedLcpSolver()
-            solver.setSecondaryBoxedLcpSolver(None)
-            solver.setBoxedLcpSolver(pgs)
-        solver.setSplitImpulseEnabled(s.split_impulse)
+        world.getConstraintSolver().setSplitImpulseEnabled(s.split_impulse)
 
         skel = dart.utils.DartLoader().parseSkeleton(str(robot.urdf_path))
         if skel is None:
@@ -163,25 +199,25 @@ class DartSimulator(Simulator):
         self.skeleton = skel
         skel.disableSelfCollisionCheck()
         self._implicit_kd = s.implicit_pd_damping
+        self._correct_damping = s.damping_constraint_correction
         self._configure_robot(skel, s)
         world.addSkeleton(skel)
         self.floor = _floor_skeleton(s.friction)
         world.addSkeleton(self.floor)
         self._set_collision_detector()
 
-        self._root = skel.getRootBodyNode()
-        if self._root.getName() != self.link_names[0]:
-            raise RuntimeError(f"DART root body {self._root.getName()!r} is not the URDF root "
-                               f"{self.link_names[0]!r}")
-        self._bodies = [skel.getBodyNode(link) for link in self.link_names]
-        self._body_of = dict(zip(self.link_names, self._bodies, strict=True))
-        self._link_of_shape = {}  # shape node name -> link index (floor: -1)
-        for i, body in enumerate(self._bodies):
-            for shape in body.getShapeNodes():
+        if skel.getRootBodyNode().getName() != self.link_names[0]:
+            raise RuntimeError(f"DART root body {skel.getRootBodyNode().getName()!r} is not "
+                               f"the URDF root {self.link_names[0]!r}")
+        self._body_of = {link: skel.getBodyNode(link) for link in self.link_names}
+        self._link_of_shape: dict[str, int] = {}  # shape node name -> link index (floor: -1)
+        for i, link in enumerate(self.link_names):
+            for shape in self._body_of[link].getShapeNodes():
                 self._link_of_shape[shape.getName()] = i
         for shape in self.floor.getRootBodyNode().getShapeNodes():
             self._link_of_shape[shape.getName()] = -1
         self._dofs = np.array([skel.getDof(j).getIndexInSkeleton() for j in self.joint_names])
+        self._j = _index(self._dofs)
         urdf = parse_urdf(robot.urdf_path)
         self._effort = np.array([urdf.joint(j).effort_Nm for j in self.joint_names])
         self._ndof = skel.getNumDofs()
@@ -189,15 +225,14 @@ class DartSimulator(Simulator):
         self._q_stand = np.array([posture[j] for j in self.joint_names])
 
         nj = len(self.joint_names)
-        self._q_des = self._q_stand.copy()
         self._kp = np.zeros(nj)
         self._kd = np.zeros(nj)
-        self._tau_ff = np.zeros(nj)
-        self._tau = np.zeros(nj)
+        self._c0 = np.zeros(nj)  # kp q_des + tau_ff
         self._gen_forces = np.zeros(self._ndof)
         self._push: tuple[Any, np.ndarray, np.ndarray] | None = None  # (body, force, offset)
-        self._pos = skel.getPositions()  # cache of the engine state, refreshed every step
+        self._pos = skel.getPositions()  # engine state after the last step
         self._vel = skel.getVelocities()
+        self._dv = np.zeros(self._ndof)  # constraint velocity change of the last step
         self._forces = np.zeros(len(self.link_names))
         self._forces_stale = False
         self._rec_n = 0
@@ -208,14 +243,14 @@ class DartSimulator(Simulator):
         self._joints = [skel.getJoint(joint) for joint in self.joint_names]
         self._damping_urdf = np.array([damping.get(joint, 0.0) for joint in self.joint_names])
         self._kd_in_joint = np.zeros(len(self.joint_names))  # PD kd held in DART's damping
-        for joint, j in zip(self.joint_names, self._joints, strict=True):
+        for joint, j, d in zip(self.joint_names, self._joints, self._damping_urdf, strict=True):
             if j is None or j.getNumDofs() != 1:
                 raise RuntimeError(f"DART joint {joint!r} missing or not 1-DOF")
+            j.setActuatorType(dart.dynamics.ActuatorType.FORCE)
             j.setLimitEnforcement(True)
-            j.setDampingCoefficient(0, damping.get(joint, 0.0))
+            j.setDampingCoefficient(0, float(d))
             j.setCoulombFriction(0, 0.0)
             j.setSpringStiffness(0, 0.0)
-            j.setActuatorType(dart.dynamics.ActuatorType.FORCE)
             if not s.enforce_velocity_limits:
                 j.setVelocityLowerLimit(0, -math.inf)
                 j.setVelocityUpperLimit(0, math.inf)
@@ -227,15 +262,17 @@ class DartSimulator(Simulator):
                 dyn.setRestitutionCoeff(RESTITUTION)
 
     def _set_collision_detector(self) -> None:
-        """A fresh detector (also on reset: no contact caches survive an episode)."""
+        """A fresh detector (also on reset, so no contact cache outlives an episode)."""
         self.world.getConstraintSolver().setCollisionDetector(
             _DETECTORS[self.settings.collision_detector]())
-        self._link_of_object: dict[Any, int] = {}  # CollisionObject wrapper -> link index
+        # CollisionObject wrapper -> link index. Holding the wrappers keeps pybind11
+        # returning the same Python object for the same engine object.
+        self._link_of_object: dict[Any, int] = {}
 
     # Lifecycle -----------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
         skel, world = self.skeleton, self.world
-        world.reset()  # time and frame counter
+        world.reset()
         world.setTime(0.0)
         q = np.zeros(self._ndof)
         q[_POS] = (0.0, 0.0, base_height_m)
@@ -250,35 +287,43 @@ class DartSimulator(Simulator):
         world.getConstraintSolver().clearLastCollisionResult()
         self._set_collision_detector()
         self._push = None
-        self.apply(JointCommand(self._q_stand.copy(), np.zeros_like(self._kp),
-                                np.zeros_like(self._kd)))
+        zeros = np.zeros(len(self.joint_names))
+        self.apply(JointCommand(self._q_stand.copy(), zeros, zeros.copy()))
         self._pos = skel.getPositions()
         self._vel = skel.getVelocities()
+        self._dv = np.zeros(self._ndof)
         self._forces[:] = 0.0
         self._forces_stale = False
 
     def step(self) -> None:
-        skel, pos, vel, tau = self.skeleton, self._pos, self._vel, self._tau
-        dofs = self._dofs
-        # tau = kp (q_des - q) - kd qd + tau_ff, clipped to the URDF effort
-        kd_qd = self._kd * vel[dofs]
-        np.subtract(self._q_des, pos[dofs], out=tau)
-        tau *= self._kp
+        skel, j = self.skeleton, self._j
+        q, qd = self._pos[j], self._vel[j]
+        kd_qd = self._kd * qd
+        tau = self._c0 - self._kp * q  # kp (q_des - q) + tau_ff
         tau -= kd_qd
-        tau += self._tau_ff
-        np.clip(tau, -self._effort, self._effort, out=tau)
         if self._implicit_kd:
-            # DART's joint damping (urdf + kd) adds -kd qd_next, implicitly: the applied
-            # total is clip(tau) - kd dt qdd, i.e. tau with qd taken at the step's end.
+            # Use qd + dv (last step's constraint velocity change) inside the clip; DART's
+            # damping (urdf + kd) then adds -d qd_free implicitly, so add kd qd back.
+            dv = self._dv[j]
+            tau -= self._kd * dv
+            np.minimum(tau, self._effort, out=tau)
+            np.maximum(tau, -self._effort, out=tau)
             tau += kd_qd
-        self._gen_forces[dofs] = tau
-        skel.setForces(self._gen_forces)  # cleared by World.step(): set every step
+            tau -= self._damping_urdf * dv
+        else:
+            np.minimum(tau, self._effort, out=tau)
+            np.maximum(tau, -self._effort, out=tau)
+            tau -= self._damping_urdf * self._dv[j]
+        self._gen_forces[j] = tau
+        skel.setForces(self._gen_forces)  # World.step() clears it: set every step
         if self._push is not None:
             body, force, offset = self._push
             body.addExtForce(force, offset, False, True)  # world force at the local CoM
         self.world.step()
         self._pos = skel.getPositions()
         self._vel = skel.getVelocities()
+        if self._correct_damping:
+            self._dv = skel.getVelocityChanges()
         self._forces_stale = True
         k = self._rec_k
         if k < self._rec_n:  # recording: raw engine arrays, converted once at the end
@@ -301,21 +346,20 @@ class DartSimulator(Simulator):
         self._push = (body, np.array(force_W, dtype=float), body.getLocalCOM())
 
     def apply(self, command: JointCommand) -> None:
-        self._q_des = np.array(command.q_des_rad, dtype=float)
-        self._kp = np.array(command.kp_Nm_per_rad, dtype=float)
-        self._kd = np.array(command.kd_Nms_per_rad, dtype=float)
+        kp = np.array(command.kp_Nm_per_rad, dtype=float)
+        kd = np.array(command.kd_Nms_per_rad, dtype=float)
+        self._kp, self._kd = kp, kd
+        self._c0 = kp * np.asarray(command.q_des_rad, dtype=float)
+        if command.tau_ff_Nm is not None:
+            self._c0 += np.asarray(command.tau_ff_Nm, dtype=float)
         if self._implicit_kd:
-            changed = np.flatnonzero(self._kd != self._kd_in_joint)
+            changed = np.flatnonzero(kd != self._kd_in_joint)
             for i in changed:
-                self._joints[i].setDampingCoefficient(0, self._damping_urdf[i] + self._kd[i])
+                self._joints[i].setDampingCoefficient(0, float(self._damping_urdf[i] + kd[i]))
             if len(changed):
-                self._kd_in_joint[changed] = self._kd[changed]
+                self._kd_in_joint[changed] = kd[changed]
                 for tree in range(self.skeleton.getNumTrees()):
                     self.skeleton.dirtyArticulatedInertia(tree)
-        if command.tau_ff_Nm is None:
-            self._tau_ff = np.zeros(len(self.joint_names))
-        else:
-            self._tau_ff = np.array(command.tau_ff_Nm, dtype=float)
 
     # Outputs -------------------------------------------------------------------------
     def state(self) -> State:
@@ -324,44 +368,46 @@ class DartSimulator(Simulator):
             time_s=self.time_s,
             base_pos_W=q[_POS].copy(),
             base_quat_xyzw=rotvec_to_quat_xyzw(q[_ROT]),
-            base_linvel_W=v[_POS].copy(),  # FreeJoint velocities are world-frame
+            base_linvel_W=v[_POS].copy(),  # FreeJoint velocities are in the world frame
             base_angvel_W=v[_ROT].copy(),
             joint_pos_rad=q[self._dofs],
             joint_vel_radps=v[self._dofs],
         )
 
-    def _link_of(self, obj) -> int:
-        link = self._link_of_object.get(obj)
-        if link is None:
-            link = self._link_of_shape.get(obj.getShapeFrame().getName(), -1)
-            if len(self._link_of_object) < 4 * len(self._link_of_shape):
-                self._link_of_object[obj] = link  # keeps the wrapper (and its identity) alive
+    def _learn(self, obj) -> int:
+        """Link index of a collision object from its shape node's name (-1: floor)."""
+        link = self._link_of_shape.get(obj.getShapeFrame().getName(), -1)
+        if len(self._link_of_object) < 4 * len(self._link_of_shape):
+            self._link_of_object[obj] = link
         return link
 
     def _contact_forces_into(self, out: np.ndarray) -> None:
-        """Normal force per link from the last step's contacts (all robot-floor)."""
+        """Vertical force on each link from the last step's contacts (all robot-floor)."""
         contacts = self.world.getLastCollisionResult().getContacts()
-        out[:] = 0.0
         if not contacts:
+            out[:] = 0.0
             return
-        idx, forces, normals = [], [], []
-        link_of = self._link_of
-        for c in contacts:
-            link = link_of(c.collisionObject1)
-            if link < 0:
-                link = link_of(c.collisionObject2)
-            if link < 0:
+        known = self._link_of_object
+        acc = [0.0] * len(out)
+        for c in contacts:  # c.force acts on collisionObject1
+            obj = c.collisionObject1
+            i = known.get(obj)
+            if i is None:
+                i = self._learn(obj)
+            if i >= 0:
+                acc[i] += c.force[2]
                 continue
-            idx.append(link)
-            forces.append(c.force)
-            normals.append(c.normal)
-        if idx:
-            fn = np.einsum("ij,ij->i", np.array(forces), np.array(normals))
-            out += np.bincount(idx, weights=fn, minlength=len(out))
+            obj = c.collisionObject2
+            i = known.get(obj)
+            if i is None:
+                i = self._learn(obj)
+            if i >= 0:
+                acc[i] -= c.force[2]
+        out[:] = acc
 
     def contact_normal_forces(self) -> np.ndarray:
-        """Ground normal force per link during the last step: ``force . normal`` of every
-        robot-floor contact (the LCP impulse / dt), summed per body node."""
+        """Ground normal force per link during the last step: the vertical LCP contact
+        force (impulse / dt) of every robot-floor contact, summed per body node."""
         if self._forces_stale:
             self._contact_forces_into(self._forces)
             self._forces_stale = False
@@ -379,10 +425,9 @@ class DartSimulator(Simulator):
                 Rotation.from_matrix(np.array(T.rotation())).as_quat())
 
     def diverged(self) -> str | None:
-        v = self.skeleton.getVelocities()
-        q = self.skeleton.getPositions()
+        q, v = self._pos, self._vel
         base_speed = np.abs(v[_POS]).max()
-        joint_speed = np.abs(v[self._dofs]).max(initial=0.0)
+        joint_speed = np.abs(v[self._j]).max(initial=0.0)
         if not np.isfinite(base_speed + joint_speed + q.sum() + v.sum()):
             return "non-finite state"
         if base_speed > MAX_LINEAR_SPEED_MPS:
@@ -399,7 +444,7 @@ class DartSimulator(Simulator):
             "version": dart.__version__,
             "timestep_s": self.world.getTimeStep(),
             "gravity_mps2": s.gravity_mps2,
-            "gravity_W": list(map(float, self.world.getGravity())),
+            "gravity_W": [float(g) for g in self.world.getGravity()],
             "friction": s.friction,
             "friction_combination": "min of the two shapes (same value on robot and floor)",
             "restitution": RESTITUTION,
@@ -407,20 +452,21 @@ class DartSimulator(Simulator):
             "contact_model": "rigid (boxed LCP, DART's built-in ERP/CFM)",
             "collision_detector": self.world.getCollisionDetector().getType(),
             "lcp_solver": solver.getBoxedLcpSolver().getType(),
-            "secondary_lcp_solver": (secondary.getType() if secondary is not None else None),
+            "secondary_lcp_solver": secondary.getType() if secondary is not None else None,
             "split_impulse": bool(solver.isSplitImpulseEnabled()),
             "deactivation": bool(self.world.getDeactivationOptions().mEnabled),
             "self_collision": bool(self.skeleton.isEnabledSelfCollisionCheck()),
-            "joint_position_limits": "enforced (LCP joint-limit constraint)",
+            "joint_position_limits": "URDF, enforced (LCP joint-limit constraint)",
             "joint_velocity_limits": "URDF" if s.enforce_velocity_limits else "none",
             "joint_damping": "URDF <dynamics damping>"
-                             + (" + PD kd (implicit)" if s.implicit_pd_damping else ""),
+                             + (" + PD kd, implicit" if s.implicit_pd_damping else ""),
+            "damping_constraint_correction": s.damping_constraint_correction,
             "integrator": "semi-implicit Euler (DART World.step)",
-            "pd": "Python, tau = kp (q_des - q) - kd qd + tau_ff clipped to URDF effort, "
-                  "applied with Skeleton.setForces every step"
-                  + ("; the -kd qd term integrated implicitly by DART's joint damping"
-                     if s.implicit_pd_damping else ""),
-            "floor": f"static box {FLOOR_SIZE_M} m, top face z = 0",
+            "pd": "tau = kp (q_des - q) - kd qd + tau_ff clipped to URDF effort, numpy, "
+                  "Skeleton.setForces every step"
+                  + ("; -kd qd through DART's implicit joint damping"
+                     if s.implicit_pd_damping else "; explicit"),
+            "floor": f"static box {list(FLOOR_SIZE_M)} m, top face z = 0",
         }
 
     # Recording: raw engine arrays per step, converted once at the end. ---------------
