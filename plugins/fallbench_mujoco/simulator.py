@@ -34,6 +34,9 @@ class MujocoSettings(SimSettings):
     solref_timeconst_s: float = Field(
         0.005, gt=0, description="contact stiffness time constant (MuJoCo solref[0]); >= 2 dt")
     solref_dampratio: float = Field(1.0, gt=0, description="contact damping ratio (solref[1])")
+    limit_timeconst_s: float = Field(
+        0.002, gt=0, description="joint-limit stiffness time constant (joint solreflimit); "
+        "MuJoCo's default 0.02 s lets a falling knee overshoot its limit by 0.16 rad")
     cone: Literal["elliptic", "pyramidal"] = "elliptic"
     integrator: Literal["implicitfast", "euler", "rk4", "implicit"] = "implicitfast"
     solver: Literal["newton", "cg", "pgs"] = "newton"
@@ -77,6 +80,8 @@ def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.Mj
     floor.contype, floor.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
     floor.solref, floor.friction, floor.condim = solref, friction, 3
 
+    for joint in spec.joints:
+        joint.solref_limit = [s.limit_timeconst_s, 1.0]
     for joint in robot.joint_names:
         act = spec.add_actuator(name=joint, target=joint)
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
@@ -227,6 +232,7 @@ class MujocoSimulator(Simulator):
             "friction_combination": "max of the two geoms (same value on all geoms)",
             "contact_model": "soft (MuJoCo convex optimisation)",
             "solref": [s.solref_timeconst_s, s.solref_dampratio],
+            "joint_limit_solref": [s.limit_timeconst_s, 1.0],
             "solimp": list(map(float, self.model.geom_solimp[self._floor])),
             "cone": s.cone,
             "integrator": s.integrator,
