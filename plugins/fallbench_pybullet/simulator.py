@@ -94,8 +94,12 @@ from operator import itemgetter
 from typing import Annotated, Any, Literal
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
+
+from fallbench_pybullet._quiet import quiet_stdout
+
+with quiet_stdout():  # pybullet prints its build time on import and on every connect
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
 from pydantic import Field
 
 from fallbench.errors import InputError
@@ -206,7 +210,8 @@ class PybulletSimulator(Simulator):
     def __init__(self, robot: Robot, timestep_s: float, settings=None):
         super().__init__(robot, timestep_s, settings)
         s: PybulletSettings = self.settings
-        self.client = c = BulletClient(connection_mode=pybullet.DIRECT)
+        with quiet_stdout():
+            self.client = c = BulletClient(connection_mode=pybullet.DIRECT)
         c.resetSimulation()
         c.setGravity(0.0, 0.0, -s.gravity_mps2)
 
