@@ -1,27 +1,44 @@
-"""Silence what the pybullet C extension prints straight to file descriptor 1."""
+"""Silence what the pybullet C extension prints straight to file descriptors 1 and 2
+(its build-time banner, on import and on every connect)."""
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import os
 import sys
+
+try:
+    _libc = ctypes.CDLL(ctypes.util.find_library("c") or None)
+except OSError:  # pragma: no cover - no C library to flush
+    _libc = None
+
+
+def _flush() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    if _libc is not None:
+        _libc.fflush(None)  # C stdio may buffer what the extension printed
 
 
 @contextlib.contextmanager
 def quiet_stdout():
-    """Redirect the process's stdout (fd 1) to /dev/null for the duration."""
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # captured or replaced stdout
-        yield
-        return
-    sys.stdout.flush()
-    saved = os.dup(fd)
+    """Send the process's fds 1 and 2 to /dev/null for the duration."""
+    fds = []
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(AttributeError, OSError, ValueError):
+            fds.append(stream.fileno())
+    _flush()
+    saved = [os.dup(fd) for fd in fds]
     try:
         with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), fd)
+            for fd in fds:
+                os.dup2(devnull.fileno(), fd)
             yield
     finally:
-        sys.stdout.flush()
-        os.dup2(saved, fd)
-        os.close(saved)
+        _flush()
+        for fd, copy in zip(fds, saved):
+            os.dup2(copy, fd)
+            os.close(copy)
