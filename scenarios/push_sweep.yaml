@@ -5,7 +5,7 @@ name: push_sweep
 description: Paper's 21 training pushes on the full-size humanoid
 robot: fullsize
 simulators: [mujoco]
-controllers: [none, limp]
+controllers: [none, limp, knee, tripod]
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0
