@@ -13,6 +13,14 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
             continue
         groups.setdefault(bench.group or "", {})[bench.name] = bench.stats.median
     tr = terminalreporter
+    infos = [(b.name, b.extra_info) for b in session.benchmarks
+             if b.extra_info.get("engine_steps_per_s")]
+    if infos:
+        tr.write_sep("-", "episode loop vs the engine's own step, same episode")
+        for name, info in infos:
+            tr.write_line(f"{name:48s} engine {info['engine_steps_per_s']:7d} steps/s  "
+                          f"fallbench {info['fallbench_steps_per_s']:7d} steps/s  "
+                          f"ratio {info['ratio']:.2f}")
     tr.write_sep("-", "speed relative to the bare engine loop (median times, same run)")
     for group, medians in sorted(groups.items()):
         bare = next((t for name, t in medians.items() if "bare" in name), None)

@@ -135,6 +135,10 @@ def cmd_run(args) -> int:
     if len(scenario.push.magnitudes_N) == 1 and len(scenario.push.angles_deg) == 1:
         for path in write_single_push_plots(results, scenario):
             out.print(f"plot: {path}")
+    from fallbench.compare import compare_report
+
+    for path in compare_report(results.root):
+        out.print(f"report: {path}")
     out.print(f"summary: {summary}")
     cmd_show(argparse.Namespace(results=results.root))
     return EXIT_FAILURE if failures else EXIT_OK

@@ -6,6 +6,8 @@
   angle, time step), one column per engine and the spread (max / min). The Markdown
   says which metrics agree across engines (median spread within ``AGREE_SPREAD``) and
   which are engine-specific; ``engines.png`` plots every metric per engine.
+- when the run compares controllers with ``none``: ``strategies.*`` (see
+  :mod:`fallbench.strategies`);
 - when the run has several time steps: ``timestep.csv`` / ``timestep.md`` /
   ``timestep.png``: each metric against the time step per engine, and whether it
   converges (changes by less than ``CONVERGED_REL`` between the two smallest steps).
@@ -34,6 +36,7 @@ METRICS = [
     ("peak_trunk_accel_mps2", "peak trunk acceleration (m/s^2)"),
 ]
 AGREE_SPREAD = 1.10  # max/min across engines at or below this: the metric agrees
+ROUGH_SPREAD = 1.50  # at or below this: it agrees roughly; above: engine-specific
 CONVERGED_REL = 0.05  # relative change between the two smallest time steps
 
 
@@ -70,6 +73,13 @@ def engine_table(rows: list[dict]) -> tuple[list[str], dict]:
     return engines, table
 
 
+def _sideless(link: str | None) -> str | None:
+    """``l_thigh`` and ``r_thigh`` alike: symmetric links often land in the same step."""
+    if link and link[:2] in ("l_", "r_"):
+        return link[2:]
+    return link
+
+
 def _fmt(x) -> str:
     if isinstance(x, str):
         return x
@@ -90,6 +100,10 @@ def compare_report(results_dir: str | Path) -> list[Path]:
     timesteps = sorted({float(r["timestep_s"]) for r in rows})
     if len(timesteps) > 1:
         written += _write_timestep(out_dir, rows, engines, timesteps)
+    else:
+        from fallbench.strategies import strategy_report
+
+        written += strategy_report(rows, out_dir)
     return written
 
 
@@ -107,7 +121,9 @@ def _write_engines(out_dir: Path, engines: list[str], table: dict) -> list[Path]
                                  f"{spread(vals):.4g}"])
     lines = ["# Cross-engine comparison", "",
              f"Engines: {', '.join(engines)}. Spread = max / min across engines. A metric "
-             f"*agrees* when its median spread is at most {AGREE_SPREAD:.2f}.", ""]
+             f"*agrees* when its median spread over the episodes is at most "
+             f"{AGREE_SPREAD:.2f}, *agrees roughly* up to {ROUGH_SPREAD:.2f}, and is "
+             f"*engine-specific* above.", ""]
     summary = ["| metric | median spread | worst spread | verdict |", "|---|---|---|---|"]
     body = []
     for metric, label in METRICS:
@@ -117,7 +133,8 @@ def _write_engines(out_dir: Path, engines: list[str], table: dict) -> list[Path]
         if not spreads:
             continue
         med, worst = statistics.median(spreads), max(spreads)
-        verdict = "agrees" if med <= AGREE_SPREAD else "engine-specific"
+        verdict = ("agrees" if med <= AGREE_SPREAD else
+                   "agrees roughly" if med <= ROUGH_SPREAD else "engine-specific")
         verdicts.append((metric, verdict))
         summary.append(f"| {label} | {med:.3f} | {worst:.3f} | {verdict} |")
         body += [f"## {label}", "", "| controller | push N | angle deg | dt s | "
@@ -128,9 +145,11 @@ def _write_engines(out_dir: Path, engines: list[str], table: dict) -> list[Path]
             body.append(f"| {key[0]} | {key[1]:g} | {key[2]:g} | {key[3]:g} | "
                         + " | ".join(_fmt(v) for v in vals) + f" | {spread(vals):.3f} |")
         body.append("")
-    same = [len({v.get(e) for e in engines}) == 1 for v in table["first_contact_body"].values()]
-    summary.append(f"| first non-foot contact link | - | - | same on {sum(same)} of "
-                   f"{len(same)} episodes |")
+    firsts = list(table["first_contact_body"].values())
+    same = sum(len({v.get(e) for e in engines}) == 1 for v in firsts)
+    same_side_free = sum(len({_sideless(v.get(e)) for e in engines}) == 1 for v in firsts)
+    summary.append(f"| first non-foot contact link | - | - | same on {same} of {len(firsts)} "
+                   f"episodes; same up to left/right on {same_side_free} |")
     lines += summary + ["", "The raw one-step peak depends on each engine's contact model and "
                         "time step; compare engines with the windowed peak, the impulse, the "
                         "impact velocity and the energy.", ""] + body
