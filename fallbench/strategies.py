@@ -34,6 +34,10 @@ def knee_order_ok(first_contact_body: str, knees=("l_shank", "r_shank")) -> bool
     return first_contact_body in knees
 
 
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else math.nan
+
+
 def _f(row: dict, key: str) -> float:
     try:
         return float(row[key])
@@ -72,7 +76,7 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                     r, n = by.get((e, c, *push)), by.get((e, "none", *push))
                     if r is None or n is None:
                         continue
-                    ratio = _f(r, "peak_force_10ms_N") / _f(n, "peak_force_10ms_N")
+                    ratio = _ratio(_f(r, "peak_force_10ms_N"), _f(n, "peak_force_10ms_N"))
                     ok = (tripod_order_ok(r["contact_order"]) if c == "tripod" else
                           knee_order_ok(r["first_contact_body"]) if c == "knee" else True)
                     ratios.append(ratio)
@@ -82,7 +86,7 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                     wins.append(_f(r, "peak_force_10ms_N"))
                     w.writerow([e, c, push[0], push[1], r["peak_force_10ms_N"],
                                 n["peak_force_10ms_N"], f"{ratio:.4f}", r["peak_force_N"],
-                                f"{_f(r, 'peak_force_N') / _f(n, 'peak_force_N'):.4f}",
+                                f"{_ratio(_f(r, 'peak_force_N'), _f(n, 'peak_force_N')):.4f}",
                                 r["max_kinetic_energy_J"], r["final_com_height_m"],
                                 r["contact_order"], ok])
                     if c != "none" and not ok:
@@ -94,7 +98,8 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                 if c == "none":
                     continue
                 r280, n280 = by.get((e, c, 280.0, 0.0)), by.get((e, "none", 280.0, 0.0))
-                ke = (f"{_f(r280, 'max_kinetic_energy_J') / _f(n280, 'max_kinetic_energy_J'):.2f}"
+                ke_key = "max_kinetic_energy_J"
+                ke = (f"{_ratio(_f(r280, ke_key), _f(n280, ke_key)):.2f}"
                       if r280 and n280 else "-")
                 summary.append(f"| {e} | {c} | {statistics.mean(ratios):.2f} | "
                                f"{max(ratios):.2f} | {sum(oks)}/{len(oks)} | {ke} | "
