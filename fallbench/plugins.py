@@ -32,6 +32,7 @@ BUILTIN_PLUGINS = {
     "pybullet": "fallbench_pybullet",
     "dart": "fallbench_dart",
     "controllers": "fallbench_controllers",
+    "learners": "fallbench_learners",
     "robots": "fallbench_robots",
 }
 

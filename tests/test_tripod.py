@@ -8,6 +8,7 @@ import pytest
 from fallbench.plugins import PluginManager
 from fallbench.runner import EpisodeRunner
 from fallbench.scenario import Scenario
+from fallbench.strategies import tripod_order_ok
 
 pytest.importorskip("placo")
 
@@ -15,7 +16,6 @@ MANAGER = PluginManager()
 ENGINES = [n for n in ("mujoco", "pybullet", "dart")
            if n in MANAGER.registry("simulator").entries
            and MANAGER.registry("simulator").get(n).available]
-TRUNK = {"torso", "pelvis", "head"}
 
 
 def run(engine: str, controllers: list, push_N: float = 280.0, angle_deg: float = 0.0):
@@ -25,17 +25,6 @@ def run(engine: str, controllers: list, push_N: float = 280.0, angle_deg: float 
         push=dict(duration_s=0.1, magnitudes_N=[push_N], angles_deg=[angle_deg])))
     runner = EpisodeRunner(sc)
     return {spec.controller.display: runner.run(spec).row for spec in sc.episodes()}
-
-
-def tripod_order_ok(order: str) -> bool:
-    """Swing foot, then the hands, before any trunk, pelvis or head contact."""
-    links = order.split(";")
-    if "r_foot" not in links:
-        return False
-    hands = [i for i, x in enumerate(links) if x in ("l_hand", "r_hand")]
-    trunk = [i for i, x in enumerate(links) if x in TRUNK]
-    return bool(hands) and links.index("r_foot") < hands[0] and (
-        not trunk or trunk[0] > max(hands))
 
 
 @pytest.mark.parametrize("engine", ENGINES)

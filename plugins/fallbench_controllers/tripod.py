@@ -30,6 +30,8 @@ point is clipped to the leg's reach, and the clipping is recorded.
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from pydantic import Field
@@ -38,21 +40,33 @@ from fallbench.controller import Controller, ControllerParams
 from fallbench.gfpe import gfpe
 from fallbench.kinematics import kinematics_for
 from fallbench.simulator import JointCommand
+from fallbench.store import SIX, ParameterStore, default_store_path
 
 CONTACT_N = 20.0  # N, swing-foot force that counts as touchdown
 IK_PERIOD_S = 0.005  # s, inverse kinematics update period
 ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock
 
 
+INITIAL_SHOULDER_DEG = {"left_shoulder_pitch_deg": 0.0, "left_shoulder_roll_deg": 20.0,
+                        "right_shoulder_pitch_deg": 0.0, "right_shoulder_roll_deg": 20.0}
+
+
 class TripodParams(ControllerParams):
+    """The six parameters (unset ones come from the store or the paper's initial values)."""
+
+    parameters: Literal["learned", "initial"] = Field(
+        "learned", description="where unset parameters come from: the learned store for this "
+        "robot and engine (the initial values if there is none), or the paper's initial values")
+    store: str | None = Field(
+        None, description="parameter store file; default robots/<robot>/tripod_store_<engine>.json")
     step_x_m: float | None = Field(
-        None, description="step point x (m, initial stance frame); default: paper's midpoint")
+        None, description="step point x (m, initial stance frame); initial: paper's midpoint")
     step_y_m: float | None = Field(
-        None, description="step point y (m, initial stance frame); default: paper's midpoint")
-    left_shoulder_pitch_deg: float = Field(0.0, description="paper convention (see module)")
-    left_shoulder_roll_deg: float = Field(20.0, description="paper convention (abduction)")
-    right_shoulder_pitch_deg: float = Field(0.0, description="paper convention (see module)")
-    right_shoulder_roll_deg: float = Field(20.0, description="paper convention (abduction)")
+        None, description="step point y (m, initial stance frame); initial: paper's midpoint")
+    left_shoulder_pitch_deg: float | None = Field(None, description="paper convention; 0")
+    left_shoulder_roll_deg: float | None = Field(None, description="paper convention; 20")
+    right_shoulder_pitch_deg: float | None = Field(None, description="paper convention; 0")
+    right_shoulder_roll_deg: float | None = Field(None, description="paper convention; 20")
     # The motion around the six parameters.
     weight_shift_s: float = Field(0.06, ge=0, description="shift onto the stance foot first")
     weight_shift_m: float = Field(0.04, ge=0, description="lateral CoM shift toward stance")
@@ -64,10 +78,6 @@ class TripodParams(ControllerParams):
     min_feet_gap_m: float = Field(0.12, ge=0, description="min lateral gap between the feet")
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
 
-    def six(self) -> list[float | None]:
-        return [self.step_x_m, self.step_y_m, self.left_shoulder_pitch_deg,
-                self.left_shoulder_roll_deg, self.right_shoulder_pitch_deg,
-                self.right_shoulder_roll_deg]
 
 
 def smoothstep(s: float) -> float:
@@ -114,6 +124,7 @@ class Tripod(Controller):
         st = sim.state()
         q, v = self.kin.q_v_of(st)
         est = gfpe(self.kin, q, v)
+        self.six = self._resolve(est.point_W, sim.name)
         step = self._step_target(est.point_W)
         model = self.ik_robot.model
         q_ik = q.copy()  # the measured state, nudged inside the joint limits for the QP
@@ -197,12 +208,31 @@ class Tripod(Controller):
         return JointCommand(self.q_des.copy(), self.kp_now.copy(), self.kd_now.copy())
 
     # Helpers -------------------------------------------------------------------------
+    def _resolve(self, gfpe_W: np.ndarray, engine: str) -> dict[str, float]:
+        """The six parameters: explicit ones, else the store's lookup, else the initial."""
+        p = self.params
+        given = {key: getattr(p, key) for key in SIX if getattr(p, key) is not None}
+        mid = 0.5 * (self.right_foot_stand_W[:2] + gfpe_W[:2])
+        initial = {"step_x_m": float(mid[0]), "step_y_m": float(mid[1]), **INITIAL_SHOULDER_DEG}
+        source = "initial"
+        found = {}
+        if p.parameters == "learned" and len(given) < len(SIX):
+            path = Path(p.store) if p.store else default_store_path(self.robot.root, engine)
+            if path.is_file():
+                lookup = ParameterStore.load(path).lookup(gfpe_W[:2])
+                found, source = lookup.params, f"store {path.name}"
+                self.info["store_entries"] = lookup.used
+            else:
+                source = f"initial (no store at {path})"
+        six = {key: given.get(key, found.get(key, initial[key])) for key in SIX}
+        self.info["parameter_source"] = source if not given else f"{source} + explicit"
+        self.info["params"] = six
+        return six
+
     def _step_target(self, gfpe_W: np.ndarray) -> np.ndarray:
         """The step point from the parameters, clipped to what the leg can reach."""
         p = self.params
-        mid = 0.5 * (self.right_foot_stand_W[:2] + gfpe_W[:2])
-        target = np.array([mid[0] if p.step_x_m is None else p.step_x_m,
-                           mid[1] if p.step_y_m is None else p.step_y_m])
+        target = np.array([self.six["step_x_m"], self.six["step_y_m"]])
         asked = target.copy()
         stance = self.kin.link_poses(self.kin.standing_q())[0][
             self.robot.link_names.index(self.stance_foot)][:2]
@@ -214,12 +244,12 @@ class Tripod(Controller):
         return target
 
     def _arm_targets(self) -> np.ndarray:
-        p = self.params
+        p = self.six
         targets = {
-            self.robot.group("left_arm")[0]: -math.radians(90.0 + p.left_shoulder_pitch_deg),
-            self.robot.group("left_arm")[1]: math.radians(p.left_shoulder_roll_deg),
-            self.robot.group("right_arm")[0]: -math.radians(90.0 + p.right_shoulder_pitch_deg),
-            self.robot.group("right_arm")[1]: -math.radians(p.right_shoulder_roll_deg),
+            self.robot.group("left_arm")[0]: -math.radians(90.0 + p["left_shoulder_pitch_deg"]),
+            self.robot.group("left_arm")[1]: math.radians(p["left_shoulder_roll_deg"]),
+            self.robot.group("right_arm")[0]: -math.radians(90.0 + p["right_shoulder_pitch_deg"]),
+            self.robot.group("right_arm")[1]: -math.radians(p["right_shoulder_roll_deg"]),
         }
         return np.array([targets.get(j, 0.0) for j in self.arms])  # elbows, wrists straight
 

@@ -1,0 +1,57 @@
+"""CMA-ES (the ``cma`` package) behind fallbench's one-trial-at-a-time ask/tell."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from fallbench.learner import Learner, LearnerParams
+
+
+class CMAParams(LearnerParams):
+    sigma0: float = Field(0.5, gt=0, description="initial step size (normalised units)")
+    popsize: int = Field(6, ge=2, description="candidates per generation")
+    bound: float = Field(4.0, gt=0, description="search box half-width around x0 (normalised)")
+
+
+class CMAES(Learner):
+    name = "cma"
+    Params = CMAParams
+
+    def __init__(self, x0, params=None, seed: int = 0):
+        super().__init__(x0, params, seed)
+        import cma
+
+        p = self.params
+        lo, hi = self.x0 - p.bound, self.x0 + p.bound
+        opts = {"seed": int(seed) + 1, "popsize": p.popsize, "bounds": [list(lo), list(hi)],
+                "verbose": -9, "CMA_diagonal": False}
+        self.es = cma.CMAEvolutionStrategy(list(self.x0), p.sigma0, opts)
+        self._population: list[np.ndarray] = []
+        self._costs: dict[int, float] = {}
+        self._next = 0
+        self._best = (self.x0.copy(), np.inf)
+
+    def ask(self) -> np.ndarray:
+        if self._next >= len(self._population):
+            if self._population:
+                raise RuntimeError("tell() every candidate of a generation before asking more")
+            self._population = [np.asarray(x, float) for x in self.es.ask()]
+            self._next = 0
+        x = self._population[self._next]
+        self._next += 1
+        return x.copy()
+
+    def tell(self, x, cost: float) -> None:
+        x = np.asarray(x, float)
+        index = next(i for i, c in enumerate(self._population)
+                     if i not in self._costs and np.array_equal(c, x))
+        self._costs[index] = float(cost)
+        if cost < self._best[1]:
+            self._best = (x.copy(), float(cost))
+        if len(self._costs) == len(self._population):
+            self.es.tell(self._population, [self._costs[i] for i in range(len(self._population))])
+            self._population, self._costs, self._next = [], {}, 0
+
+    def best(self):
+        return self._best[0].copy(), self._best[1]
