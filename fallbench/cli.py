@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from pydantic import ValidationError
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
@@ -160,6 +161,76 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_learn(args) -> int:
+    import os
+    import shutil
+    import time
+
+    from fallbench.learn_report import learning_report
+    from fallbench.learning import Job, LearningSpec, run_jobs, store_from_results
+    from fallbench.plugins import get_plugin_manager
+    from fallbench.scenario import format_validation_error, load_scenario
+    from fallbench.store import default_store_path
+
+    scenario = load_scenario(args.scenario)
+    spec = scenario.learning or LearningSpec()
+    update = {k: v for k, v in (("learner", args.learner), ("trials", args.trials))
+              if v is not None}
+    try:
+        spec = LearningSpec.model_validate({**spec.model_dump(), **update})
+    except ValidationError as exc:
+        raise format_validation_error("command line", exc) from None
+    pm = get_plugin_manager()
+    try:
+        pm.registry("learner").load(spec.learner)
+    except FallbenchError as exc:
+        raise InputError.at(args.scenario, "learning.learner / --learner", str(exc)) from None
+    robot = pm.robot(scenario.robot)()
+    workers = args.workers or os.cpu_count() or 1
+    folder = Path(args.out or Path("results") / scenario.name) / f"learn_{spec.learner}"
+    if args.restart and folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    jobs = [Job(sim, float(m), float(a)) for sim in scenario.simulators
+            for m in scenario.push.magnitudes_N for a in scenario.push.angles_deg]
+    columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("{task.fields[cost]}"), TimeElapsedColumn()]
+    wall0 = time.perf_counter()
+    try:
+        with Progress(*columns, console=err, transient=False) as progress:
+            tasks = {job.key: progress.add_task(job.key, total=spec.trials, cost="")
+                     for job in jobs}
+
+            def report(job, k, cost, best):
+                progress.update(tasks[job.key], completed=k,
+                                cost=f"cost {cost:7.0f} N  best {best:7.0f} N")
+
+            results = run_jobs(scenario, spec, jobs, folder, workers, report)
+    except KeyboardInterrupt:
+        err.print(f"interrupted: every finished trial is kept in {folder}; rerun to resume")
+        return 130
+    wall_s = time.perf_counter() - wall0
+    info = {"scenario": str(args.scenario), "learner": spec.learner, "trials": spec.trials,
+            "workers": workers, "cpu_count": os.cpu_count(), "wall_s": round(wall_s, 1),
+            "learning": spec.model_dump(mode="json")}
+    (folder / "learn.json").write_text(json.dumps(info, indent=1) + "\n")
+    for sim in scenario.simulators:
+        store = store_from_results(robot.name, sim, spec,
+                                   [r for r in results if r.job.engine == sim])
+        path = folder / f"tripod_store_{sim}.json"
+        store.save(path)
+        out.print(f"store: {path}")
+        if args.install:
+            target = default_store_path(robot.root, sim)
+            store.save(target)
+            out.print(f"installed: {target}")
+    for path in learning_report(folder, results, spec, robot):
+        out.print(f"report: {path}")
+    out.print(f"learned {len(jobs)} push(es) x {spec.trials} trials with {spec.learner} in "
+              f"{wall_s:.0f} s ({workers} worker(s))")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fallbench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -168,6 +239,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="results folder (default: results/<scenario name>)")
     p.add_argument("--force", action="store_true", help="rerun finished episodes")
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("learn", help="learn the tripod parameters of every push")
+    p.add_argument("scenario")
+    p.add_argument("--learner", help="a registered learner (default: the scenario's, or pg)")
+    p.add_argument("--trials", type=int, help="trials per push (default: the scenario's)")
+    p.add_argument("--workers", type=int, help="processes (default: one per core)")
+    p.add_argument("--out", help="results folder (default: results/<scenario name>)")
+    p.add_argument("--restart", action="store_true", help="discard checkpoints, start over")
+    p.add_argument("--no-install", dest="install", action="store_false",
+                   help="do not install the learned stores with the robot")
+    p.set_defaults(func=cmd_learn)
     p = sub.add_parser("validate", help="check a scenario file without running it")
     p.add_argument("scenario")
     p.set_defaults(func=cmd_validate)

@@ -30,6 +30,10 @@ class Learner(ABC):
         self.x0 = np.asarray(x0, dtype=float)
         self.rng = np.random.default_rng(seed)
 
+    def prime(self, cost: float) -> None:
+        """The cost of ``x0`` itself, known before the first ``ask()`` (default: ignored)."""
+        return None
+
     @abstractmethod
     def ask(self) -> np.ndarray:
         """Parameters for the next trial."""

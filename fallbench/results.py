@@ -63,9 +63,25 @@ def git_commit() -> dict[str, Any]:
     return {"commit": sha or None, "dirty": bool(dirty.strip()) if sha else None}
 
 
-def episode_config_hash(scenario: Scenario, spec: EpisodeSpec) -> str:
-    """What determines an episode's result; a rerun reuses an episode only if it matches."""
+def robot_files_hash(root: Path | None) -> str:
+    """A hash of a robot folder's description files (URDF, metadata, parameter stores)."""
+    if root is None or not Path(root).is_dir():
+        return ""
+    digest = hashlib.sha256()
+    for path in sorted(Path(root).glob("*")):
+        if path.suffix in (".urdf", ".yaml", ".json") and path.is_file():
+            digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def episode_config_hash(scenario: Scenario, spec: EpisodeSpec,
+                        robot_root: Path | None = None) -> str:
+    """What determines an episode's result; a rerun reuses an episode only if it matches.
+
+    The robot's files count too: a new URDF, gains or learned store reruns its episodes.
+    """
     relevant = {
+        "robot_files": robot_files_hash(robot_root),
         "robot": scenario.robot, "timestep_s": spec.timestep_s,
         "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
         "seed": scenario.seed, "push_body": scenario.push.body,
@@ -84,6 +100,7 @@ class ResultsDir:
         self.root = Path(root)
         self.urdf_path = urdf_path
         self.scenario = scenario
+        self.robot_root = Path(urdf_path).parent if urdf_path is not None else None
         self.episodes_dir = self.root / "episodes"
         self.plots_dir = self.root / "plots"
         self.episodes_dir.mkdir(parents=True, exist_ok=True)
@@ -99,7 +116,8 @@ class ResultsDir:
             saved = json.loads(path.read_text())
         except (OSError, json.JSONDecodeError):
             return False
-        return saved.get("config_hash") == episode_config_hash(self.scenario, spec)
+        expected = episode_config_hash(self.scenario, spec, self.robot_root)
+        return saved.get("config_hash") == expected
 
     def write_run_json(self, simulator_reports: dict[str, dict], robot_info: dict) -> None:
         info = {
@@ -125,7 +143,7 @@ class ResultsDir:
         payload = {
             "row": result.row,
             "per_link": [dataclasses.asdict(x) for x in result.per_link],
-            "config_hash": episode_config_hash(self.scenario, spec),
+            "config_hash": episode_config_hash(self.scenario, spec, self.robot_root),
         }
         atomic_write_text(self.path(spec, ".json"), json.dumps(payload, indent=1))
 

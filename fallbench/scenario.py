@@ -24,6 +24,7 @@ from pydantic import (
 )
 
 from fallbench.errors import InputError, MissingDependencyError, PluginError
+from fallbench.learning import LearningSpec
 
 #: A finite number > 0 (pydantic's PositiveFloat lets ``.inf`` through).
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -81,6 +82,9 @@ class Scenario(BaseModel):
     engine: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="per-simulator settings, e.g. {mujoco: {friction: 1}}")
     mcap: bool = Field(True, description="write an MCAP recording per episode")
+    learning: LearningSpec | None = Field(
+        None, description="what `fallbench learn` learns for each push (default settings if "
+        "absent)")
 
     @field_validator("controllers")
     @classmethod

@@ -59,6 +59,9 @@ class TripodParams(ControllerParams):
         "robot and engine (the initial values if there is none), or the paper's initial values")
     store: str | None = Field(
         None, description="parameter store file; default robots/<robot>/tripod_store_<engine>.json")
+    store_engine: str | None = Field(
+        None, description="use the robot's store learned on this engine (sim-to-sim transfer); "
+        "default: the engine the episode runs on")
     step_x_m: float | None = Field(
         None, description="step point x (m, initial stance frame); initial: paper's midpoint")
     step_y_m: float | None = Field(
@@ -217,7 +220,8 @@ class Tripod(Controller):
         source = "initial"
         found = {}
         if p.parameters == "learned" and len(given) < len(SIX):
-            path = Path(p.store) if p.store else default_store_path(self.robot.root, engine)
+            path = Path(p.store) if p.store else default_store_path(
+                self.robot.root, p.store_engine or engine)
             if path.is_file():
                 lookup = ParameterStore.load(path).lookup(gfpe_W[:2])
                 found, source = lookup.params, f"store {path.name}"

@@ -9,8 +9,8 @@ from fallbench.learner import Learner, LearnerParams
 
 
 class CMAParams(LearnerParams):
-    sigma0: float = Field(0.5, gt=0, description="initial step size (normalised units)")
-    popsize: int = Field(6, ge=2, description="candidates per generation")
+    sigma0: float = Field(1.0, gt=0, description="initial step size (normalised units)")
+    popsize: int = Field(8, ge=2, description="candidates per generation")
     bound: float = Field(4.0, gt=0, description="search box half-width around x0 (normalised)")
 
 
@@ -31,6 +31,9 @@ class CMAES(Learner):
         self._costs: dict[int, float] = {}
         self._next = 0
         self._best = (self.x0.copy(), np.inf)
+
+    def prime(self, cost: float) -> None:
+        self._best = (self.x0.copy(), float(cost))
 
     def ask(self) -> np.ndarray:
         if self._next >= len(self._population):

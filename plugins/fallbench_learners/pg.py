@@ -11,9 +11,9 @@ runs the push with w + Z and compares g(w + Z) with g(w) from earlier data:
 - ``"per_trial"``: e = Z / sigma^2, the plain likelihood-ratio estimate;
 - ``"decay"``: e_{k+1} = lambda e_k + Z / sigma^2.
 
-g(w) "from the previous simulation data": the first trial evaluates w itself (Z = 0);
-after that, the new w has no cost of its own, so g(w) is the cost of the last trial,
-unless ``reevaluate_every`` re-runs w itself every N trials.
+g(w) "from the previous simulation data": the cost of w itself when known (``prime``,
+or a first trial with Z = 0); after that, the new w has no cost of its own, so g(w) is
+the cost of the last trial, unless ``reevaluate_every`` re-runs w itself every N trials.
 Parameters and sigma are in the learner's normalised units (the caller scales them);
 the cost is divided by the first trial's cost, so eta does not depend on the force scale.
 """
@@ -52,6 +52,11 @@ class PolicyGradient(Learner):
         self._pending: tuple[np.ndarray, np.ndarray] | None = None
         self.k = 0
         self._best = (self.w.copy(), np.inf)
+
+    def prime(self, cost: float) -> None:
+        self.scale = abs(cost) or 1.0
+        self.g_w = cost / self.scale
+        self._best = (self.w.copy(), float(cost))
 
     def ask(self) -> np.ndarray:
         p = self.params

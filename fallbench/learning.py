@@ -1,0 +1,297 @@
+"""Learn a controller's parameters per push: trials, cost, checkpoints, parallel jobs.
+
+One *job* learns the parameters of one push on one engine. Trial 0 runs the
+controller at its initial parameters (and gives the GFPE of the push); then the
+learner proposes ``trials`` more, one at a time (ask/tell). Every trial is appended to
+the job's checkpoint (``learn/<engine>__<push>N_<angle>deg.jsonl``, flushed and
+fsynced) before the next one starts, so an interrupted run, even a ``kill -9``, resumes
+where it stopped: the learner is rebuilt from its seed and replayed through the
+recorded trials, and no trial runs twice.
+
+The cost of a trial (the paper's eq. (3)-(4), with the impact links of
+:mod:`fallbench.metrics`)::
+
+    cost = alpha F_foot + beta F_hand + other_weight F_other + Gamma [final CoM height < Z_thresh]
+
+``F_foot`` is the largest impact force on either foot (the swing foot's landing, or the
+stance foot's if it lifts and lands again), ``F_hand`` on either hand and ``F_other``
+on any other link (knees, forearms, trunk, ...): landing on the forearms or the knees
+is not a tripod, and costs what it hits. ``F`` is the 10 ms windowed peak by default
+(``peak: raw`` uses the per-step peak, as the paper does). A diverged or failed trial
+costs ``diverged_cost_N``.
+
+The learner works in normalised units: ``u = (x - x0) / scale`` with ``x0`` the initial
+parameters; ``scale`` is 5 cm for the step point and 10 deg for the shoulder angles.
+Each job is seeded from the scenario seed and its engine and push, so the result does
+not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zlib
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from fallbench.errors import InputError
+from fallbench.store import SIX
+
+CHECKPOINT_FORMAT = 1
+DEFAULT_SCALES = {"step_x_m": 0.05, "step_y_m": 0.05, "left_shoulder_pitch_deg": 10.0,
+                  "left_shoulder_roll_deg": 10.0, "right_shoulder_pitch_deg": 10.0,
+                  "right_shoulder_roll_deg": 10.0}
+
+
+class CostSpec(BaseModel):
+    """The trial cost (see the module docstring); forces in N."""
+
+    model_config = ConfigDict(extra="forbid")
+    alpha: float = Field(1.0, ge=0, description="weight of the foot impact force")
+    beta: float = Field(1.0, ge=0, description="weight of the hand impact force")
+    other_weight: float = Field(1.0, ge=0, description="weight of any other link's impact")
+    peak: Literal["10ms", "raw"] = Field("10ms", description="windowed (10 ms) or raw peak")
+    penalty_N: float = Field(5000.0, ge=0, description="Gamma: added if the CoM drops too low")
+    com_threshold_m: float = Field(0.35, description="Z_thresh on the final CoM height")
+    diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
+
+
+class LearningSpec(BaseModel):
+    """The ``learning:`` section of a scenario."""
+
+    model_config = ConfigDict(extra="forbid")
+    controller: str = Field("tripod", description="the controller whose parameters are learned")
+    controller_params: dict[str, Any] = Field(default_factory=dict,
+                                              description="its fixed (not learned) parameters")
+    learner: str = Field("pg", description="a registered learner (pg, cma)")
+    learner_params: dict[str, Any] = Field(default_factory=dict)
+    trials: int = Field(60, ge=1, description="learner trials per push (after trial 0)")
+    cost: CostSpec = Field(default_factory=CostSpec)
+    scales: dict[str, float] = Field(default_factory=lambda: dict(DEFAULT_SCALES),
+                                     description="normalisation of each parameter")
+
+
+def trial_cost(row: dict, per_link: list, robot, cost: CostSpec) -> tuple[float, dict]:
+    """The cost of one episode and its parts."""
+    if row.get("status") != "ok":
+        return cost.diverged_cost_N, {"status": row.get("status")}
+    attr = "peak_10ms_N" if cost.peak == "10ms" else "peak_N"
+    feet = {robot.link("left_foot"), robot.link("right_foot")}
+    hands = {robot.link("left_hand"), robot.link("right_hand")}
+    parts = {"foot_N": 0.0, "hand_N": 0.0, "other_N": 0.0}
+    other_links = []
+    for imp in per_link:
+        key = "foot_N" if imp.link in feet else "hand_N" if imp.link in hands else "other_N"
+        parts[key] = max(parts[key], float(getattr(imp, attr)))
+        if key == "other_N":
+            other_links.append(imp.link)
+    low = float(row["final_com_height_m"]) < cost.com_threshold_m
+    parts["penalty_N"] = cost.penalty_N if low else 0.0
+    parts["other_links"] = ";".join(other_links)
+    total = (cost.alpha * parts["foot_N"] + cost.beta * parts["hand_N"]
+             + cost.other_weight * parts["other_N"] + parts["penalty_N"])
+    return float(total), parts
+
+
+def job_seed(seed: int, engine: str, push_N: float, angle_deg: float) -> int:
+    return (seed * 1_000_003 + zlib.crc32(f"{engine}:{push_N:g}:{angle_deg:g}".encode())) % 2**31
+
+
+@dataclass(frozen=True)
+class Job:
+    engine: str
+    push_N: float
+    angle_deg: float
+
+    @property
+    def key(self) -> str:
+        return f"{self.engine}__{self.push_N:g}N_{self.angle_deg:g}deg"
+
+
+@dataclass
+class JobResult:
+    job: Job
+    trials: list[dict]  # trial 0 (initial) first
+    header: dict = field(default_factory=dict)
+
+    @property
+    def best(self) -> dict:
+        return min(self.trials, key=lambda t: (t["cost"], t["trial"]))
+
+
+# Checkpoints ---------------------------------------------------------------------------
+def _read_checkpoint(path: Path, header: dict) -> list[dict]:
+    if not path.is_file():
+        return []
+    lines = path.read_text().split("\n")
+    records, good_bytes = [], 0
+    for line in lines[:-1]:  # a last line without "\n" was cut off mid-write
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            break
+        good_bytes += len(line.encode()) + 1
+    if good_bytes != path.stat().st_size:
+        with path.open("r+b") as f:
+            f.truncate(good_bytes)
+    if not records:
+        return []
+    if records[0].get("header") != header:
+        raise InputError.at(str(path), "header", (
+            "this checkpoint was written for other learning settings; delete it or run "
+            "`fallbench learn --restart`"))
+    return records[1:]
+
+
+def _append(f, record: dict) -> None:
+    f.write(json.dumps(record, sort_keys=True) + "\n")
+    f.flush()
+    os.fsync(f.fileno())
+
+
+# One job -------------------------------------------------------------------------------
+class _Trials:
+    """Runs trials of one scenario in this process (one EpisodeRunner per process)."""
+
+    _runners: dict[str, Any] = {}
+
+    def __init__(self, scenario, spec: LearningSpec):
+        from fallbench.runner import EpisodeRunner
+
+        key = scenario.model_dump_json()
+        if key not in self._runners:
+            self._runners[key] = EpisodeRunner(scenario)
+        self.runner = self._runners[key]
+        self.scenario, self.spec = scenario, spec
+
+    def run(self, job: Job, params: dict[str, Any]) -> dict:
+        from fallbench.scenario import ControllerSpec, EpisodeSpec
+
+        ctrl = ControllerSpec(name=self.spec.controller, params={
+            **self.spec.controller_params, "parameters": "initial", **params})
+        ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg,
+                         self.scenario.timesteps_s[0])
+        result = self.runner.run(ep)
+        cost, parts = trial_cost(result.row, result.per_link, self.runner.robot,
+                                 self.spec.cost)
+        info = json.loads(result.row["controller_info"] or "{}")
+        keep = ("status", "peak_force_N", "peak_force_10ms_N", "impulse_Ns",
+                "max_impact_velocity_mps", "max_kinetic_energy_J", "min_com_height_m",
+                "final_com_height_m", "contact_order", "error")
+        return {"cost": cost, "parts": parts, "info": info,
+                "metrics": {k: result.row.get(k) for k in keep}}
+
+
+def run_job(scenario, spec: LearningSpec, job: Job, checkpoint: Path,
+            report: Callable[[Job, int, float, float], None] | None = None) -> JobResult:
+    """Learn one push, resuming from ``checkpoint``; ``report(job, trial, cost, best)``."""
+    from fallbench.plugins import get_plugin_manager
+
+    header = {"format": CHECKPOINT_FORMAT, "job": job.key, "learning": spec.model_dump(
+        mode="json", exclude={"trials"}), "seed": scenario.seed,
+        "timestep_s": scenario.timesteps_s[0], "duration_s": scenario.duration_s}
+    done = _read_checkpoint(checkpoint, header)
+    trials = _Trials(scenario, spec)
+    scales = np.array([spec.scales[k] for k in SIX])
+    checkpoint.parent.mkdir(parents=True, exist_ok=True)
+    with checkpoint.open("a") as f:
+        if checkpoint.stat().st_size == 0:
+            _append(f, {"header": header})
+        if done:
+            first = done[0]
+        else:
+            first = {"trial": 0, "u": [0.0] * len(SIX), **trials.run(job, {})}
+            first["params"] = first["info"].get("params", {})
+            _append(f, first)
+            done.append(first)
+        x0 = np.array([first["params"][k] for k in SIX])
+        cls = get_plugin_manager().learner(spec.learner)
+        seed = job_seed(scenario.seed, job.engine, job.push_N, job.angle_deg)
+        learner = cls(np.zeros(len(SIX)), spec.learner_params, seed=seed)
+        learner.prime(first["cost"])
+        best = first["cost"]
+        for k in range(1, spec.trials + 1):
+            u = learner.ask()
+            if k < len(done):  # replay a recorded trial
+                record = done[k]
+                if not np.allclose(u, record["u"], rtol=0, atol=1e-12):
+                    raise InputError.at(str(checkpoint), f"trial {k}", (
+                        "the learner does not replay this checkpoint (other code or "
+                        "settings); delete it or run `fallbench learn --restart`"))
+            else:
+                params = {key: float(v) for key, v in zip(SIX, x0 + u * scales)}
+                record = {"trial": k, "u": [float(v) for v in u], "params": params,
+                          **trials.run(job, params)}
+                _append(f, record)
+                done.append(record)
+            learner.tell(u, record["cost"])
+            best = min(best, record["cost"])
+            if report:
+                report(job, k, record["cost"], best)
+    return JobResult(job, done[: spec.trials + 1], header)
+
+
+def _run_job_in_worker(args) -> JobResult:
+    scenario, spec, job, checkpoint, queue = args
+    report = (lambda j, k, c, b: queue.put((j.key, k, c, b))) if queue is not None else None
+    return run_job(scenario, spec, job, checkpoint, report)
+
+
+def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, workers: int,
+             report=None) -> list[JobResult]:
+    """Every job, in a process pool of ``workers`` (1: in this process), in job order."""
+    paths = [folder / f"{job.key}.jsonl" for job in jobs]
+    if workers <= 1:
+        return [run_job(scenario, spec, job, path, report) for job, path in zip(jobs, paths)]
+    import multiprocessing as mp
+    import queue as queue_mod
+    import threading
+
+    ctx = mp.get_context("spawn")
+    with ctx.Manager() as manager:
+        q = manager.Queue()
+        stop = threading.Event()
+
+        def pump():
+            while not stop.is_set():
+                try:
+                    key, k, c, b = q.get(timeout=0.1)
+                except queue_mod.Empty:
+                    continue
+                if report:
+                    job = next(j for j in jobs if j.key == key)
+                    report(job, k, c, b)
+
+        thread = threading.Thread(target=pump, daemon=True)
+        thread.start()
+        try:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                args = [(scenario, spec, job, path, q) for job, path in zip(jobs, paths)]
+                results = list(pool.map(_run_job_in_worker, args))
+        finally:
+            stop.set()
+            thread.join()
+    return results
+
+
+# Stores --------------------------------------------------------------------------------
+def store_from_results(robot: str, engine: str, spec: LearningSpec, results: list[JobResult]):
+    from fallbench.store import ParameterStore
+
+    store = ParameterStore(robot, engine)
+    for res in results:
+        first, best = res.trials[0], res.best
+        info = first["info"]
+        store.add((info["gfpe_x_m"], info["gfpe_y_m"]), best["params"],
+                  push_N=res.job.push_N, angle_deg=res.job.angle_deg,
+                  provenance={"engine": engine, "robot": robot, "learner": spec.learner,
+                              "trials": len(res.trials) - 1, "best_trial": best["trial"],
+                              "cost_before_N": first["cost"], "cost_after_N": best["cost"],
+                              "cost": spec.cost.model_dump()})
+    return store

@@ -1,0 +1,30 @@
+# Learn the six tripod parameters (step x, y; two shoulder angles per arm) for each of
+# the paper's 21 training pushes, on every engine, and ship the stores with the robot:
+#   fallbench learn scenarios/learn_tripod.yaml              # CMA-ES (the default here)
+#   fallbench learn scenarios/learn_tripod.yaml --learner pg # the paper's Algorithm 1
+# Then `fallbench run scenarios/table1.yaml` evaluates none / initial / learned.
+name: learn_tripod
+description: Tripod parameters learned per push on MuJoCo, PyBullet and DART
+robot: fullsize
+simulators: [mujoco, pybullet, dart]
+controllers: [tripod]
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
+  angles_deg: [0, 20, 30]
+learning:
+  controller: tripod
+  learner: cma
+  trials: 60
+  cost:
+    alpha: 1.0            # swing (or re-landing stance) foot
+    beta: 1.0             # hands
+    other_weight: 1.0     # any other link: knees, forearms, trunk
+    peak: 10ms            # or `raw`, as in the paper
+    penalty_N: 5000.0     # Gamma
+    com_threshold_m: 0.35 # Z_thresh, on the final CoM height (half of standing)

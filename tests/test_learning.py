@@ -1,0 +1,228 @@
+"""Learners, the trial cost, the parameter store, and resumable learning runs."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fallbench.learning import CostSpec, trial_cost
+from fallbench.metrics import LinkImpact
+from fallbench.plugins import PluginManager
+from fallbench.store import SIX, ParameterStore
+
+MANAGER = PluginManager()
+ROBOT = MANAGER.robot("fullsize")()
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def impact(link: str, peak_N: float) -> LinkImpact:
+    return LinkImpact(link, 2 * peak_N, peak_N, 1.0, 1.0, 1.0, 1.0)
+
+
+# The cost ------------------------------------------------------------------------------
+def test_cost_adds_foot_hand_other_links_and_the_penalty():
+    spec = CostSpec(alpha=1.0, beta=2.0, other_weight=1.0, penalty_N=1000.0,
+                    com_threshold_m=0.35)
+    per_link = [impact("r_foot", 1500.0), impact("l_hand", 3000.0), impact("r_hand", 2000.0)]
+    row = {"status": "ok", "final_com_height_m": 0.40}
+    cost, parts = trial_cost(row, per_link, ROBOT, spec)
+    assert cost == pytest.approx(1500.0 + 2 * 3000.0)
+    # Landing on the forearm and ending low is not a tripod: it costs what it hits + Gamma.
+    per_link.append(impact("l_forearm", 5000.0))
+    cost, parts = trial_cost({"status": "ok", "final_com_height_m": 0.2}, per_link, ROBOT, spec)
+    assert parts["other_links"] == "l_forearm" and parts["penalty_N"] == 1000.0
+    assert cost == pytest.approx(1500.0 + 6000.0 + 5000.0 + 1000.0)
+    raw = trial_cost(row, per_link[:1], ROBOT, spec.model_copy(update={"peak": "raw"}))[0]
+    assert raw == pytest.approx(3000.0)
+    assert trial_cost({"status": "diverged"}, [], ROBOT, spec)[0] == spec.diverged_cost_N
+
+
+# Learners ------------------------------------------------------------------------------
+def quadratic(x):
+    return float(1.0 + np.sum((np.asarray(x) - 1.5) ** 2))
+
+
+def test_pg_update_is_algorithm_1_as_written():
+    pg = MANAGER.learner("pg")(np.zeros(3), {"sigma": 0.5, "eta": 0.1, "max_step": 100.0},
+                               seed=3)
+    pg.prime(2.0)  # g(w) = 2 (normalised to 1)
+    x1 = pg.ask()
+    z1 = x1.copy()
+    pg.tell(x1, 3.0)  # g = 1.5
+    e1 = z1 / 0.25
+    assert np.allclose(pg.w, -0.1 * (1.5 - 1.0) * e1)
+    w1 = pg.w.copy()
+    x2 = pg.ask()
+    z2 = x2 - w1
+    pg.tell(x2, 1.0)  # g = 0.5, g(w) = the previous trial's 1.5
+    e2 = e1 + z2 / 0.25  # the eligibility accumulates over trials
+    assert np.allclose(pg.w, w1 - 0.1 * (0.5 - 1.5) * e2)
+
+
+@pytest.mark.parametrize("name, params", [
+    ("pg", {"eligibility": "per_trial", "sigma": 0.3, "eta": 0.05}),
+    ("cma", {}),
+])
+def test_learners_reduce_a_quadratic_cost(name, params):
+    learner = MANAGER.learner(name)(np.zeros(4), params, seed=0)
+    learner.prime(quadratic(np.zeros(4)))
+    for _ in range(80):
+        x = learner.ask()
+        learner.tell(x, quadratic(x))
+    _, best = learner.best()
+    assert best < 0.5 * quadratic(np.zeros(4))
+
+
+def test_learners_are_deterministic_for_a_seed():
+    for name in ("pg", "cma"):
+        runs = []
+        for _ in range(2):
+            learner = MANAGER.learner(name)(np.zeros(6), None, seed=7)
+            learner.prime(10.0)
+            xs = []
+            for _ in range(12):
+                x = learner.ask()
+                learner.tell(x, quadratic(x))
+                xs.append(x)
+            runs.append(np.array(xs))
+        assert np.array_equal(runs[0], runs[1])
+
+
+# The store -----------------------------------------------------------------------------
+def params(step_x, step_y, angle):
+    return dict(zip(SIX, [step_x, step_y, angle, 20.0, angle, 20.0]))
+
+
+def test_store_lookup_exact_between_and_far(tmp_path):
+    store = ParameterStore("fullsize", "mujoco")
+    store.add((0.10, 0.0), params(0.05, -0.10, 0.0))
+    store.add((0.20, 0.0), params(0.12, -0.12, 10.0))
+    path = tmp_path / "store.json"
+    store.save(path)
+    store = ParameterStore.load(path)
+    exact = store.lookup((0.20, 0.0))
+    assert exact.params == pytest.approx(params(0.12, -0.12, 10.0))
+    mid = store.lookup((0.15, 0.0))  # halfway: an equal blend, steps as offsets from GFPE
+    assert [w for _, w in mid.used] == pytest.approx([0.5, 0.5])
+    assert mid.params["left_shoulder_pitch_deg"] == pytest.approx(5.0)
+    assert mid.params["step_x_m"] == pytest.approx(0.15 + 0.5 * (-0.05 - 0.08))
+    assert mid.params["step_y_m"] == pytest.approx(-0.11)
+    far = store.lookup((0.60, 0.0))  # nothing within radius: the nearest entry alone
+    assert len(far.used) == 1 and far.used[0][0] == 1
+
+
+def test_tripod_looks_up_a_push_between_two_trained_ones(tmp_path):
+    """On an engine: the GFPE of a 280 N push lies between those of 260 and 300 N."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("placo")
+    from fallbench.runner import EpisodeRunner
+    from fallbench.scenario import ControllerSpec, EpisodeSpec, Scenario
+
+    sc = Scenario.model_validate({
+        "name": "t", "robot": "fullsize", "simulators": ["mujoco"], "controllers": ["tripod"],
+        "timestep_s": 0.001, "settle_s": 0.3, "duration_s": 2.0,
+        "push": {"duration_s": 0.1, "magnitudes_N": [280], "angles_deg": [0]}})
+    runner = EpisodeRunner(sc, MANAGER)
+
+    def gfpe_of(push_N):
+        spec = EpisodeSpec("mujoco", ControllerSpec(name="tripod", params={
+            "parameters": "initial"}), push_N, 0.0, 0.001)
+        info = json.loads(runner.run(spec).row["controller_info"])
+        return info["gfpe_x_m"], info["gfpe_y_m"]
+
+    store = ParameterStore("fullsize", "mujoco")
+    g260, g300 = gfpe_of(260.0), gfpe_of(300.0)
+    store.add(g260, params(g260[0] - 0.08, -0.10, 0.0))
+    store.add(g300, params(g300[0] - 0.08, -0.10, 8.0))
+    path = tmp_path / "store.json"
+    store.save(path)
+    spec = EpisodeSpec("mujoco", ControllerSpec(name="tripod", params={"store": str(path)}),
+                       280.0, 0.0, 0.001)
+    result = runner.run(spec)
+    info = json.loads(result.row["controller_info"])
+    assert info["parameter_source"] == "store store.json"
+    assert sorted(i for i, _ in info["store_entries"]) == [0, 1]  # both neighbours blend
+    assert g260[0] < info["gfpe_x_m"] < g300[0]
+    assert 0.0 < info["params"]["left_shoulder_pitch_deg"] < 8.0
+    assert info["step_x_m"] == pytest.approx(info["gfpe_x_m"] - 0.08, abs=1e-6)
+    assert result.status == "ok"
+
+
+# Learning runs -------------------------------------------------------------------------
+SMALL = """
+name: learn_test
+robot: fullsize
+simulators: [mujoco]
+controllers: [tripod]
+timestep_s: 0.002
+settle_s: 0.2
+duration_s: 1.6
+push: {{body: trunk, duration_s: 0.1, magnitudes_N: {pushes}, angles_deg: [0]}}
+learning: {{learner: {learner}, trials: {trials}}}
+"""
+
+
+def learn(tmp_path: Path, name: str, *, pushes="[280]", learner="cma", trials=8, workers=1,
+          background=False):
+    scenario = tmp_path / f"{name}.yaml"
+    scenario.write_text(SMALL.format(pushes=pushes, learner=learner, trials=trials))
+    cmd = [sys.executable, "-m", "fallbench.cli", "learn", str(scenario), "--out",
+           str(tmp_path / name), "--workers", str(workers), "--no-install"]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    if background:
+        return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                env=env, start_new_session=True)
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return tmp_path / name / f"learn_{learner}"
+
+
+def trials_of(path: Path) -> list[dict]:
+    lines = path.read_text().splitlines()
+    return [json.loads(x) for x in lines[1:]]
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="kill -9")
+def test_learning_resumes_after_kill_9_with_no_trial_lost_or_repeated(tmp_path):
+    pytest.importorskip("mujoco")
+    reference = trials_of(learn(tmp_path, "ref") / "mujoco__280N_0deg.jsonl")
+    assert [t["trial"] for t in reference] == list(range(9))
+    proc = learn(tmp_path, "cut", background=True)
+    checkpoint = tmp_path / "cut" / "learn_cma" / "mujoco__280N_0deg.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if checkpoint.is_file() and checkpoint.read_text().count("\n") >= 4:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    cut = trials_of(checkpoint)
+    assert 3 <= len(cut) < 9, "the kill should land mid-run"
+    resumed = trials_of(learn(tmp_path, "cut") / "mujoco__280N_0deg.jsonl")
+    assert [t["trial"] for t in resumed] == list(range(9))  # none lost, none twice
+    assert [t["u"] for t in resumed] == [t["u"] for t in reference]
+    assert [t["cost"] for t in resumed] == [t["cost"] for t in reference]
+
+
+def test_learning_result_does_not_depend_on_the_worker_count(tmp_path):
+    pytest.importorskip("mujoco")
+    one = learn(tmp_path, "one", pushes="[260, 300]", learner="pg", trials=4, workers=1)
+    two = learn(tmp_path, "two", pushes="[260, 300]", learner="pg", trials=4, workers=2)
+    a = json.loads((one / "tripod_store_mujoco.json").read_text())
+    b = json.loads((two / "tripod_store_mujoco.json").read_text())
+    assert a == b
+    assert len(a["entries"]) == 2
+    for entry in a["entries"]:
+        prov = entry["provenance"]
+        assert prov["learner"] == "pg" and prov["trials"] == 4
+        assert prov["cost_after_N"] <= prov["cost_before_N"]
+    assert (one / "learning.md").is_file()
+    assert (one / "plots" / "learned_steps_mujoco.png").is_file()
