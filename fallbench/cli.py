@@ -137,8 +137,9 @@ def cmd_run(args) -> int:
         for path in write_single_push_plots(results, scenario):
             out.print(f"plot: {path}")
     from fallbench.compare import compare_report
+    from fallbench.table1 import paper_reports
 
-    for path in compare_report(results.root):
+    for path in compare_report(results.root) + paper_reports(results.root):
         out.print(f"report: {path}")
     out.print(f"summary: {summary}")
     cmd_show(argparse.Namespace(results=results.root))
@@ -151,7 +152,9 @@ def cmd_compare(args) -> int:
     path = Path(args.results)
     if not (path / "summary.csv").is_file():
         raise InputError.at(str(path), "-", "no summary.csv here (run `fallbench run`)")
-    written = compare_report(path)
+    from fallbench.table1 import paper_reports
+
+    written = compare_report(path) + paper_reports(path)
     if not written:
         raise InputError.at(str(path), "simulators", (
             "one engine and one time step: nothing to compare (list several simulators "
@@ -159,6 +162,18 @@ def cmd_compare(args) -> int:
     for p in written:
         out.print(f"wrote {p}")
     return EXIT_OK
+
+
+def _parse_sets(items: list[str]) -> dict:
+    import yaml
+
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InputError.at("command line", "--set", f"'{item}' is not KEY=VALUE")
+        out[key] = yaml.safe_load(value)
+    return out
 
 
 def cmd_learn(args) -> int:
@@ -176,18 +191,35 @@ def cmd_learn(args) -> int:
     spec = scenario.learning or LearningSpec()
     update = {k: v for k, v in (("learner", args.learner), ("trials", args.trials))
               if v is not None}
+    if args.learner and args.learner != spec.learner:
+        update["learner_params"] = {}  # the scenario's settings belong to its own learner
+    if args.set:
+        update["learner_params"] = {**update.get("learner_params", spec.learner_params),
+                                    **_parse_sets(args.set)}
     try:
         spec = LearningSpec.model_validate({**spec.model_dump(), **update})
     except ValidationError as exc:
         raise format_validation_error("command line", exc) from None
     pm = get_plugin_manager()
     try:
-        pm.registry("learner").load(spec.learner)
+        learner_cls = pm.registry("learner").load(spec.learner)
+        controller_cls = pm.registry("controller").load(spec.controller)
     except FallbenchError as exc:
         raise InputError.at(args.scenario, "learning.learner / --learner", str(exc)) from None
+    try:
+        learner_cls.Params.model_validate(spec.learner_params)
+    except ValidationError as exc:
+        raise format_validation_error(args.scenario, exc, "learning.learner_params / --set"
+                                      ) from None
+    try:
+        controller_cls.Params.model_validate(spec.controller_params)
+    except ValidationError as exc:
+        raise format_validation_error(args.scenario, exc, "learning.controller_params"
+                                      ) from None
     robot = pm.robot(scenario.robot)()
     workers = args.workers or os.cpu_count() or 1
-    folder = Path(args.out or Path("results") / scenario.name) / f"learn_{spec.learner}"
+    tag = "".join(f"_{k}-{v}" for k, v in sorted(_parse_sets(args.set or []).items()))
+    folder = Path(args.out or Path("results") / scenario.name) / f"learn_{spec.learner}{tag}"
     if args.restart and folder.exists():
         shutil.rmtree(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -244,6 +276,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--learner", help="a registered learner (default: the scenario's, or pg)")
     p.add_argument("--trials", type=int, help="trials per push (default: the scenario's)")
     p.add_argument("--workers", type=int, help="processes (default: one per core)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="a learner setting, e.g. --set eligibility=per_trial (repeatable)")
     p.add_argument("--out", help="results folder (default: results/<scenario name>)")
     p.add_argument("--restart", action="store_true", help="discard checkpoints, start over")
     p.add_argument("--no-install", dest="install", action="store_false",

@@ -165,7 +165,7 @@ def _plots(folder: Path, results, robot) -> list[Path]:
         ax.plot(info["gfpe_x_m"], info["gfpe_y_m"], "k*", ms=12, label="GFPE")
         fig.colorbar(sc, ax=ax, label="trial")
         ax.set(xlabel="x (m, forward)", ylabel="y (m, left)", aspect="equal",
-               title=f"{engine}, {tag}: step points during learning")
+               title=f"{engine}, {tag}: steps tried")
         ax.legend(fontsize=8)
         out.append(_save(fig, plots / f"steps_{engine}_{tag}.png"))
 
@@ -199,4 +199,45 @@ def learning_report(folder: Path, results, spec, robot=None) -> list[Path]:
     written = _write_tables(Path(folder), rows, spec)
     if robot is not None:
         written += _plots(Path(folder), results, robot)
+    written += learners_report(Path(folder).parent)
     return written
+
+
+def learners_report(root: Path) -> list[Path]:
+    """``learners.md``: every learning run in ``root`` (``learn_*/learning.csv``) side by side:
+    per engine and push, each learner's final cost and the trials it needed to get within
+    5% of it."""
+    runs = {}
+    for path in sorted(Path(root).glob("learn_*/learning.csv")):
+        with path.open(newline="") as f:
+            runs[path.parent.name[len("learn_"):]] = list(csv.DictReader(f))
+    if len(runs) < 2:
+        return []
+    names = list(runs)
+    keys = list(dict.fromkeys((r["engine"], float(r["push_N"]), float(r["angle_deg"]))
+                              for rows in runs.values() for r in rows))
+    by = {name: {(r["engine"], float(r["push_N"]), float(r["angle_deg"])): r for r in rows}
+          for name, rows in runs.items()}
+    head = "| engine | push N | deg | " + " | ".join(
+        f"{n} initial cost | {n} final cost | {n} trials to 5%" for n in names) + " |"
+    lines = ["# Learners compared", "",
+             "Final cost: the best trial's cost (N) after each run's budget; trials to 5%: "
+             "the first trial whose best-so-far cost is within 5% of that final cost.", "",
+             head, "|" + "---|" * (head.count("|") - 1)]
+    for key in keys:
+        cells = [key[0], f"{key[1]:g}", f"{key[2]:g}"]
+        for n in names:
+            r = by[n].get(key)
+            cells += ([f"{float(r['cost_initial_N']):.0f}", f"{float(r['cost_learned_N']):.0f}",
+                       r["trials_to_5pct"]] if r else ["", "", ""])
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("")
+    for n in names:
+        rows = runs[n]
+        lines.append(
+            f"- {n}: {len(rows)} pushes, {rows[0]['trials']} trials each; mean final/initial "
+            f"cost {np.mean([float(r['ratio']) for r in rows]):.3f}; mean trials to 5% "
+            f"{np.mean([float(r['trials_to_5pct']) for r in rows]):.1f}")
+    path = Path(root) / "learners.md"
+    path.write_text("\n".join(lines) + "\n")
+    return [path]

@@ -5,7 +5,12 @@ name: push_sweep
 description: Paper's 21 training pushes on the full-size humanoid
 robot: fullsize
 simulators: [mujoco]
-controllers: [none, limp, knee, tripod]
+controllers:
+  - none
+  - limp
+  - knee
+  - {name: tripod, label: tripod_initial, params: {parameters: initial}}
+  - tripod                 # learned parameters (robots/fullsize/tripod_store_mujoco.json)
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0
@@ -15,3 +20,7 @@ push:
   duration_s: 0.1
   magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
   angles_deg: [0, 20, 30]
+# `fallbench learn scenarios/push_sweep.yaml` learns the tripod parameters on MuJoCo
+learning:
+  learner: cma
+  trials: 60

@@ -6,7 +6,10 @@ name: strategies
 description: none, knee and tripod (initial parameters) on MuJoCo, PyBullet and DART
 robot: fullsize
 simulators: [mujoco, pybullet, dart]
-controllers: [none, knee, tripod]
+controllers:
+  - none
+  - knee
+  - {name: tripod, params: {parameters: initial}}
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 2.5
