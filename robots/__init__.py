@@ -19,6 +19,12 @@ def fullsize() -> Robot:
     return Robot.from_yaml(HERE / "fullsize" / "robot.yaml")
 
 
+def nao() -> Robot:
+    """The Aldebaran NAO H25 (V4.0): 0.57 m, 5.2 kg, 24 joints."""
+    return Robot.from_yaml(HERE / "nao" / "robot.yaml")
+
+
 @fallbench.hookimpl
 def register_robots(register) -> None:
     register("fullsize", fullsize, description="1.3 m, 55 kg full-size humanoid (20 dof)")
+    register("nao", nao, description="0.57 m, 5.2 kg Aldebaran NAO H25 V4.0 (24 dof)")
