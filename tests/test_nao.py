@@ -159,3 +159,31 @@ def test_standing_torques_stay_well_inside_naos_effort_limits(engine, nao, nao_k
     hyp = [nao.joint_names.index(j) for j in ("LHipYawPitch", "RHipYawPitch")]
     assert abs(q[hyp[0]] - q[hyp[1]]) < 1e-3
     sim.close()
+
+
+@pytest.mark.skipif(len(ENGINES) < 2, reason="needs two engines")
+def test_engines_agree_on_a_no_control_fall():
+    """A 30 N x 0.1 s push (NAO's ankles saturate): the same fall on every engine.
+
+    Before the DART backend kept the damping correction outside the effort clip, DART's
+    saturated ankles gave way and its head landed 0.25 s early.
+    """
+    from fallbench.runner import EpisodeRunner
+    from fallbench.scenario import Scenario
+
+    rows = {}
+    for engine in ENGINES:
+        sc = Scenario.model_validate(dict(
+            name="t", robot="nao", simulators=[engine], controllers=["none"],
+            timestep_s=0.001, settle_s=0.5, duration_s=1.5, mcap=False,
+            push=dict(duration_s=0.1, magnitudes_N=[30.0], angles_deg=[0.0])))
+        (spec,) = sc.episodes()
+        rows[engine] = EpisodeRunner(sc).run(spec).row
+    ref = rows[ENGINES[0]]
+    for engine, row in rows.items():
+        assert row["status"] == "ok", (engine, row["error"])
+        assert row["first_contact_body"] == ref["first_contact_body"], engine
+        assert row["first_contact_time_s"] == pytest.approx(ref["first_contact_time_s"],
+                                                            abs=0.02), engine
+        assert row["max_kinetic_energy_J"] == pytest.approx(ref["max_kinetic_energy_J"],
+                                                            rel=0.05), engine

@@ -43,7 +43,12 @@ Two DART properties needed care to match MuJoCo:
    previous step (``Skeleton.getVelocityChanges()``) is added to the torque
    (``damping_constraint_correction``). This fixed-point correction converges to the
    consistent implicit step, and it restores MuJoCo's standing posture (every leg joint
-   within 2e-4 rad). It corrects the URDF part of the damping too.
+   within 2e-4 rad). It corrects the URDF part of the damping too. The correction
+   (kd + d) dv goes outside the effort clip, which applies to the PD law at the
+   measured qd. Inside the clip, a saturated joint lost kd dv: on ``nao`` (light feet,
+   3 N m ankles), tipping onto the toes gives dv = -3.6 rad/s per step at the ankle,
+   so the saturated ankle delivered 1.6 N m instead of 3.0 N m, gave way, and the head
+   hit the floor 0.25 s earlier than in MuJoCo and PyBullet (now within 5 ms of both).
 
 Engine facts measured with dartpy 6.20 (pip wheel) that this backend relies on:
 
@@ -302,14 +307,15 @@ class DartSimulator(Simulator):
         tau = self._c0 - self._kp * q  # kp (q_des - q) + tau_ff
         tau -= kd_qd
         if self._implicit_kd:
-            # Use qd + dv (last step's constraint velocity change) inside the clip; DART's
-            # damping (urdf + kd) then adds -d qd_free implicitly, so add kd qd back.
+            # DART's damping (urdf + kd) adds -(kd + d) qd_free implicitly, where
+            # qd_free = qd - dv is the unconstrained velocity (dv: last step's constraint
+            # velocity change). Clip the PD law at qd, then add kd qd - (kd + d) dv
+            # outside the clip, so that a saturated joint in contact keeps its effort.
             dv = self._dv[j]
-            tau -= self._kd * dv
             np.minimum(tau, self._effort, out=tau)
             np.maximum(tau, -self._effort, out=tau)
             tau += kd_qd
-            tau -= self._damping_urdf * dv
+            tau -= (self._kd + self._damping_urdf) * dv
         else:
             np.minimum(tau, self._effort, out=tau)
             np.maximum(tau, -self._effort, out=tau)
