@@ -90,6 +90,8 @@ def cmd_show(args) -> int:
 
 
 def cmd_run(args) -> int:
+    import os
+
     from fallbench.report import write_single_push_plots
     from fallbench.results import ResultsDir
     from fallbench.runner import EpisodeRunner
@@ -113,19 +115,31 @@ def cmd_run(args) -> int:
     failures = 0
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TimeElapsedColumn()]
+    from fallbench.executor import map_tasks
+    from fallbench.tasks import run_episode
+
+    workers = min(args.workers or os.cpu_count() or 1, max(1, len(todo)))
     try:
-        with Progress(*columns, console=err, transient=False) as progress:
+        with Progress(*columns, console=err, transient=False) as progress, \
+                _executor(args, workers) as executor:
             task = progress.add_task("episodes", total=len(todo))
-            for spec in todo:
+            items = [(spec, (scenario, spec)) for spec in todo]
+            for spec, ok, result in map_tasks(executor, run_episode, items):
                 progress.update(task, description=spec.episode_id)
-                result = runner.run(spec)
+                if not ok:  # the worker died twice, or the task could not run
+                    failures += 1
+                    err.print(f"{spec.episode_id}: error: {type(result).__name__}: {result}",
+                              markup=False)
+                    progress.advance(task)
+                    continue
                 results.write_episode(result, urdf_path=robot.urdf_path, mcap=scenario.mcap)
                 results.write_summary()
                 if result.status == "error":
                     failures += 1
-                    err.print(f"{spec.episode_id}: error: {result.row['error']}")
+                    err.print(f"{spec.episode_id}: error: {result.row['error']}", markup=False)
                 elif result.status == "diverged":
-                    err.print(f"{spec.episode_id}: diverged: {result.row['error']}")
+                    err.print(f"{spec.episode_id}: diverged: {result.row['error']}",
+                              markup=False)
                 progress.advance(task)
     except KeyboardInterrupt:
         results.write_summary()
@@ -162,6 +176,25 @@ def cmd_compare(args) -> int:
     for p in written:
         out.print(f"wrote {p}")
     return EXIT_OK
+
+
+def _executor(args, workers: int):
+    """The executor named on the command line (``local`` by default)."""
+    from fallbench.plugins import get_plugin_manager
+
+    try:
+        cls = get_plugin_manager().registry("executor").load(args.executor)
+    except FallbenchError as exc:
+        raise InputError.at("command line", "--executor", str(exc)) from None
+    options = {"address": args.address} if getattr(args, "address", None) else {}
+    return cls(workers, **options)
+
+
+def _add_executor_options(p) -> None:
+    p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    p.add_argument("--executor", default="local",
+                   help="where episodes run: local (a process pool) or ray")
+    p.add_argument("--address", help="Ray cluster address (with --executor ray)")
 
 
 def _parse_sets(items: list[str]) -> dict:
@@ -237,13 +270,15 @@ def cmd_learn(args) -> int:
                 progress.update(tasks[job.key], completed=k,
                                 cost=f"cost {cost:7.0f} N  best {best:7.0f} N")
 
-            results = run_jobs(scenario, spec, jobs, folder, workers, report)
+            with _executor(args, workers) as executor:
+                results = run_jobs(scenario, spec, jobs, folder, executor, report)
     except KeyboardInterrupt:
         err.print(f"interrupted: every finished trial is kept in {folder}; rerun to resume")
         return 130
     wall_s = time.perf_counter() - wall0
     info = {"scenario": str(args.scenario), "learner": spec.learner, "trials": spec.trials,
-            "workers": workers, "cpu_count": os.cpu_count(), "wall_s": round(wall_s, 1),
+            "executor": args.executor, "workers": workers, "cpu_count": os.cpu_count(),
+            "wall_s": round(wall_s, 1),
             "learning": spec.model_dump(mode="json")}
     (folder / "learn.json").write_text(json.dumps(info, indent=1) + "\n")
     for sim in scenario.simulators:
@@ -270,12 +305,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario")
     p.add_argument("--out", help="results folder (default: results/<scenario name>)")
     p.add_argument("--force", action="store_true", help="rerun finished episodes")
+    _add_executor_options(p)
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("learn", help="learn the tripod parameters of every push")
     p.add_argument("scenario")
     p.add_argument("--learner", help="a registered learner (default: the scenario's, or pg)")
     p.add_argument("--trials", type=int, help="trials per push (default: the scenario's)")
-    p.add_argument("--workers", type=int, help="processes (default: one per core)")
+    _add_executor_options(p)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="a learner setting, e.g. --set eligibility=per_trial (repeatable)")
     p.add_argument("--out", help="results folder (default: results/<scenario name>)")

@@ -41,3 +41,8 @@ def register_controllers(register) -> None:
 @hookspec
 def register_learners(register) -> None:
     """Register parameter learners (subclasses of :class:`fallbench.learner.Learner`)."""
+
+
+@hookspec
+def register_executors(register) -> None:
+    """Register executors (subclasses of :class:`fallbench.executor.Executor`)."""

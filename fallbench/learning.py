@@ -32,7 +32,6 @@ import json
 import os
 import zlib
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -155,129 +154,130 @@ def _append(f, record: dict) -> None:
     os.fsync(f.fileno())
 
 
-# One job -------------------------------------------------------------------------------
-class _Trials:
-    """Runs trials of one scenario in this process (one EpisodeRunner per process)."""
+# One job: the driver side -------------------------------------------------------------
+class JobState:
+    """One push being learned: its checkpoint, its learner and its next trial.
 
-    _runners: dict[str, Any] = {}
+    The learner lives in the driver; trials run wherever the executor puts them, and
+    only the driver appends to the checkpoint. On creation, a checkpoint's trials are
+    replayed through a freshly seeded learner, so it continues exactly where it stopped.
+    """
 
-    def __init__(self, scenario, spec: LearningSpec):
-        from fallbench.runner import EpisodeRunner
-
-        key = scenario.model_dump_json()
-        if key not in self._runners:
-            self._runners[key] = EpisodeRunner(scenario)
-        self.runner = self._runners[key]
-        self.scenario, self.spec = scenario, spec
-
-    def run(self, job: Job, params: dict[str, Any]) -> dict:
-        from fallbench.scenario import ControllerSpec, EpisodeSpec
-
-        ctrl = ControllerSpec(name=self.spec.controller, params={
-            **self.spec.controller_params, "parameters": "initial", **params})
-        ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg,
-                         self.scenario.timesteps_s[0])
-        result = self.runner.run(ep)
-        cost, parts = trial_cost(result.row, result.per_link, self.runner.robot,
-                                 self.spec.cost)
-        info = json.loads(result.row["controller_info"] or "{}")
-        keep = ("status", "peak_force_N", "peak_force_10ms_N", "impulse_Ns",
-                "max_impact_velocity_mps", "max_kinetic_energy_J", "min_com_height_m",
-                "final_com_height_m", "contact_order", "error")
-        return {"cost": cost, "parts": parts, "info": info,
-                "metrics": {k: result.row.get(k) for k in keep}}
-
-
-def run_job(scenario, spec: LearningSpec, job: Job, checkpoint: Path,
-            report: Callable[[Job, int, float, float], None] | None = None) -> JobResult:
-    """Learn one push, resuming from ``checkpoint``; ``report(job, trial, cost, best)``."""
-    from fallbench.plugins import get_plugin_manager
-
-    header = {"format": CHECKPOINT_FORMAT, "job": job.key, "learning": spec.model_dump(
-        mode="json", exclude={"trials"}), "seed": scenario.seed,
-        "timestep_s": scenario.timesteps_s[0], "duration_s": scenario.duration_s}
-    done = _read_checkpoint(checkpoint, header)
-    trials = _Trials(scenario, spec)
-    scales = np.array([spec.scales[k] for k in SIX])
-    checkpoint.parent.mkdir(parents=True, exist_ok=True)
-    with checkpoint.open("a") as f:
+    def __init__(self, scenario, spec: LearningSpec, job: Job, checkpoint: Path):
+        self.scenario, self.spec, self.job, self.path = scenario, spec, job, checkpoint
+        self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
+                       "learning": spec.model_dump(mode="json", exclude={"trials"}),
+                       "seed": scenario.seed, "timestep_s": scenario.timesteps_s[0],
+                       "duration_s": scenario.duration_s}
+        self.trials = _read_checkpoint(checkpoint, self.header)
+        self.scales = np.array([spec.scales[k] for k in SIX])
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)
+        self._file = checkpoint.open("a")
         if checkpoint.stat().st_size == 0:
-            _append(f, {"header": header})
-        if done:
-            first = done[0]
-        else:
-            first = {"trial": 0, "u": [0.0] * len(SIX), **trials.run(job, {})}
-            first["params"] = first["info"].get("params", {})
-            _append(f, first)
-            done.append(first)
-        x0 = np.array([first["params"][k] for k in SIX])
-        cls = get_plugin_manager().learner(spec.learner)
-        seed = job_seed(scenario.seed, job.engine, job.push_N, job.angle_deg)
-        learner = cls(np.zeros(len(SIX)), spec.learner_params, seed=seed)
-        learner.prime(first["cost"])
-        best = first["cost"]
-        for k in range(1, spec.trials + 1):
-            u = learner.ask()
-            if k < len(done):  # replay a recorded trial
-                record = done[k]
+            _append(self._file, {"header": self.header})
+        self.learner = None
+        self._asked: np.ndarray | None = None
+        if self.trials:
+            self._start_learner()
+            for k, record in enumerate(self.trials[1: spec.trials + 1], start=1):
+                u = self.learner.ask()
                 if not np.allclose(u, record["u"], rtol=0, atol=1e-12):
                     raise InputError.at(str(checkpoint), f"trial {k}", (
                         "the learner does not replay this checkpoint (other code or "
                         "settings); delete it or run `fallbench learn --restart`"))
-            else:
-                params = {key: float(v) for key, v in zip(SIX, x0 + u * scales)}
-                record = {"trial": k, "u": [float(v) for v in u], "params": params,
-                          **trials.run(job, params)}
-                _append(f, record)
-                done.append(record)
-            learner.tell(u, record["cost"])
-            best = min(best, record["cost"])
+                self.learner.tell(u, record["cost"])
+
+    def _start_learner(self) -> None:
+        from fallbench.plugins import get_plugin_manager
+
+        self.x0 = np.array([self.trials[0]["params"][k] for k in SIX])
+        cls = get_plugin_manager().learner(self.spec.learner)
+        seed = job_seed(self.scenario.seed, self.job.engine, self.job.push_N,
+                        self.job.angle_deg)
+        self.learner = cls(np.zeros(len(SIX)), self.spec.learner_params, seed=seed)
+        self.learner.prime(self.trials[0]["cost"])
+
+    @property
+    def done(self) -> bool:
+        return len(self.trials) > self.spec.trials
+
+    @property
+    def best_cost(self) -> float:
+        return min(t["cost"] for t in self.trials)
+
+    def next_task(self) -> tuple:
+        """The argument of :func:`fallbench.tasks.run_trial` for the next trial."""
+        if not self.trials:  # trial 0: the initial parameters
+            return (self.scenario, self.spec, self.job, {})
+        self._asked = self.learner.ask()
+        params = {k: float(v) for k, v in zip(SIX, self.x0 + self._asked * self.scales)}
+        return (self.scenario, self.spec, self.job, params)
+
+    def record(self, result: dict) -> dict:
+        """Append a finished trial to the checkpoint (fsynced) and tell the learner."""
+        k = len(self.trials)
+        if k == 0:
+            record = {"trial": 0, "u": [0.0] * len(SIX),
+                      "params": result["info"].get("params", {}), **result}
+        else:
+            params = {key: float(v) for key, v in zip(SIX, self.x0 + self._asked * self.scales)}
+            record = {"trial": k, "u": [float(v) for v in self._asked], "params": params,
+                      **result}
+        _append(self._file, record)
+        self.trials.append(record)
+        if k == 0:
+            self._start_learner()
+        else:
+            self.learner.tell(self._asked, record["cost"])
+            self._asked = None
+        return record
+
+    def failed(self, error: str) -> dict:
+        """A trial whose task failed twice: it costs what a diverged episode costs."""
+        return self.record({"cost": self.spec.cost.diverged_cost_N, "parts": {},
+                            "info": {}, "metrics": {"status": "error", "error": error}})
+
+    def close(self) -> None:
+        self._file.close()
+
+    def result(self) -> JobResult:
+        return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header)
+
+
+def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, executor,
+             report: Callable[[Job, int, float, float], None] | None = None
+             ) -> list[JobResult]:
+    """Learn every job; trials of different jobs run in parallel on ``executor``.
+
+    Each job's trials are sequential (the learner needs each cost before its next
+    proposal) and seeded per job, so the result does not depend on the executor or the
+    number of workers. ``report(job, trial, cost, best)`` is called after every trial.
+    """
+    from fallbench.executor import Dispatcher
+    from fallbench.tasks import run_trial
+
+    states = {job.key: JobState(scenario, spec, job, folder / f"{job.key}.jsonl")
+              for job in jobs}
+    try:
+        dispatcher = Dispatcher(executor)
+        for key, state in states.items():
+            if report and state.trials:
+                report(state.job, len(state.trials) - 1, state.trials[-1]["cost"],
+                       state.best_cost)
+            if not state.done:
+                dispatcher.submit(run_trial, state.next_task(), key)
+        for key, ok, value in dispatcher.results():
+            state = states[key]
+            record = state.record(value) if ok else state.failed(
+                f"{type(value).__name__}: {value}")
             if report:
-                report(job, k, record["cost"], best)
-    return JobResult(job, done[: spec.trials + 1], header)
-
-
-def _run_job_in_worker(args) -> JobResult:
-    scenario, spec, job, checkpoint, queue = args
-    report = (lambda j, k, c, b: queue.put((j.key, k, c, b))) if queue is not None else None
-    return run_job(scenario, spec, job, checkpoint, report)
-
-
-def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, workers: int,
-             report=None) -> list[JobResult]:
-    """Every job, in a process pool of ``workers`` (1: in this process), in job order."""
-    paths = [folder / f"{job.key}.jsonl" for job in jobs]
-    if workers <= 1:
-        return [run_job(scenario, spec, job, path, report) for job, path in zip(jobs, paths)]
-    import multiprocessing as mp
-    import queue as queue_mod
-    import threading
-
-    ctx = mp.get_context("spawn")
-    with ctx.Manager() as manager:
-        q = manager.Queue()
-        stop = threading.Event()
-
-        def pump():
-            while not stop.is_set():
-                try:
-                    key, k, c, b = q.get(timeout=0.1)
-                except queue_mod.Empty:
-                    continue
-                if report:
-                    job = next(j for j in jobs if j.key == key)
-                    report(job, k, c, b)
-
-        thread = threading.Thread(target=pump, daemon=True)
-        thread.start()
-        try:
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                args = [(scenario, spec, job, path, q) for job, path in zip(jobs, paths)]
-                results = list(pool.map(_run_job_in_worker, args))
-        finally:
-            stop.set()
-            thread.join()
-    return results
+                report(state.job, record["trial"], record["cost"], state.best_cost)
+            if not state.done:
+                dispatcher.submit(run_trial, state.next_task(), key)
+    finally:
+        for state in states.values():
+            state.close()
+    return [states[job.key].result() for job in jobs]
 
 
 # Stores --------------------------------------------------------------------------------

@@ -26,13 +26,14 @@ from fallbench import PROJECT_NAME, hookspecs
 from fallbench.errors import MissingDependencyError, PluginError
 
 ENV_VAR = "FALLBENCH_PLUGINS"
-KINDS = ("simulator", "robot", "controller", "learner")
+KINDS = ("simulator", "robot", "controller", "learner", "executor")
 BUILTIN_PLUGINS = {
     "mujoco": "fallbench_mujoco",
     "pybullet": "fallbench_pybullet",
     "dart": "fallbench_dart",
     "controllers": "fallbench_controllers",
     "learners": "fallbench_learners",
+    "executors": "fallbench_executors",
     "robots": "fallbench_robots",
 }
 
@@ -170,6 +171,7 @@ class PluginManager:
             "robot": "register_robots",
             "controller": "register_controllers",
             "learner": "register_learners",
+            "executor": "register_executors",
         }
         for kind, hook_name in hooks.items():
             registry = self.registries[kind]
@@ -197,6 +199,9 @@ class PluginManager:
 
     def learner(self, name: str) -> Callable[..., Any]:
         return self.registries["learner"].load(name)
+
+    def executor(self, name: str) -> Callable[..., Any]:
+        return self.registries["executor"].load(name)
 
 
 _default: PluginManager | None = None

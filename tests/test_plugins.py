@@ -15,6 +15,7 @@ from fallbench import hookspecs
 from fallbench.cli import main
 from fallbench.controller import Controller, ControllerParams
 from fallbench.errors import MissingDependencyError, PluginError
+from fallbench.executor import Executor
 from fallbench.learner import Learner
 from fallbench.plugins import ENV_VAR, PluginManager, reset_plugin_manager
 from fallbench.robot import Robot
@@ -65,8 +66,32 @@ class RandomSearch(Learner):
         return self._best
 
 
+class Inline(Executor):
+    """Runs every task at once, in this process."""
+
+    name = "test_inline"
+
+    def __init__(self, workers=None, **options):
+        super().__init__(workers, **options)
+        self.done = []
+
+    def submit(self, fn, arg):
+        self.done.append((len(self.done), True, fn(arg)))
+        return self.done[-1][0]
+
+    def wait(self):
+        return self.done.pop(0)
+
+    def pending(self):
+        return len(self.done)
+
+
 class ThirdParty:
     """A plugin object with one hook implementation per hook."""
+
+    @fallbench.hookimpl
+    def register_executors(self, register):
+        register("test_inline", Inline)
 
     @fallbench.hookimpl
     def register_controllers(self, register):
@@ -134,6 +159,12 @@ def test_third_party_plugin_registers_every_kind():
 
     assert pm.robot("test_robot")().name == "fullsize"
     assert not pm.registry("simulator").get("test_ghost").available
+
+    from fallbench.executor import map_tasks
+
+    with pm.executor("test_inline")() as executor:
+        out = sorted(map_tasks(executor, abs, [("a", -2), ("b", 3)]))
+    assert out == [("a", True, 2), ("b", True, 3)]
 
 
 def test_plugin_controller_params_are_validated():
@@ -267,7 +298,7 @@ def hook_names() -> list[str]:
 def test_every_hook_is_tested_and_documented():
     names = hook_names()
     assert set(names) == {"register_simulators", "register_robots", "register_controllers",
-                          "register_learners"}
+                          "register_learners", "register_executors"}
     docs = (ROOT / "docs" / "plugins.md").read_text()
     source = Path(__file__).read_text()
     for name in names:

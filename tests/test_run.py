@@ -121,7 +121,7 @@ def test_interrupted_sweep_keeps_finished_episodes(tmp_path, monkeypatch):
         return real_run(self, spec)
 
     monkeypatch.setattr(runner_mod.EpisodeRunner, "run", run_then_interrupt)
-    assert main(["run", str(scenario), "--out", str(out)]) == 130
+    assert main(["run", str(scenario), "--out", str(out), "--workers", "1"]) == 130
     assert [r["controller"] for r in summary(out)] == ["none"]
     monkeypatch.setattr(runner_mod.EpisodeRunner, "run", real_run)
     assert main(["run", str(scenario), "--out", str(out)]) == 0

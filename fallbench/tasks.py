@@ -1,0 +1,49 @@
+"""The functions executors run in their workers: one episode, or one learning trial.
+
+Each worker process keeps one :class:`~fallbench.runner.EpisodeRunner` per scenario
+(robot, kinematics and simulator instances are built once), so a task costs only its
+simulation. Arguments and results are plain picklable objects.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+_RUNNERS: dict[str, Any] = {}
+
+
+def runner_for(scenario):
+    from fallbench.runner import EpisodeRunner
+
+    key = scenario.model_dump_json()
+    if key not in _RUNNERS:
+        _RUNNERS.clear()  # one scenario at a time per worker
+        _RUNNERS[key] = EpisodeRunner(scenario)
+    return _RUNNERS[key]
+
+
+def run_episode(args):
+    """``(scenario, episode spec)`` -> :class:`~fallbench.runner.EpisodeResult`."""
+    scenario, spec = args
+    return runner_for(scenario).run(spec)
+
+
+def run_trial(args) -> dict:
+    """``(scenario, learning spec, job, params)`` -> the trial's cost, its parts, metrics."""
+    from fallbench.learning import trial_cost
+    from fallbench.scenario import ControllerSpec, EpisodeSpec
+
+    scenario, spec, job, params = args
+    runner = runner_for(scenario)
+    ctrl = ControllerSpec(name=spec.controller, params={
+        **spec.controller_params, "parameters": "initial", **params})
+    ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg, scenario.timesteps_s[0])
+    result = runner.run(ep)
+    cost, parts = trial_cost(result.row, result.per_link, runner.robot, spec.cost)
+    info = json.loads(result.row["controller_info"] or "{}")
+    keep = ("status", "peak_force_N", "peak_force_10ms_N", "impulse_Ns",
+            "max_impact_velocity_mps", "max_kinetic_energy_J", "min_com_height_m",
+            "final_com_height_m", "contact_order", "error")
+    return {"cost": cost, "parts": parts, "info": info,
+            "metrics": {k: result.row.get(k) for k in keep}}

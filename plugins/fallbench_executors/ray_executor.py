@@ -1,0 +1,58 @@
+"""The Ray executor: each task is a Ray core task (``ray.remote``), on a local Ray or a
+cluster (``address``: ``auto``, ``ray://host:10001``, or None for a local instance).
+
+Tasks run with Ray's own retries off (``max_retries=0``): a task whose worker or node
+died comes back as :class:`WorkerDied`, and the dispatcher reruns it once, as with the
+local executor. The driver (the CLI) receives
+every result and is the only one to write files.
+"""
+
+from __future__ import annotations
+
+import os
+
+import ray
+from ray.exceptions import NodeDiedError, WorkerCrashedError
+
+from fallbench.executor import Executor, WorkerDied
+
+
+class RayExecutor(Executor):
+    name = "ray"
+
+    def __init__(self, workers: int | None = None, address: str | None = None, **options):
+        super().__init__(workers, **options)
+        self._owns = not ray.is_initialized()
+        if self._owns:
+            kwargs = {"address": address} if address else {"num_cpus": workers or os.cpu_count()}
+            ray.init(**kwargs, include_dashboard=False, log_to_driver=False,
+                     ignore_reinit_error=True)
+        self._remote = {}
+        self._refs: dict = {}
+        self._next = 0
+
+    def submit(self, fn, arg) -> int:
+        if fn not in self._remote:
+            self._remote[fn] = ray.remote(max_retries=0, num_cpus=1)(fn)
+        ticket, self._next = self._next, self._next + 1
+        self._refs[self._remote[fn].remote(arg)] = ticket
+        return ticket
+
+    def wait(self):
+        done, _ = ray.wait(list(self._refs), num_returns=1)
+        ref = done[0]
+        ticket = self._refs.pop(ref)
+        try:
+            return ticket, True, ray.get(ref)
+        except (WorkerCrashedError, NodeDiedError) as exc:
+            return ticket, False, WorkerDied(str(exc).splitlines()[0])
+        except ray.exceptions.RayTaskError as exc:
+            cause = exc.cause if getattr(exc, "cause", None) is not None else exc
+            return ticket, False, cause
+
+    def pending(self) -> int:
+        return len(self._refs)
+
+    def close(self) -> None:
+        if self._owns and ray.is_initialized():
+            ray.shutdown()
