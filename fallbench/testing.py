@@ -184,3 +184,18 @@ def assert_conformant(make_sim: Callable[[Robot, float], Simulator], robot: Robo
     failed = [c for c in checks if not c.passed]
     if failed:
         raise AssertionError("simulator is not conformant:\n" + "\n".join(map(str, checks)))
+
+
+# Executor checks -------------------------------------------------------------------
+def die_once(args) -> int:
+    """A task for executor tests: ``(marker_path, value, always)``. The first run (or
+    every run, if ``always``) kills its own worker process; a retry returns ``value``."""
+    import os
+    from pathlib import Path
+
+    marker, value, always = args
+    marker = Path(marker)
+    if always or not marker.exists():
+        marker.write_text("died")
+        os._exit(13)  # no cleanup, no exception: the worker is simply gone
+    return value

@@ -1,14 +1,61 @@
-"""The local executor: a process pool (``spawn``), or the calling process for 1 worker."""
+"""The local executor: one worker process per core, one task at a time each.
+
+Each worker is a ``spawn``-started process fed through its own pipe, so the executor
+always knows which task a worker holds: when a worker dies (killed, out of memory),
+exactly that task is reported lost (:class:`~fallbench.executor.WorkerDied`) and the
+worker is replaced; the other workers carry on. With one worker, tasks run in the
+calling process, in order, when ``wait()`` asks for them.
+"""
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
-from concurrent.futures import wait as wait_futures
-from concurrent.futures.process import BrokenProcessPool
+from collections import deque
+from multiprocessing.connection import wait as wait_ready
 
 from fallbench.executor import Executor, WorkerDied
+
+
+def _serve(conn) -> None:
+    """A worker's loop: receive ``(ticket, fn, arg)``, send ``(ticket, ok, value)``."""
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        ticket, fn, arg = message
+        try:
+            reply = (ticket, True, fn(arg))
+        except BaseException as exc:  # noqa: BLE001 - every failure goes back to the driver
+            reply = (ticket, False, exc)
+        try:
+            conn.send(reply)
+        except Exception as exc:  # noqa: BLE001 - e.g. an unpicklable result
+            conn.send((ticket, False, RuntimeError(f"cannot send the result back: {exc}")))
+
+
+class _Worker:
+    def __init__(self, ctx):
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_serve, args=(child,), daemon=True)
+        self.process.start()
+        child.close()
+        self.ticket: int | None = None
+
+    def stop(self, wait: bool) -> None:
+        try:
+            self.conn.send(None)
+        except OSError:
+            pass
+        if wait:
+            self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(timeout=5)
+        self.conn.close()
 
 
 class LocalExecutor(Executor):
@@ -16,59 +63,61 @@ class LocalExecutor(Executor):
 
     def __init__(self, workers: int | None = None, **options):
         super().__init__(workers or os.cpu_count() or 1, **options)
-        self._pool: ProcessPoolExecutor | None = None
-        self._futures: dict[Future, int] = {}
-        self._inline: list[tuple] = []
+        self._ctx = mp.get_context("spawn")
+        self._queue: deque = deque()
+        self._workers: list[_Worker] = []
         self._next = 0
-
-    def _ensure_pool(self) -> ProcessPoolExecutor:
-        if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                             mp_context=mp.get_context("spawn"))
-        return self._pool
 
     def submit(self, fn, arg) -> int:
         ticket, self._next = self._next, self._next + 1
-        if self.workers <= 1:  # in this process, in submission order, run by wait()
-            self._inline.append((ticket, fn, arg))
-            return ticket
-        try:
-            future = self._ensure_pool().submit(fn, arg)
-        except BrokenProcessPool:
-            self._restart()
-            future = self._ensure_pool().submit(fn, arg)
-        self._futures[future] = ticket
+        self._queue.append((ticket, fn, arg))
         return ticket
 
-    def _restart(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-        self._pool = None
+    def pending(self) -> int:
+        return len(self._queue) + sum(w.ticket is not None for w in self._workers)
+
+    def _feed(self) -> None:
+        while self._queue:
+            idle = next((w for w in self._workers if w.ticket is None), None)
+            if idle is None and len(self._workers) < self.workers:
+                idle = _Worker(self._ctx)
+                self._workers.append(idle)
+            if idle is None:
+                return
+            ticket, fn, arg = self._queue.popleft()
+            idle.ticket = ticket
+            idle.conn.send((ticket, fn, arg))
 
     def wait(self):
-        if self._inline:
-            ticket, fn, arg = self._inline.pop(0)
+        if self.workers <= 1:
+            ticket, fn, arg = self._queue.popleft()
             try:
                 return ticket, True, fn(arg)
             except Exception as exc:  # noqa: BLE001 - reported to the caller
                 return ticket, False, exc
-        done, _ = wait_futures(list(self._futures), return_when=FIRST_COMPLETED)
-        future = min(done, key=lambda f: self._futures[f])
-        ticket = self._futures.pop(future)
-        exc = future.exception()
-        if isinstance(exc, BrokenProcessPool):
-            # A worker died: the pool is unusable, and every task on it is lost. Start a
-            # new pool; the dispatcher resubmits the lost tasks.
-            self._restart()
-            return ticket, False, WorkerDied(str(exc) or "a worker process died")
-        if exc is not None:
-            return ticket, False, exc
-        return ticket, True, future.result()
-
-    def pending(self) -> int:
-        return len(self._futures) + len(self._inline)
+        self._feed()
+        busy = [w for w in self._workers if w.ticket is not None]
+        if not busy:
+            raise RuntimeError("wait() with no task submitted")
+        ready = wait_ready([w.conn for w in busy] + [w.process.sentinel for w in busy])
+        for worker in busy:
+            if worker.conn in ready or worker.process.sentinel in ready:
+                break
+        ticket = worker.ticket
+        try:
+            reply = worker.conn.recv()
+        except (EOFError, OSError):
+            reply = None
+        if reply is None:  # the process died holding this task: replace it
+            code = worker.process.exitcode
+            self._workers.remove(worker)
+            worker.stop(wait=False)
+            return ticket, False, WorkerDied(f"worker process died (exit code {code})")
+        worker.ticket = None
+        return reply
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        for worker in self._workers:
+            worker.stop(wait=True)
+        self._workers = []
+        self._queue.clear()
