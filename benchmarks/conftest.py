@@ -28,3 +28,14 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
             continue
         for name, t in sorted(medians.items(), key=lambda kv: kv[1]):
             tr.write_line(f"{group:24s} {name:48s} {t * 1e3:9.1f} ms  speed {bare / t:5.2f}x")
+    sweeps = {b.extra_info["workers"]: b.stats.median for b in session.benchmarks
+              if b.group == "sweep-workers" and b.stats is not None}
+    if 1 in sweeps and 2 in sweeps:
+        tr.write_sep("-", "scaling: 21-push sweep (42 episodes), warm local executor")
+        tr.write_line(f"1 worker {sweeps[1]:.2f} s, 2 workers {sweeps[2]:.2f} s: speed-up "
+                      f"{sweeps[1] / sweeps[2]:.2f}x")
+    for b in session.benchmarks:
+        if b.group == "memory" and "peak_rss_MB" in b.extra_info:
+            tr.write_sep("-", "memory")
+            tr.write_line(f"full push sweep ({b.extra_info['episodes']} episodes, recordings "
+                          f"and MCAP), one process: peak RSS {b.extra_info['peak_rss_MB']} MB")

@@ -1,0 +1,106 @@
+"""Episodes per controller, one learning trial, a 21-push sweep on 1 and 2 workers, memory.
+
+- ``episode-per-controller``: one 280 N episode (3.5 s at 1 ms) on MuJoCo per
+  controller, including the metrics;
+- ``learning-trial``: one tripod learning trial (:func:`fallbench.tasks.run_trial`);
+- ``sweep-workers``: the paper's 21 pushes with ``none`` and the tripod (42 episodes)
+  on the local executor with 1 and 2 workers, started and warmed up before timing (so
+  the ratio is the steady-state scaling; worker start-up is reported apart);
+- ``memory``: the peak resident memory of ``fallbench run`` on the whole push sweep
+  (105 episodes, with recordings and MCAP files), in one process.
+
+``make bench`` runs these with the others; the ratios are printed at the end.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from fallbench.executor import map_tasks
+from fallbench.learning import Job, LearningSpec
+from fallbench.scenario import ControllerSpec, EpisodeSpec, Scenario
+from fallbench.tasks import run_episode, run_trial
+
+pytest.importorskip("mujoco")
+ROOT = Path(__file__).resolve().parents[1]
+PUSHES = [(m, a) for m in (240, 260, 280, 300, 320, 340, 360) for a in (0, 20, 30)]
+
+
+def scenario(controllers=("none",), **kw) -> Scenario:
+    return Scenario.model_validate(dict(
+        name="bench", robot="fullsize", simulators=["mujoco"], controllers=list(controllers),
+        timestep_s=0.001, settle_s=0.5, duration_s=3.0, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[280], angles_deg=[0]), **kw))
+
+
+@pytest.mark.parametrize("controller", ["none", "limp", "knee", "tripod"])
+def test_episode_per_controller(benchmark, controller):
+    benchmark.group = "episode-per-controller"
+    sc = scenario([controller])
+    spec = sc.episodes()[0]
+    result = benchmark.pedantic(run_episode, args=((sc, spec),), rounds=3, warmup_rounds=1)
+    assert result.status == "ok"
+
+
+def test_learning_trial(benchmark):
+    benchmark.group = "learning-trial"
+    sc = scenario(["tripod"])
+    spec = LearningSpec()
+    job = Job("mujoco", 280.0, 0.0)
+    out = benchmark.pedantic(run_trial, args=((sc, spec, job, {"step_x_m": 0.1}),),
+                             rounds=3, warmup_rounds=1)
+    assert out["metrics"]["status"] == "ok" and out["cost"] > 0
+
+
+def _sweep_items(sc):
+    specs = [EpisodeSpec("mujoco", ControllerSpec(name=c, params=p), float(m), float(a), 0.001)
+             for c, p in (("none", {}), ("tripod", {"parameters": "initial"}))
+             for m, a in PUSHES]
+    return [(s.episode_id, (sc, s)) for s in specs]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_sweep_workers(benchmark, workers):
+    from fallbench_executors.local import LocalExecutor
+
+    benchmark.group = "sweep-workers"
+    sc = scenario(["none", "tripod"])
+    items = _sweep_items(sc)
+    with LocalExecutor(workers) as executor:
+        t0 = time.perf_counter()
+        list(map_tasks(executor, run_episode, items[:workers]))  # start and warm workers
+        startup_s = time.perf_counter() - t0
+
+        def sweep():
+            out = list(map_tasks(executor, run_episode, items))
+            assert all(ok and r.status == "ok" for _, ok, r in out)
+            return out
+
+        benchmark.pedantic(sweep, rounds=2, warmup_rounds=0)
+    benchmark.extra_info.update({"episodes": len(items), "workers": workers,
+                                 "cpu_count": os.cpu_count(),
+                                 "startup_s": round(startup_s, 2)})
+
+
+def test_memory_of_a_full_push_sweep(benchmark, tmp_path):
+    """Peak resident memory of `fallbench run scenarios/push_sweep.yaml` (one process)."""
+    benchmark.group = "memory"
+
+    def run():
+        cmd = [sys.executable, "-m", "fallbench.cli", "run", str(ROOT / "scenarios" /
+               "push_sweep.yaml"), "--out", str(tmp_path / "sweep"), "--workers", "1",
+               "--force"]
+        done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        assert done.returncode == 0, done.stderr[-2000:]
+
+    benchmark.pedantic(run, rounds=1, warmup_rounds=0)
+    peak_MB = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0  # KiB on Linux
+    benchmark.extra_info.update({"peak_rss_MB": round(peak_MB, 1), "episodes": 105})
+    assert peak_MB < 1024.0, f"peak resident memory {peak_MB:.0f} MB"
