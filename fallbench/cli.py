@@ -98,6 +98,7 @@ def cmd_run(args) -> int:
     from fallbench.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    executor = _executor(args, args.workers or os.cpu_count() or 1)
     runner = EpisodeRunner(scenario)
     results = ResultsDir(args.out or Path("results") / scenario.name, scenario,
                          runner.robot.urdf_path)
@@ -118,10 +119,8 @@ def cmd_run(args) -> int:
     from fallbench.executor import map_tasks
     from fallbench.tasks import run_episode
 
-    workers = min(args.workers or os.cpu_count() or 1, max(1, len(todo)))
     try:
-        with Progress(*columns, console=err, transient=False) as progress, \
-                _executor(args, workers) as executor:
+        with executor, Progress(*columns, console=err, transient=False) as progress:
             task = progress.add_task("episodes", total=len(todo))
             items = [(spec, (scenario, spec)) for spec in todo]
             for spec, ok, result in map_tasks(executor, run_episode, items):
@@ -260,9 +259,10 @@ def cmd_learn(args) -> int:
             for m in scenario.push.magnitudes_N for a in scenario.push.angles_deg]
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[cost]}"), TimeElapsedColumn()]
+    executor = _executor(args, workers)
     wall0 = time.perf_counter()
     try:
-        with Progress(*columns, console=err, transient=False) as progress:
+        with executor, Progress(*columns, console=err, transient=False) as progress:
             tasks = {job.key: progress.add_task(job.key, total=spec.trials, cost="")
                      for job in jobs}
 
@@ -270,8 +270,7 @@ def cmd_learn(args) -> int:
                 progress.update(tasks[job.key], completed=k,
                                 cost=f"cost {cost:7.0f} N  best {best:7.0f} N")
 
-            with _executor(args, workers) as executor:
-                results = run_jobs(scenario, spec, jobs, folder, executor, report)
+            results = run_jobs(scenario, spec, jobs, folder, executor, report)
     except KeyboardInterrupt:
         err.print(f"interrupted: every finished trial is kept in {folder}; rerun to resume")
         return 130

@@ -226,3 +226,74 @@ def test_learning_result_does_not_depend_on_the_worker_count(tmp_path):
         assert prov["cost_after_N"] <= prov["cost_before_N"]
     assert (one / "learning.md").is_file()
     assert (one / "plots" / "learned_steps_mujoco.png").is_file()
+
+
+# Bad input to `fallbench learn` -------------------------------------------------------
+@pytest.mark.parametrize("argv, field", [
+    (["--learner", "nope"], "learning.learner / --learner"),
+    (["--set", "nope=1"], "learning.learner_params / --set.nope"),
+    (["--set", "sigma"], "--set"),
+    (["--trials", "0"], "trials"),
+    (["--executor", "nope"], "--executor"),
+])
+def test_learn_bad_input_is_one_line(tmp_path, capsys, argv, field):
+    from fallbench.cli import main
+
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(SMALL.format(pushes="[280]", learner="pg", trials=2))
+    code = main(["learn", str(scenario), "--out", str(tmp_path / "out"), *argv])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert f": {field}" in err or f"{field}:" in err, err
+    assert not list((tmp_path / "out").glob("learn_*/*.jsonl"))
+
+
+def test_a_checkpoint_from_other_settings_is_refused(tmp_path):
+    from fallbench.learning import Job, JobState, LearningSpec
+    from fallbench.scenario import Scenario
+
+    sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
+    path = tmp_path / "ck.jsonl"
+    JobState(sc, LearningSpec(learner="pg"), Job("mujoco", 280.0, 0.0), path).close()
+    from fallbench.errors import InputError
+
+    with pytest.raises(InputError, match="other learning settings"):
+        JobState(sc, LearningSpec(learner="cma"), Job("mujoco", 280.0, 0.0), path)
+
+
+def yaml_of(text: str) -> dict:
+    import yaml
+
+    return yaml.safe_load(text)
+
+
+# Reports --------------------------------------------------------------------------------
+def test_table1_ratios_paper_columns_and_tripod_check(tmp_path):
+    import csv
+
+    from fallbench.runner import SUMMARY_COLUMNS
+    from fallbench.table1 import paper_reports
+
+    def row(ctrl, peak, raw, order, com, ke):
+        return {"simulator": "mujoco", "controller": ctrl, "push_N": "280", "angle_deg": "0",
+                "status": "ok", "peak_force_10ms_N": peak, "peak_force_N": raw,
+                "contact_order": order, "final_com_height_m": com,
+                "max_kinetic_energy_J": ke}
+
+    rows = [row("none", 12000, 40000, "l_thigh;torso", 0.1, 270),
+            row("tripod_initial", 4000, 9000, "r_foot;l_hand;r_hand", 0.38, 140),
+            row("tripod", 3000, 8000, "r_foot;l_hand;r_hand;torso", 0.30, 120)]
+    with (tmp_path / "summary.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    written = paper_reports(tmp_path)
+    assert tmp_path / "table1_mujoco.md" in written
+    with (tmp_path / "table1_mujoco.csv").open() as f:
+        (rec,) = list(csv.DictReader(f))
+    assert float(rec["learned_10ms_ratio"]) == pytest.approx(0.25)
+    assert float(rec["initial_10ms_ratio"]) == pytest.approx(1 / 3, rel=1e-4)
+    assert float(rec["paper_none_N"]) == 11900 and float(rec["paper_learned_N"]) == 3900
+    assert rec["learned_is_tripod"] == "False"  # trunk contact and a low CoM
+    md = (tmp_path / "table1_mujoco.md").read_text()
+    assert "real tripods: 0 of 1" in md and "learned/none 0.44" in md
