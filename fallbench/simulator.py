@@ -93,6 +93,15 @@ class Simulator(ABC):
     def step(self) -> None:
         """Advance one time step (recording the step if a recording is open)."""
 
+    def advance(self, n_steps: int) -> None:
+        """Advance ``n_steps`` steps with every input held (joint command, external force).
+
+        The same as calling :meth:`step` ``n_steps`` times, which is what this default
+        does; a backend with batched stepping (MuJoCo's ``rollout``) overrides it.
+        """
+        for _ in range(n_steps):
+            self.step()
+
     @property
     @abstractmethod
     def time_s(self) -> float:

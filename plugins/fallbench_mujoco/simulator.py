@@ -6,6 +6,12 @@ and a floor plane is added. Joint PD runs in MuJoCo's own affine actuators
 (tau = kp (q_des - q) - kd qd, clamped to the URDF effort), so the control law
 costs no Python work per step.
 
+Contact forces come from one touch sensor per link (the sum of the normal forces of
+its contacts, computed by MuJoCo inside ``mj_step``), so they cost no Python work and
+come out of ``rollout`` in bulk: :meth:`MujocoSimulator.advance` runs a stretch of
+steps with constant inputs through ``mujoco.rollout`` (one C call; the same states and
+forces, bit for bit, as stepping one by one).
+
 Timing note: after ``mj_step`` the contacts (and their forces) describe the state at
 the start of the step, while ``qpos``/``qvel`` are the integrated state.
 """
@@ -16,6 +22,7 @@ from typing import Any, Literal
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 from pydantic import Field
 from scipy.spatial.transform import Rotation
 
@@ -54,6 +61,11 @@ _SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSO
 _CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
 FLOOR_CONTYPE, ROBOT_CONTYPE = 1, 2  # robot geoms collide with the floor, not each other
+TOUCH_SITE_RADIUS_M = 10.0  # touch-sensor zone: every contact of the link lies inside
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # time, qpos, qvel, act, ...: what a step changes
+INPUTS = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED | \
+    mujoco.mjtState.mjSTATE_QFRC_APPLIED
+MIN_ROLLOUT_STEPS = 8  # shorter stretches are stepped one by one
 
 
 def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.MjModel:
@@ -80,6 +92,15 @@ def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.Mj
     floor.contype, floor.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
     floor.solref, floor.friction, floor.condim = solref, friction, 3
 
+    # One touch sensor per link: the sum of the normal forces of the link's contacts
+    # (MuJoCo counts a contact if it involves the site's body and lies in the site, here
+    # a sphere far larger than any link). Read in bulk from rollouts.
+    for link in robot.link_names:
+        site = spec.body(link).add_site(name=f"touch_{link}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                                        size=[TOUCH_SITE_RADIUS_M, 0.0, 0.0])
+        site.group = 5  # hidden
+        spec.add_sensor(name=f"touch_{link}", type=mujoco.mjtSensor.mjSENS_TOUCH,
+                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site.name)
     for joint in spec.joints:
         joint.solref_limit = [s.limit_timeconst_s, 1.0]
     for joint in robot.joint_names:
@@ -114,10 +135,12 @@ class MujocoSimulator(Simulator):
         jids = [m.joint(j).id for j in self.joint_names]
         self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
         self._vadr = np.array([m.jnt_dofadr[j] for j in jids])
-        self._forces = np.zeros(len(self.link_names))
-        self._forces_stale = True
+        touch = [m.sensor(f"touch_{link}").id for link in self.link_names]
+        self._touch_adr = np.array([m.sensor_adr[i] for i in touch])
+        assert np.array_equal(self._touch_adr, np.arange(len(touch))), "touch sensors first"
+        self._nstate = mujoco.mj_stateSize(m, FULL)
+        self._ninputs = mujoco.mj_stateSize(m, INPUTS)
         self._rec_n = 0  # rows of the open recording (0: not recording)
-        self._xfrc_log: list[tuple[int, int, float]] = []
 
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
@@ -130,21 +153,42 @@ class MujocoSimulator(Simulator):
         d.xfrc_applied[:] = 0.0
         self.apply(JointCommand(d.qpos[self._qadr].copy(), np.zeros(m.nu), np.zeros(m.nu)))
         mujoco.mj_forward(m, d)
-        self._forces[:] = 0.0
-        self._forces_stale = False
+        d.sensordata[:] = 0.0  # no step yet: no contact force of a step
 
     def step(self) -> None:
         m, d = self.model, self.data
         mujoco.mj_step(m, d)
-        self._forces_stale = True
         k = self._rec_k
-        if k < self._rec_n:  # recording: raw engine arrays, converted once at the end
-            mujoco.mj_rnePostConstraint(m, d)  # fills cfrc_ext for this step's contacts
-            self._raw_t[k] = d.time
-            self._raw_qpos[k] = d.qpos
-            self._raw_qvel[k] = d.qvel
-            self._raw_fz[k] = d.cfrc_ext[:, 5]
+        if k < self._rec_n:  # recording: the engine's state vector and sensors, raw
+            mujoco.mj_getState(m, d, self._raw_state[k], FULL)
+            self._raw_f[k] = d.sensordata
             self._rec_k = k + 1
+
+    def advance(self, n_steps: int) -> None:
+        """``n_steps`` steps with the current inputs held, in one ``rollout`` call."""
+        k = self._rec_k
+        if n_steps < MIN_ROLLOUT_STEPS or (self._rec_n and k + n_steps > self._rec_n):
+            return super().advance(n_steps)
+        m, d = self.model, self.data
+        state0 = np.empty(self._nstate)
+        mujoco.mj_getState(m, d, state0, FULL)
+        inputs = np.empty(self._ninputs)
+        mujoco.mj_getState(m, d, inputs, INPUTS)
+        if self._rec_n:
+            out_state = self._raw_state[None, k:k + n_steps]
+            out_f = self._raw_f[None, k:k + n_steps]
+        else:
+            out_state = np.empty((1, n_steps, self._nstate))
+            out_f = np.empty((1, n_steps, m.nsensordata))
+        # `data` is rollout's scratch and keeps the last step's warm start; the state
+        # vector does not hold it, so pass it in, as mj_step would use it.
+        rollout.rollout(m, d, state0[None], inputs[None, None], control_spec=INPUTS,
+                        nstep=n_steps, initial_warmstart=d.qacc_warmstart[None].copy(),
+                        state=out_state, sensordata=out_f)
+        mujoco.mj_setState(m, d, out_state[0, -1], FULL)
+        d.sensordata[:] = out_f[0, -1]
+        if self._rec_n:
+            self._rec_k = k + n_steps
 
     @property
     def time_s(self) -> float:
@@ -155,8 +199,6 @@ class MujocoSimulator(Simulator):
         body = self.model.body(link).id
         self.data.xfrc_applied[body, :3] = 0.0 if force_W is None else force_W
         self.data.xfrc_applied[body, 3:] = 0.0
-        if self._rec_n:  # cfrc_ext includes xfrc_applied: remember it to take it out
-            self._xfrc_log.append((self._rec_k, body, float(self.data.xfrc_applied[body, 2])))
 
     def apply(self, command: JointCommand) -> None:
         m, d = self.model, self.data
@@ -183,17 +225,12 @@ class MujocoSimulator(Simulator):
         )
 
     def contact_normal_forces(self) -> np.ndarray:
-        """Vertical contact force per link from ``cfrc_ext`` (the floor is the plane z = 0).
+        """Normal contact force per link during the last step (its touch sensor).
 
-        On a flat floor the normal is +z and friction is horizontal, so the z component
-        of each body's external force, minus the push we applied, is its normal force.
+        On the flat floor the normal is +z, so this is the vertical ground force; it
+        equals ``cfrc_ext``'s z component minus the applied push to the last bit.
         """
-        if self._forces_stale:
-            m, d, b = self.model, self.data, self._body_ids
-            mujoco.mj_rnePostConstraint(m, d)
-            np.subtract(d.cfrc_ext[b, 5], d.xfrc_applied[b, 2], out=self._forces)
-            self._forces_stale = False
-        return self._forces.copy()
+        return self.data.sensordata[: len(self.link_names)].copy()
 
     def com_pos_W(self) -> np.ndarray:
         return self.data.subtree_com[self._body_ids[0]].copy()
@@ -243,33 +280,24 @@ class MujocoSimulator(Simulator):
 
     # Recording: raw engine arrays per step, converted once at the end. -------------
     def start_recording(self, n_steps: int) -> None:
-        m = self.model
-        self._raw_t = np.full(n_steps, np.nan)
-        self._raw_qpos = np.full((n_steps, m.nq), np.nan)
-        self._raw_qvel = np.full((n_steps, m.nv), np.nan)
-        self._raw_fz = np.full((n_steps, m.nbody), np.nan)
-        self._xfrc_log = [(0, b, float(self.data.xfrc_applied[b, 2])) for b in range(m.nbody)
-                          if self.data.xfrc_applied[b, 2]]
+        self._raw_state = np.full((n_steps, self._nstate), np.nan)
+        self._raw_f = np.full((n_steps, self.model.nsensordata), np.nan)
         self._rec_k, self._rec_n = 0, n_steps
 
     def stop_recording(self) -> dict[str, np.ndarray]:
-        n = self._rec_k
+        n, m = self._rec_k, self.model
         self._rec_k = self._rec_n = 0
-        qpos, qvel = self._raw_qpos[:n], self._raw_qvel[:n]
-        # cfrc_ext z = contact normal force + the vertical part of xfrc_applied.
-        fz_applied = np.zeros((n, self.model.nbody))
-        for k, body, fz in self._xfrc_log:
-            fz_applied[k:, body] = fz
-        forces = (self._raw_fz[:n] - fz_applied)[:, self._body_ids]
+        state = self._raw_state[:n]
+        qpos, qvel = state[:, 1:1 + m.nq], state[:, 1 + m.nq:1 + m.nq + m.nv]
         quat_wxyz = qpos[:, 3:7]
         R_W_base = Rotation.from_quat(quat_wxyz, scalar_first=True).as_matrix()
         return {
-            "time_s": self._raw_t[:n].copy(),
+            "time_s": state[:, 0].copy(),
             "base_pos_W": qpos[:, :3].copy(),
             "base_quat_xyzw": np.concatenate([quat_wxyz[:, 1:], quat_wxyz[:, :1]], axis=1),
             "base_linvel_W": qvel[:, :3].copy(),  # free joint: world-frame linear velocity
             "base_angvel_W": np.einsum("kij,kj->ki", R_W_base, qvel[:, 3:6]),  # body-local
             "joint_pos_rad": qpos[:, self._qadr],
             "joint_vel_radps": qvel[:, self._vadr],
-            "contact_force_N": forces,
+            "contact_force_N": self._raw_f[:n, : len(self.link_names)].copy(),
         }
