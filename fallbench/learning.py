@@ -12,6 +12,7 @@ The cost of a trial (the paper's eq. (3)-(4), with the impact links of
 :mod:`fallbench.metrics`)::
 
     cost = alpha F_foot + beta F_hand + other_weight F_other + Gamma [final CoM height < Z_thresh]
+           + ke_weight max KE
 
 ``F_foot`` is the largest impact force on either foot (the swing foot's landing, or the
 stance foot's if it lifts and lands again), ``F_hand`` on either hand and ``F_other``
@@ -58,6 +59,8 @@ class CostSpec(BaseModel):
     peak: Literal["10ms", "raw"] = Field("10ms", description="windowed (10 ms) or raw peak")
     penalty_N: float = Field(5000.0, ge=0, description="Gamma: added if the CoM drops too low")
     com_threshold_m: float = Field(0.35, description="Z_thresh on the final CoM height")
+    ke_weight_N_per_J: float = Field(
+        0.0, ge=0, description="weight of the peak kinetic energy (0: the paper's cost)")
     diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
 
 
@@ -93,8 +96,9 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec) -> tuple[float,
     low = float(row["final_com_height_m"]) < cost.com_threshold_m
     parts["penalty_N"] = cost.penalty_N if low else 0.0
     parts["other_links"] = ";".join(other_links)
+    parts["ke_N"] = cost.ke_weight_N_per_J * float(row.get("max_kinetic_energy_J") or 0.0)
     total = (cost.alpha * parts["foot_N"] + cost.beta * parts["hand_N"]
-             + cost.other_weight * parts["other_N"] + parts["penalty_N"])
+             + cost.other_weight * parts["other_N"] + parts["penalty_N"] + parts["ke_N"])
     return float(total), parts
 
 
@@ -284,7 +288,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
 def store_from_results(robot: str, engine: str, spec: LearningSpec, results: list[JobResult]):
     from fallbench.store import ParameterStore
 
-    store = ParameterStore(robot, engine)
+    store = ParameterStore(robot, engine, controller_params=spec.controller_params)
     for res in results:
         first, best = res.trials[0], res.best
         info = first["info"]

@@ -3,7 +3,8 @@
 A store is a readable JSON file kept with the robot
 (``robots/<robot>/tripod_store_<engine>.json``)::
 
-    {"robot": "fullsize", "engine": "mujoco", "frame": "...", "entries": [
+    {"robot": "fullsize", "engine": "mujoco", "frame": "...",
+     "controller_params": {"trunk_pitch_deg": 55.0}, "entries": [
         {"gfpe_m": [0.16, -0.02], "push_N": 280, "angle_deg": 0,
          "params": {"step_x_m": ..., "step_y_m": ..., "left_shoulder_pitch_deg": ..., ...},
          "provenance": {"engine": ..., "robot": ..., "learner": ..., "trials": ...,
@@ -47,8 +48,12 @@ class Lookup:
 
 class ParameterStore:
     def __init__(self, robot: str, engine: str, entries: list[dict] | None = None,
-                 *, k: int = 3, radius_m: float = 0.08, eps_m: float = 1e-3):
+                 *, k: int = 3, radius_m: float = 0.08, eps_m: float = 1e-3,
+                 controller_params: dict | None = None):
         self.robot, self.engine = robot, engine
+        #: the controller's fixed (not learned) parameters during learning; the controller
+        #: uses them with the store's parameters unless a scenario sets them
+        self.controller_params = dict(controller_params or {})
         self.entries = list(entries or [])
         self.k, self.radius_m, self.eps_m = k, radius_m, eps_m
 
@@ -67,7 +72,8 @@ class ParameterStore:
         rule = data.get("lookup", {})
         store = cls(data.get("robot", "?"), data.get("engine", "?"), data.get("entries", []),
                     k=rule.get("k", 3), radius_m=rule.get("radius_m", 0.08),
-                    eps_m=rule.get("eps_m", 1e-3))
+                    eps_m=rule.get("eps_m", 1e-3),
+                    controller_params=data.get("controller_params", {}))
         for i, entry in enumerate(store.entries):
             missing = [key for key in SIX if key not in entry.get("params", {})]
             if missing or len(entry.get("gfpe_m", ())) != 2:
@@ -78,6 +84,7 @@ class ParameterStore:
     def save(self, path: str | Path) -> None:
         data = {
             "robot": self.robot, "engine": self.engine, "frame": FRAME,
+            "controller_params": self.controller_params,
             "lookup": {"rule": RULE, "k": self.k, "radius_m": self.radius_m,
                        "eps_m": self.eps_m},
             "entries": self.entries,

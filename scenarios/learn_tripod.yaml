@@ -19,6 +19,7 @@ push:
   angles_deg: [0, 20, 30]
 learning:
   controller: tripod
+  controller_params: {}   # fixed (not learned) tripod settings; saved with the store
   learner: cma
   trials: 60
   cost:
@@ -28,3 +29,7 @@ learning:
     peak: 10ms            # or `raw`, as in the paper
     penalty_N: 5000.0     # Gamma
     com_threshold_m: 0.35 # Z_thresh, on the final CoM height (half of standing)
+    # Beyond the paper's cost: 10 N per J of peak kinetic energy. Without it the learner
+    # lowers the hand force by letting the CoM fall further (280 N, 0 deg on MuJoCo:
+    # 2.9 kN but 160 J, 0.59x none); with it, 3.1 kN and 115 J (0.42x).
+    ke_weight_N_per_J: 10.0

@@ -21,6 +21,7 @@ push:
   magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
   angles_deg: [0, 20, 30]
 # `fallbench learn scenarios/push_sweep.yaml` learns the tripod parameters on MuJoCo
-learning:
+learning:                # the same settings as scenarios/learn_tripod.yaml
   learner: cma
   trials: 60
+  cost: {ke_weight_N_per_J: 10.0}

@@ -75,7 +75,7 @@ class TripodParams(ControllerParams):
     weight_shift_m: float = Field(0.04, ge=0, description="lateral CoM shift toward stance")
     swing_s: float = Field(0.28, gt=0, description="swing duration")
     step_height_m: float = Field(0.05, ge=0, description="swing-foot clearance")
-    trunk_pitch_deg: float = Field(35.0, description="forward trunk bend at the end of the swing")
+    trunk_pitch_deg: float = Field(55.0, description="forward trunk bend at the end of the swing")
     arm_s: float = Field(0.25, gt=0, description="time to bring the arms to their targets")
     max_step_m: float = Field(0.55, gt=0, description="reach: max stance-to-swing foot distance")
     min_feet_gap_m: float = Field(0.12, ge=0, description="min lateral gap between the feet")
@@ -223,9 +223,16 @@ class Tripod(Controller):
             path = Path(p.store) if p.store else default_store_path(
                 self.robot.root, p.store_engine or engine)
             if path.is_file():
-                lookup = ParameterStore.load(path).lookup(gfpe_W[:2])
+                store = ParameterStore.load(path)
+                lookup = store.lookup(gfpe_W[:2])
                 found, source = lookup.params, f"store {path.name}"
                 self.info["store_entries"] = lookup.used
+                # The fixed parameters the store was learned with, unless set explicitly.
+                fixed = {k: v for k, v in store.controller_params.items()
+                         if k in TripodParams.model_fields and k not in p.model_fields_set}
+                if fixed:
+                    self.params = p.model_copy(update=fixed)
+                    self.info["store_controller_params"] = fixed
             else:
                 source = f"initial (no store at {path})"
         six = {key: given.get(key, found.get(key, initial[key])) for key in SIX}
