@@ -63,10 +63,12 @@ def test_tripod_records_gfpe_step_and_clips_an_unreachable_step():
     assert info["gfpe_x_m"] > 0.05  # a forward push puts the GFPE ahead
 
 
-def test_default_step_is_the_midpoint_of_right_foot_and_gfpe():
+def test_initial_step_is_the_midpoint_of_right_foot_and_gfpe():
     import json
 
-    info = json.loads(run("mujoco", ["tripod"])["tripod"]["controller_info"])
+    initial = {"name": "tripod", "params": {"parameters": "initial"}}
+    info = json.loads(run("mujoco", [initial])["tripod"]["controller_info"])
+    assert info["parameter_source"] == "initial"
     assert info["step_clipped"] is False
     assert info["step_x_m"] == pytest.approx(0.5 * (0.0 + info["gfpe_x_m"]), abs=1e-9)
     assert info["step_y_m"] == pytest.approx(0.5 * (-0.085 + info["gfpe_y_m"]), abs=1e-9)
