@@ -288,7 +288,11 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
 def store_from_results(robot: str, engine: str, spec: LearningSpec, results: list[JobResult]):
     from fallbench.store import ParameterStore
 
-    store = ParameterStore(robot, engine, controller_params=spec.controller_params)
+    # The controller's fixed settings during learning, as it reported them (its defaults
+    # included), so the store keeps meaning the same if a default changes later.
+    fixed = next((r.trials[0]["info"].get("fixed_params") for r in results
+                  if r.trials and r.trials[0]["info"].get("fixed_params")), None)
+    store = ParameterStore(robot, engine, controller_params=fixed or spec.controller_params)
     for res in results:
         first, best = res.trials[0], res.best
         info = first["info"]

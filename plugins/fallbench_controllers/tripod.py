@@ -238,6 +238,8 @@ class Tripod(Controller):
         six = {key: given.get(key, found.get(key, initial[key])) for key in SIX}
         self.info["parameter_source"] = source if not given else f"{source} + explicit"
         self.info["params"] = six
+        self.info["fixed_params"] = self.params.model_dump(
+            mode="json", exclude={"parameters", "store", "store_engine", *SIX})
         return six
 
     def _step_target(self, gfpe_W: np.ndarray) -> np.ndarray:
