@@ -83,6 +83,19 @@ class TripodParams(ControllerParams):
 
 
 
+_IK_ROBOTS: dict[str, object] = {}
+
+
+def _ik_robot(urdf_path: str):
+    """One placo robot per URDF and process: placo does not free a RobotWrapper (about
+    1 MB each), and every trigger sets the wrapper's whole state anyway."""
+    import placo
+
+    if urdf_path not in _IK_ROBOTS:
+        _IK_ROBOTS[urdf_path] = placo.RobotWrapper(urdf_path, placo.Flags.ignore_collisions)
+    return _IK_ROBOTS[urdf_path]
+
+
 def smoothstep(s: float) -> float:
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10 - 15 * s + 6 * s * s)  # quintic: zero velocity and acceleration
@@ -96,10 +109,8 @@ class Tripod(Controller):
 
     def __init__(self, robot, params=None):
         super().__init__(robot, params)
-        import placo
-
         self.kin = kinematics_for(robot)
-        self.ik_robot = placo.RobotWrapper(str(robot.urdf_path), placo.Flags.ignore_collisions)
+        self.ik_robot = _ik_robot(str(robot.urdf_path))
         self.joints = robot.joint_names
         self.idx = {j: i for i, j in enumerate(self.joints)}
         self.legs = robot.group("left_leg") + robot.group("right_leg")
