@@ -99,9 +99,9 @@ class Kinematics:
     def derive(self, rec, pose_period_s: float = POSE_PERIOD_S) -> None:
         """Fill the derived arrays of an :class:`~fallbench.recording.EpisodeRecord`.
 
-        CoM, energies and the IMU link's velocity are computed at every step; link poses
-        (for recordings and pictures) at the rows ``frame_indices(time_s, pose_period_s)``
-        only, NaN elsewhere.
+        CoM, energies and the IMU link's velocity and orientation are computed at every
+        step; link poses (for recordings and pictures) at the rows
+        ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere.
         """
         n, nl = rec.n, len(rec.link_names)
         model, data = self.model, self.data
@@ -112,6 +112,7 @@ class Kinematics:
         imu = rec.link_index(self.robot.link("imu"))
         imu_fid = self.frame_ids[imu]
         imu_vel = np.empty((n, 3))
+        imu_rot = np.empty((n, 3, 3))
         world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         velocity_level = pin.KinematicLevel.VELOCITY
         for k in range(n):
@@ -120,7 +121,7 @@ class Kinematics:
             com[k] = data.com[0]
             com_vel[k] = data.vcom[0]
             ke_full[k] = pin.computeKineticEnergy(model, data)
-            pin.updateFramePlacement(model, data, imu_fid)
+            imu_rot[k] = pin.updateFramePlacement(model, data, imu_fid).rotation
             imu_vel[k] = pin.getFrameVelocity(model, data, imu_fid, world_aligned).linear
         rows = frame_indices(rec.time_s, pose_period_s)
         link_pos = np.full((n, nl, 3), np.nan)
@@ -134,6 +135,8 @@ class Kinematics:
         link_quat = np.full((n, nl, 4), np.nan)
         link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
             len(rows), nl, 4)
+        if n:  # the IMU link's orientation at every step (the lean, the IMU frame)
+            link_quat[:, imu] = Rotation.from_matrix(imu_rot).as_quat()
         link_vel = np.full((n, nl, 3), np.nan)
         link_vel[:, imu] = imu_vel
         mass = self.mass_kg

@@ -12,6 +12,11 @@ Topics written by :func:`write_episode_mcap` (all ``message_encoding="json"``, s
   resolve), plus ``total_N`` and ``push_N`` (norm of the applied push force).
 - ``/robot_description`` (``std_msgs/String``): one message with the URDF text at the first
   time stamp, for Foxglove's URDF layer "topic" source.
+- ``/imu`` (``fallbench.IMU``, when the record has the IMU series of
+  :func:`fallbench.metrics.derive_imu`): the accelerometer reading in the IMU frame
+  (``specific_force_B``, m/s^2, +g up at rest), its norm, the gravity-free acceleration
+  in the world frame (``acc_W``) and the tilt from vertical (``tilt_deg``), sampled at
+  the frame times (the accelerations are already 10 ms averages).
 
 ``/tf``, ``/com`` and ``/energy`` are sampled every ``frame_period_s`` (the first sample of
 each period, plus the last step of the episode). ``/contacts`` uses the same time stamps, but
@@ -102,6 +107,20 @@ ENERGY_SCHEMA: dict[str, Any] = {
         "pe_J": {"type": ["number", "null"]},
     },
 }
+_NUM3 = {"type": "array", "items": {"type": ["number", "null"]}}
+IMU_SCHEMA: dict[str, Any] = {
+    "title": "fallbench.IMU",
+    "description": "The IMU link's accelerometer (specific force, IMU frame, m/s^2), its "
+                   "norm, the world-frame acceleration without gravity, and the tilt (deg)",
+    "type": "object",
+    "properties": {
+        "timestamp": _TIME,
+        "specific_force_B": _NUM3,
+        "specific_force_norm": {"type": ["number", "null"]},
+        "acc_W": _NUM3,
+        "tilt_deg": {"type": ["number", "null"]},
+    },
+}
 STRING_SCHEMA: dict[str, Any] = {
     "title": "std_msgs/String",
     "type": "object",
@@ -185,6 +204,14 @@ def write_episode_mcap(
     total_l = _nullable(np.round(total_max, 4))
     push_l = _nullable(np.round(push_max, 4))
 
+    has_imu = "imu_specific_force_B" in rec and len(rec["imu_specific_force_B"]) == len(time_s)
+    if has_imu:
+        f_B = np.asarray(rec["imu_specific_force_B"], dtype=float)[idx]
+        imu_f_l = _nullable(np.round(f_B, 5))
+        imu_norm_l = _nullable(np.round(np.linalg.norm(f_B, axis=1), 5))
+        imu_acc_l = _nullable(np.round(np.asarray(rec["imu_acc_W"], dtype=float)[idx], 5))
+        imu_tilt_l = _nullable(np.round(np.asarray(rec["imu_tilt_deg"], dtype=float)[idx], 5))
+
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "wb") as stream:
@@ -203,6 +230,7 @@ def write_episode_mcap(
             ch_energy = channel("/energy", ENERGY_SCHEMA)
             ch_contacts = channel("/contacts", _contact_schema(links))
             ch_urdf = channel("/robot_description", STRING_SCHEMA)
+            ch_imu = channel("/imu", IMU_SCHEMA) if has_imu else None
 
             dumps = json.JSONEncoder(separators=_SEP).encode
             seq = 0
@@ -242,6 +270,10 @@ def write_episode_mcap(
                     "timestamp": stamp, "total_N": total_l[j], "push_N": push_l[j],
                     "forces_N": dict(zip(links, force_l[j], strict=True)),
                 })
+                if ch_imu is not None:
+                    emit(ch_imu, t, {"timestamp": stamp, "specific_force_B": imu_f_l[j],
+                                     "specific_force_norm": imu_norm_l[j],
+                                     "acc_W": imu_acc_l[j], "tilt_deg": imu_tilt_l[j]})
 
             t0 = t_ns[0] if t_ns else 0
             writer.add_attachment(create_time=time.time_ns(), log_time=t0, name="robot.urdf",

@@ -18,7 +18,17 @@ Definitions (``dt`` = the recording's time step):
   before its first impact contact;
 - kinetic energy: 0.5 m |v_CoM|^2 (as the paper plots it) and the full-body value;
 - trunk (IMU) acceleration: the finite-difference acceleration of the IMU link origin,
-  averaged over ``WINDOW_S`` (coordinate acceleration, gravity not included).
+  averaged over ``WINDOW_S`` (coordinate acceleration, gravity not included):
+  ``peak_trunk_accel_mps2`` is the peak of its norm;
+- the IMU's accelerometer (:func:`derive_imu`): the specific force at the IMU link
+  origin in the IMU frame, ``f_B = R_W_imu^T (a_W - g_W)`` with ``g_W = (0, 0, -g)``:
+  what NAO's accelerometer measures (+g along the IMU's z axis at rest, 0 in free fall).
+  ``peak_imu_accel_mps2`` is the peak of its norm, ``|a_W - g_W|``, which does not depend
+  on the IMU's orientation. Both come from the IMU link velocity that
+  :meth:`fallbench.kinematics.Kinematics.derive` computes from the recorded joint state
+  with one pinocchio model, so no engine's own accelerations or sensor models enter;
+  the ``WINDOW_S`` average (10 ms, NAO's IMU update period) keeps a rigid engine's
+  one-step velocity jumps from counting as impulsive accelerations.
 Only samples from the push start on are considered.
 """
 
@@ -28,7 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fallbench.kinematics import GRAVITY_MPS2
 from fallbench.recording import EpisodeRecord
+from fallbench.triggers import tilt_deg
 
 WINDOW_S = 0.010  # s, windowed-peak averaging window
 LIFTOFF_S = 0.005  # s, a foot without force this long has left the ground
@@ -99,6 +111,33 @@ def link_impacts(rec: EpisodeRecord, start: int, support: list[int], kin=None
     return out
 
 
+def derive_imu(rec: EpisodeRecord, robot) -> None:
+    """Fill the IMU series of a derived record (one row per step, every engine alike).
+
+    - ``imu_acc_W`` (m/s^2): the IMU link origin's acceleration in W, gravity excluded;
+    - ``imu_specific_force_B`` (m/s^2): the accelerometer reading in the IMU frame,
+      ``R_W_imu^T (a_W - g_W)``; ``(0, 0, +g)`` for an upright robot at rest;
+    - ``imu_tilt_deg``: the angle between the IMU's z axis and world z (the lean).
+
+    Accelerations are central finite differences of the IMU velocity, averaged over the
+    trailing ``WINDOW_S``.
+    """
+    from scipy.spatial.transform import Rotation
+
+    dt = rec.timestep_s
+    imu = rec.link_index(robot.link("imu"))
+    vel = rec["link_vel_W"][:, imu]
+    n = len(vel)
+    acc = np.gradient(vel, dt, axis=0) if n > 1 else np.zeros_like(vel)
+    acc = moving_average(acc, int(round(WINDOW_S / dt))) if n else acc
+    R = Rotation.from_quat(rec["link_quat_xyzw"][:, imu]).as_matrix() if n else np.zeros(
+        (0, 3, 3))
+    g_W = np.array([0.0, 0.0, -GRAVITY_MPS2])
+    rec.arrays["imu_acc_W"] = acc
+    rec.arrays["imu_specific_force_B"] = np.einsum("kji,kj->ki", R, acc - g_W)
+    rec.arrays["imu_tilt_deg"] = tilt_deg(R) if n else np.zeros(0)
+
+
 def episode_metrics(rec: EpisodeRecord, robot, kin=None) -> dict:
     """The summary metrics of one episode (see the module docstring)."""
     dt = rec.timestep_s
@@ -146,5 +185,36 @@ def episode_metrics(rec: EpisodeRecord, robot, kin=None) -> dict:
         "final_com_height_m": float(com[-1, 2]),
         "min_potential_energy_J": float(rec["pe_J"][start:].min()),
         "peak_trunk_accel_mps2": float(np.linalg.norm(acc, axis=1).max()) if len(acc) else 0.0,
+        **imu_metrics(rec, start),
+        **trigger_metrics(rec),
         "per_link": impacts,
+    }
+
+
+def imu_metrics(rec: EpisodeRecord, start: int) -> dict:
+    """Peak accelerometer norm from the push start on (needs :func:`derive_imu`)."""
+    if "imu_specific_force_B" not in rec:
+        return {}
+    f = rec["imu_specific_force_B"][start:]
+    if not len(f):
+        return {"peak_imu_accel_mps2": 0.0, "peak_imu_accel_time_s": float("nan")}
+    norm = np.linalg.norm(f, axis=1)
+    k = int(np.argmax(norm))
+    return {"peak_imu_accel_mps2": float(norm[k]),
+            "peak_imu_accel_time_s": float(rec.time_s[start + k] - rec.meta["push_start_s"])}
+
+
+def trigger_metrics(rec: EpisodeRecord) -> dict:
+    """When the push ended and the trigger fired (s from the push start), the push's
+    impulse and its largest force."""
+    meta = rec.meta
+    t0 = meta["push_start_s"]
+    trigger = meta.get("trigger_s")
+    push = np.linalg.norm(rec["push_force_W"], axis=1)
+    return {
+        "trigger_s": float(trigger - t0) if trigger is not None else float("nan"),
+        "trigger_lean_deg": float(meta.get("trigger_lean_deg", float("nan"))),
+        "push_duration_s": float(meta.get("push_end_s", t0) - t0),
+        "push_impulse_Ns": float(push.sum() * rec.timestep_s),
+        "push_peak_N": float(push.max()) if len(push) else 0.0,
     }

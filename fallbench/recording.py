@@ -42,7 +42,9 @@ DERIVED_FIELDS = (
     "link_pos_W",
     "link_quat_xyzw",
     "link_vel_W",
-    "imu_acc_W",
+    "imu_acc_W",  # m/s^2, IMU link origin, world frame, gravity excluded (10 ms average)
+    "imu_specific_force_B",  # m/s^2, the accelerometer reading, IMU frame, +g up at rest
+    "imu_tilt_deg",  # deg, angle between the IMU's z axis and world z
 )
 
 

@@ -91,6 +91,12 @@ def episode_config_hash(scenario: Scenario, spec: EpisodeSpec,
         "push_N": spec.push_N, "angle_deg": spec.angle_deg,
         "results_format": RESULTS_FORMAT,
     }
+    # A steady push and a lean trigger change the result; the defaults add nothing, so
+    # the hashes of impulse / push_end episodes stay as they were.
+    if scenario.push.kind != "impulse":
+        relevant["push"] = scenario.push.model_dump(include={"kind", "rate_Nps"})
+    if scenario.trigger.kind != "push_end":
+        relevant["trigger"] = scenario.trigger.model_dump()
     blob = json.dumps(relevant, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

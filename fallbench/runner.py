@@ -1,4 +1,13 @@
-"""Run episodes: settle, push, trigger the controller, record, measure."""
+"""Run episodes: settle, push, trigger the controller, record, measure.
+
+The push (:class:`fallbench.push.PushProfile`) and the trigger
+(:mod:`fallbench.triggers`) come from the scenario; the runner evaluates them the same
+way for every robot and engine. Times in the summary are from the push start:
+``trigger_s`` (NaN if the trigger never fired), ``push_duration_s``, and
+``first_contact_time_s``; the episode meta keeps the absolute ``push_start_s``,
+``push_end_s`` and ``trigger_s`` (None if it never fired) and, for a lean trigger, the
+lean at the trigger (``trigger_lean_deg``).
+"""
 
 from __future__ import annotations
 
@@ -12,12 +21,13 @@ import numpy as np
 from fallbench.controller import Controller
 from fallbench.errors import DivergenceError
 from fallbench.kinematics import Kinematics
-from fallbench.metrics import episode_metrics
-from fallbench.push import push_force_W
+from fallbench.metrics import derive_imu, episode_metrics
+from fallbench.push import PushProfile
 from fallbench.recording import EpisodeRecord
 from fallbench.robot import Robot
 from fallbench.scenario import EpisodeSpec, Scenario
 from fallbench.simulator import Simulator
+from fallbench.triggers import make_trigger
 
 DIVERGENCE_CHECK_STEPS = 20  # check for a blow-up every this many steps
 
@@ -28,7 +38,9 @@ SUMMARY_COLUMNS = [
     "peak_hand_force_N", "peak_hand_force_10ms_N", "peak_swing_foot_force_N",
     "peak_swing_foot_force_10ms_N", "max_kinetic_energy_J", "max_kinetic_energy_full_J",
     "initial_com_height_m", "min_com_height_m", "final_com_height_m", "min_potential_energy_J",
-    "peak_trunk_accel_mps2", "timestep_s", "wall_s", "error", "controller_info",
+    "peak_trunk_accel_mps2", "peak_imu_accel_mps2", "peak_imu_accel_time_s", "trigger_s",
+    "trigger_lean_deg", "push_duration_s", "push_impulse_Ns", "push_peak_N", "timestep_s",
+    "wall_s", "error", "controller_info",
 ]
 
 
@@ -84,6 +96,7 @@ class EpisodeRunner:
         push_start_s = record.meta["push_start_s"] if record is not None else 0.0
         if record is not None and record.n > 1 and record.time_s[-1] > push_start_s:
             self.kin.derive(record)
+            derive_imu(record, self.robot)
             metrics = episode_metrics(record, self.robot, self.kin)
             per_link = metrics.pop("per_link")
             row.update(metrics)
@@ -96,22 +109,28 @@ class EpisodeRunner:
                              record, per_link)
 
     def _simulate(self, sim: Simulator, controller: Controller, spec: EpisodeSpec):
+        """Settle, push, trigger, run; the trigger and the push follow the scenario.
+
+        Step ``k`` integrates from ``k dt`` to ``(k + 1) dt``. The push starts at step
+        ``n_settle``. From then on the trigger is asked at the start of every step, with
+        the state at that time; when it fires, a steady push stops from that step on and
+        the controller's ``trigger`` is called before the step's ``command``.
+        """
         sc = self.scenario
         dt = sim.timestep_s
         n_settle = int(round(sc.settle_s / dt))
-        n_push = max(1, int(round(sc.push.duration_s / dt)))
         n_total = n_settle + int(round(sc.duration_s / dt))
         push_link = self.robot.link(sc.push.body)
-        force_W = push_force_W(spec.push_N, spec.angle_deg)
-        push = np.zeros((n_total, 3))
-        push[n_settle:n_settle + n_push] = force_W  # recorded as applied during each step
+        profile = PushProfile.of(sc.push, spec.push_N, spec.angle_deg, dt)
+        trigger = make_trigger(sc.trigger, profile.n_steps, self.kin, self.robot.link("imu"))
+        push = np.zeros((n_total, 3))  # recorded as applied during each step
         meta = {
             "simulator": spec.simulator, "robot": self.robot.name,
             "controller": spec.controller.display, "controller_name": spec.controller.name,
             "controller_params": spec.controller.params, "push_N": spec.push_N,
-            "angle_deg": spec.angle_deg, "push_body": push_link,
-            "push_start_s": n_settle * dt, "push_end_s": (n_settle + n_push) * dt,
-            "trigger_s": (n_settle + n_push) * dt, "timestep_s": dt,
+            "angle_deg": spec.angle_deg, "push_body": push_link, "push_kind": sc.push.kind,
+            "push_rate_Nps": sc.push.rate_Nps, "push_start_s": n_settle * dt,
+            "trigger_kind": sc.trigger.kind, "trigger_s": None, "timestep_s": dt,
         }
         sim.reset(self.base_height_m)
         command = controller.reset(sim)
@@ -119,16 +138,33 @@ class EpisodeRunner:
             sim.apply(command)
         sim.start_recording(n_total)
         status, error = "ok", ""
-        k_trigger = n_settle + n_push
+        pushing, applied = True, None  # is the push still on; the force last set (N)
+        k_end = None  # the first step without push force
         try:
             for k in range(n_total):
-                if k == n_settle:
-                    sim.set_external_force(push_link, force_W)
-                elif k == k_trigger:
-                    sim.set_external_force(push_link, None)
-                    command = controller.trigger(k * dt, sim)
-                    if command is not None:
-                        sim.apply(command)
+                j = k - n_settle  # steps since the push start
+                if j >= 0:
+                    if meta["trigger_s"] is None and trigger.check(j, sim):
+                        meta["trigger_s"] = k * dt
+                        if profile.stops_at_trigger:
+                            pushing = False
+                        fired = True
+                    else:
+                        fired = False
+                    magnitude = profile.magnitude_at(j) if pushing else 0.0
+                    if magnitude == 0.0 and k_end is None:
+                        k_end, pushing = k, False
+                    if magnitude != applied:
+                        force_W = magnitude * profile.direction_W
+                        sim.set_external_force(push_link, force_W if magnitude else None)
+                        applied = magnitude
+                        push[k] = force_W
+                    elif magnitude:
+                        push[k] = push[k - 1]
+                    if fired:
+                        command = controller.trigger(k * dt, sim)
+                        if command is not None:
+                            sim.apply(command)
                 command = controller.command(k * dt, sim)
                 if command is not None:
                     sim.apply(command)
@@ -138,6 +174,8 @@ class EpisodeRunner:
             sim.check()
         except DivergenceError as exc:
             status, error = "diverged", str(exc)
+        meta["push_end_s"] = (k_end if k_end is not None else n_total) * dt
+        meta.update({key: value for key, value in trigger.info.items() if key != "trigger"})
         meta["controller_info"] = dict(getattr(controller, "info", {}) or {})
         raw = sim.stop_recording()
         n = len(raw.get("time_s", ()))

@@ -11,7 +11,7 @@ import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import (
@@ -20,7 +20,9 @@ from pydantic import (
     Field,
     NonNegativeInt,
     ValidationError,
+    ValidationInfo,
     field_validator,
+    model_validator,
 )
 
 from fallbench.errors import InputError, MissingDependencyError, PluginError
@@ -48,13 +50,45 @@ class PushSpec(BaseModel):
 
     ``angles_deg`` are measured from the forward direction, clockwise seen from the top
     (the paper's convention): 0 pushes straight forward, 30 forward and to the right.
+
+    Two kinds (``kind``):
+
+    - ``impulse`` (default): the force ``magnitudes_N`` for ``duration_s``, whatever the
+      trigger does;
+    - ``steady``: a slow push that lasts until the trigger fires (or ``duration_s``, if
+      given, whichever comes first). With ``rate_Nps`` the force ramps from 0 at that
+      rate up to ``magnitudes_N`` and is held there; without it, ``magnitudes_N`` acts
+      from the start.
     """
 
     model_config = ConfigDict(extra="forbid")
     body: str = Field("trunk", description="a robot role or link name")
-    duration_s: PositiveFloat
-    magnitudes_N: list[PositiveFloat] = Field(min_length=1)
+    kind: Literal["impulse", "steady"] = Field(
+        "impulse", description="impulse: a force for duration_s; steady: held (or ramped) "
+        "until the trigger fires")
+    duration_s: PositiveFloat | None = Field(
+        None, validate_default=True, description="impulse: how long the force acts; steady: "
+        "the longest it acts (default: until the trigger fires)")
+    magnitudes_N: list[PositiveFloat] = Field(
+        min_length=1, description="impulse: the force; steady: the force held (the ramp's end)")
+    rate_Nps: PositiveFloat | None = Field(
+        None, validate_default=True, description="steady only: ramp the force up from 0 at "
+        "this rate (N/s); absent: the full magnitude from the start")
     angles_deg: list[float] = Field(min_length=1)
+
+    @field_validator("duration_s")
+    @classmethod
+    def _duration(cls, value: float | None, info: ValidationInfo) -> float | None:
+        if value is None and info.data.get("kind") == "impulse":
+            raise ValueError("an impulse push needs a duration (or set `kind: steady`)")
+        return value
+
+    @field_validator("rate_Nps")
+    @classmethod
+    def _rate(cls, value: float | None, info: ValidationInfo) -> float | None:
+        if value is not None and info.data.get("kind") == "impulse":
+            raise ValueError("a ramp rate is for a steady push (set `kind: steady`)")
+        return value
 
     @field_validator("angles_deg")
     @classmethod
@@ -62,6 +96,39 @@ class PushSpec(BaseModel):
         if not all(math.isfinite(a) for a in angles):
             raise ValueError("angles must be finite numbers")
         return angles
+
+
+class TriggerSpec(BaseModel):
+    """When the fall is detected and the controller starts.
+
+    - ``push_end`` (default): when the push ends (the paper's full-size experiments);
+    - ``lean``: when the trunk's tilt from vertical first exceeds ``lean_deg``, from the
+      push start on; the tilt is the angle between the IMU link's z axis and the world
+      z axis, as an IMU's attitude estimate gives it (the paper's NAO experiment: 15 deg).
+
+    A bare name is short for ``{kind: <name>}`` (``trigger: push_end``).
+    """
+
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["push_end", "lean"] = "push_end"
+    lean_deg: float | None = Field(
+        None, gt=0, lt=90, allow_inf_nan=False, validate_default=True,
+        description="lean only: the IMU tilt from vertical (deg) that triggers")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _shorthand(cls, value):
+        return {"kind": value} if isinstance(value, str) else value
+
+    @field_validator("lean_deg")
+    @classmethod
+    def _lean(cls, value: float | None, info: ValidationInfo) -> float | None:
+        kind = info.data.get("kind")
+        if kind == "lean" and value is None:
+            raise ValueError("a lean trigger needs its threshold in degrees")
+        if kind == "push_end" and value is not None:
+            raise ValueError("only a lean trigger has a threshold (set `kind: lean`)")
+        return value
 
 
 class Scenario(BaseModel):
@@ -79,6 +146,9 @@ class Scenario(BaseModel):
     duration_s: PositiveFloat = Field(description="simulated time from the push start")
     seed: NonNegativeInt = 0
     push: PushSpec
+    trigger: TriggerSpec = Field(
+        default_factory=TriggerSpec, validate_default=True,
+        description="when the controller starts: push_end (default) or lean (with lean_deg)")
     engine: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="per-simulator settings, e.g. {mujoco: {friction: 1}}")
     mcap: bool = Field(True, description="write an MCAP recording per episode")
@@ -94,6 +164,15 @@ class Scenario(BaseModel):
         if dup:
             raise ValueError(f"controller labels repeat ({', '.join(dup)}); give each a `label`")
         return entries
+
+    @field_validator("trigger")
+    @classmethod
+    def _push_ends(cls, trigger: TriggerSpec, info: ValidationInfo) -> TriggerSpec:
+        push = info.data.get("push")
+        if trigger.kind == "push_end" and push is not None and push.duration_s is None:
+            raise ValueError("a push_end trigger needs a push that ends: give push.duration_s "
+                             "or use a lean trigger")
+        return trigger
 
     @field_validator("timestep_s")
     @classmethod
@@ -162,12 +241,17 @@ def format_validation_error(source: str, exc: ValidationError, prefix: str = "")
         if err["type"].endswith("_type") and any(not e["type"].endswith("_type")
                                                  for e in others):
             continue  # the wrong-type report of the union branch the input was not meant for
+        unset = err["type"] == "value_error" and (
+            err.get("input") is None or isinstance(err.get("input"), BaseModel))
+        if unset and any(e["type"] == "extra_forbidden" and e["loc"][:-1] == err["loc"][:-1]
+                         for e in errors):
+            continue  # an unset key beside a misspelt one: the unknown key says it all
         loc = _loc(tuple(err["loc"]))
         field = f"{prefix}.{loc}" if prefix and loc != "-" else (prefix or loc)
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
             msg = "unknown key (check the spelling; `fallbench schema` lists the keys)"
-        elif "input" in err and err["type"] not in ("missing",):
+        elif "input" in err and err["type"] not in ("missing",) and not unset:
             msg = f"{msg} (got {err['input']!r})"
         lines.append(f"{source}: {field}: {msg}")
     # One line per field: a union of str|model reports each branch; keep the first.
@@ -233,8 +317,14 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
     for i, spec in enumerate(scenario.controller_specs()):
         field = f"controllers[{i}]"
         cls = load("controller", spec.name, field)
+        defaults = robot.controller_defaults(cls.name)
         try:
-            cls.Params.model_validate(spec.params)
+            cls.Params.model_validate(defaults)
+        except ValidationError as exc:
+            raise format_validation_error(str(robot.root / "robot.yaml"), exc,
+                                          f"controllers.{cls.name}") from None
+        try:
+            cls.Params.model_validate({**defaults, **spec.params})
         except ValidationError as exc:
             raise format_validation_error(source, exc, f"{field}.params") from None
     for name, settings in scenario.engine.items():
