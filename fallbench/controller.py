@@ -33,7 +33,14 @@ class Controller(ABC):
     def __init__(self, robot: Robot, params: ControllerParams | dict | None = None):
         self.robot = robot
         if params is None or isinstance(params, dict):
-            params = self.Params.model_validate(params or {})
+            #: The parameters the caller (the scenario) set, not the robot's defaults.
+            self.given_params = frozenset(params or {})
+            # The robot's defaults (robot.yaml `controllers: {<name>: ...}`), then the
+            # scenario's params on top.
+            params = self.Params.model_validate({**robot.controller_defaults(self.name),
+                                                 **(params or {})})
+        else:
+            self.given_params = frozenset(params.model_fields_set)
         self.params = params
         self.triggered_at_s: float | None = None
         #: What the controller decided (e.g. its step point), stored with the episode.

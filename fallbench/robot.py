@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, model_validator
@@ -48,12 +49,26 @@ class RobotMeta(BaseModel):
     gains: dict[str, Gains] = Field(
         description="joint name or joint group -> PD gains; a joint's own entry wins"
     )
+    equal_joints: list[list[str]] = Field(
+        default_factory=list, description="joints that are one motor on the real robot "
+        "(always the same angle), e.g. NAO's [LHipYawPitch, RHipYawPitch]; controllers that "
+        "solve for joint angles keep each group equal")
+    controllers: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="controller name -> default parameters for this "
+        "robot (a scenario's params override them)")
 
     @model_validator(mode="after")
     def _roles_complete(self) -> RobotMeta:
         missing = [role for role in REQUIRED_ROLES if role not in self.roles]
         if missing:
             raise ValueError(f"roles missing: {', '.join(missing)}")
+        grouped = {j for joints in self.joint_groups.values() for j in joints}
+        for group in self.equal_joints:
+            unknown = [j for j in group if j not in grouped]
+            if len(group) < 2 or unknown:
+                raise ValueError(f"equal_joints {group}: give two or more joints of the joint "
+                                 "groups" + (f" (not in any: {', '.join(unknown)})"
+                                             if unknown else ""))
         return self
 
 
@@ -110,6 +125,10 @@ class Robot:
 
     def group(self, name: str) -> list[str]:
         return list(self.meta.joint_groups[name])
+
+    def controller_defaults(self, controller: str) -> dict[str, Any]:
+        """This robot's default parameters of ``controller`` (robot.yaml ``controllers``)."""
+        return dict(self.meta.controllers.get(controller, {}))
 
     def standing_posture(self) -> dict[str, float]:
         return {j: float(self.meta.standing_posture_rad.get(j, 0.0)) for j in self.joint_names}

@@ -42,7 +42,6 @@ from fallbench.kinematics import kinematics_for
 from fallbench.simulator import JointCommand
 from fallbench.store import SIX, ParameterStore, default_store_path
 
-CONTACT_N = 20.0  # N, swing-foot force that counts as touchdown
 IK_PERIOD_S = 0.005  # s, inverse kinematics update period
 ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock
 
@@ -80,6 +79,8 @@ class TripodParams(ControllerParams):
     max_step_m: float = Field(0.55, gt=0, description="reach: max stance-to-swing foot distance")
     min_feet_gap_m: float = Field(0.12, ge=0, description="min lateral gap between the feet")
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
+    touchdown_N: float = Field(20.0, gt=0, description="swing-foot force that counts as "
+                               "its touchdown (N)")
 
 
 
@@ -120,6 +121,12 @@ class Tripod(Controller):
         self.stance_foot = robot.link("left_foot")
         self.swing_foot = robot.link("right_foot")
         self.swing_link = robot.link_names.index(self.swing_foot)
+        # Joints that are one motor on the real robot (robot.yaml `equal_joints`) and that
+        # the IK solves: it keeps them equal, and the leg lock holds them equal.
+        self.equal_legs = [[j for j in group if j in self.legs]
+                           for group in robot.meta.equal_joints]
+        self.equal_legs = [group for group in self.equal_legs if len(group) > 1]
+        self.equal_idx = [np.array([self.idx[j] for j in group]) for group in self.equal_legs]
 
     # Episode phases ------------------------------------------------------------------
     def reset(self, sim):
@@ -145,6 +152,10 @@ class Tripod(Controller):
         q_ik[7:] = np.clip(q[7:], model.lowerPositionLimit[7:] + 1e-4,
                            model.upperPositionLimit[7:] - 1e-4)
         self.ik_robot.state.q = q_ik
+        for group in self.equal_legs:  # start the IK from equal angles
+            mean = float(np.mean([self.ik_robot.get_joint(j) for j in group]))
+            for j in group:
+                self.ik_robot.set_joint(j, mean)
         self.ik_robot.update_kinematics()
         T_stance = self.ik_robot.get_T_world_frame(self.stance_foot).copy()
         T_swing0 = self.ik_robot.get_T_world_frame(self.swing_foot).copy()
@@ -165,6 +176,12 @@ class Tripod(Controller):
         self.trunk_R0 = self.ik_robot.get_T_world_frame(trunk)[:3, :3].copy()
         self.trunk_task = self.solver.add_orientation_task(trunk, self.trunk_R0)
         self.trunk_task.configure("trunk", "soft", 0.5)
+        if self.equal_legs:
+            gear = self.solver.add_gear_task()
+            for group in self.equal_legs:
+                for other in group[1:]:
+                    gear.add_gear(other, group[0], 1.0)  # q_other = 1.0 q_first
+            gear.configure("equal_joints", "hard", 1.0)
         self.solver.add_regularization_task(1e-3)
         # The swing starts from the foot's pose at the trigger and ends flat at the step.
         self.swing_from = T_swing0[:3, 3].copy()
@@ -194,9 +211,11 @@ class Tripod(Controller):
             force = sim.contact_normal_forces()[self.swing_link]
             s_swing = (t_s - self.t0 - p.weight_shift_s) / p.swing_s
             self.lifted = self.lifted or (s_swing > 0 and force < 1.0)
-            if self.lifted and s_swing > 0.5 and force > CONTACT_N:
+            if self.lifted and s_swing > 0.5 and force > p.touchdown_N:
                 st = sim.state()
                 self.q_des[self.leg_idx] = st.joint_pos_rad[self.leg_idx]
+                for group in self.equal_idx:  # one motor: lock it at the mean angle
+                    self.q_des[group] = self.q_des[group].mean()
                 self.kp_now[self.leg_idx] = self.kp[self.leg_idx] * p.lock_gain_scale
                 self.kd_now[self.leg_idx] = self.kd[self.leg_idx] * p.lock_gain_scale
                 self.legs_locked = True
@@ -240,7 +259,7 @@ class Tripod(Controller):
                 self.info["store_entries"] = lookup.used
                 # The fixed parameters the store was learned with, unless set explicitly.
                 fixed = {k: v for k, v in store.controller_params.items()
-                         if k in TripodParams.model_fields and k not in p.model_fields_set}
+                         if k in TripodParams.model_fields and k not in self.given_params}
                 if fixed:
                     self.params = p.model_copy(update=fixed)
                     self.info["store_controller_params"] = fixed

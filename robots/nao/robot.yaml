@@ -5,18 +5,18 @@
 #
 # HipYawPitch coupling. On the real NAO, LHipYawPitch and RHipYawPitch are one motor:
 # the two angles are always equal. Here they are two independent URDF joints, each held
-# by its own PD, and every built-in controller that commands them gives both the same
-# target. A URDF <mimic> is not an option: checked on a two-joint test URDF, MuJoCo turns
-# it into a joint equality constraint, PyBullet ignores it (the mimic joint stays put),
-# DART makes the joint a MIMIC actuator, which the DART backend replaces with FORCE for
-# its PD and which did not track on a floating base anyway, and pinocchio ignores it
-# unless built with mimic=True, which removes one joint from the vector that fallbench,
-# pinocchio and placo share. The joint axes are NAO's own (45 deg in the y-z plane,
-# mirrored), so equal angles give NAO's mirror-symmetric motion. Standing, `none`,
-# `limp` and `knee` command both joints identically (0 rad, or zero torque), and
-# standing the two angles differ by under 2e-4 rad. The `tripod` controller's whole-body
-# IK solves each leg's HipYawPitch freely (they reach +0.3 and -0.3 rad in a forward
-# tripod fall): to be faithful to NAO it must add LHipYawPitch = RHipYawPitch itself.
+# by its own PD, and `equal_joints` below declares the coupling as data. A URDF <mimic>
+# is not an option: checked on a two-joint test URDF, MuJoCo turns it into a joint
+# equality constraint, PyBullet ignores it (the mimic joint stays put), DART makes the
+# joint a MIMIC actuator, which the DART backend replaces with FORCE for its PD and which
+# did not track on a floating base anyway, and pinocchio ignores it unless built with
+# mimic=True, which removes one joint from the vector that fallbench, pinocchio and placo
+# share. The joint axes are NAO's own (45 deg in the y-z plane, mirrored), so equal
+# angles give NAO's mirror-symmetric motion. Standing, `none`, `limp` and `knee` command
+# both joints identically (0 rad, or zero torque), and standing the two angles differ by
+# under 2e-4 rad. The `tripod` controller's whole-body IK reads `equal_joints` and adds
+# LHipYawPitch = RHipYawPitch as a hard equality (a placo gear task), and its leg lock
+# holds both at their mean; without it they reach +0.3 and -0.3 rad in a forward fall.
 name: nao
 urdf: nao.urdf
 total_mass_kg: 5.19535
@@ -32,6 +32,8 @@ roles:
   left_knee: l_shank
   right_knee: r_shank
   imu: torso          # NAO's inertial unit is in the torso
+equal_joints:
+  - [LHipYawPitch, RHipYawPitch]
 # The order inside a group is by function, as for fullsize: legs [hip yaw, hip roll,
 # hip pitch, knee, ankle pitch, ankle roll]; arms [shoulder pitch, shoulder roll, elbow
 # flexion (ElbowRoll), then ElbowYaw and WristYaw].
@@ -65,3 +67,18 @@ gains:
   LWristYaw: {kp_Nm_per_rad: 1.0, kd_Nms_per_rad: 0.01}
   RWristYaw: {kp_Nm_per_rad: 1.0, kd_Nms_per_rad: 0.01}
   head: {kp_Nm_per_rad: 5.0, kd_Nms_per_rad: 0.05}
+# NAO's own defaults of the controllers' geometric and timing parameters (a scenario's
+# params override them). The tripod's defaults are sized for the 1.3 m robot; NAO is
+# 0.44 times as tall (lengths x 0.44, times x sqrt(0.44) = 0.66): its feet sit 0.10 m
+# apart and are 0.09 m wide, its hip-to-sole height is 0.33 m, it weighs 51 N.
+controllers:
+  tripod:
+    weight_shift_s: 0.04     # s
+    weight_shift_m: 0.015    # m
+    swing_s: 0.20            # s
+    step_height_m: 0.02      # m
+    arm_s: 0.20              # s
+    trunk_pitch_deg: 35.0    # deg, the forward trunk bend NAO's stores were learned with
+    max_step_m: 0.24         # m, stance-to-swing foot distance
+    min_feet_gap_m: 0.10     # m, the feet are 0.09 m wide
+    touchdown_N: 5.0         # N, a tenth of NAO's weight
