@@ -151,8 +151,10 @@ def cmd_run(args) -> int:
             out.print(f"plot: {path}")
     from fallbench.compare import compare_report
     from fallbench.table1 import paper_reports
+    from fallbench.trunk_report import trunk_reports
 
-    for path in compare_report(results.root) + paper_reports(results.root):
+    for path in (compare_report(results.root) + paper_reports(results.root)
+                 + trunk_reports(results, scenario)):
         out.print(f"report: {path}")
     out.print(f"summary: {summary}")
     cmd_show(argparse.Namespace(results=results.root))
@@ -288,6 +290,8 @@ def cmd_learn(args) -> int:
         out.print(f"store: {path}")
         if args.install:
             target = default_store_path(robot.root, sim)
+            if args.merge:
+                store = _merged(store, target, scenario.name)
             store.save(target)
             out.print(f"installed: {target}")
     for path in learning_report(folder, results, spec, robot):
@@ -295,6 +299,27 @@ def cmd_learn(args) -> int:
     out.print(f"learned {len(jobs)} push(es) x {spec.trials} trials with {spec.learner} in "
               f"{wall_s:.0f} s ({workers} worker(s))")
     return EXIT_OK
+
+
+def _merged(store, target: Path, scenario_name: str):
+    """``store``'s entries, tagged with the scenario, added to the store at ``target``
+    in place of that scenario's earlier entries (``learn --merge``)."""
+    from fallbench.store import ParameterStore
+
+    for entry in store.entries:
+        entry["scenario"] = scenario_name
+    if not target.is_file():
+        return store
+    old = ParameterStore.load(target)
+    kept = [e for e in old.entries if e.get("scenario") != scenario_name]
+    fixed_old, fixed_new = old.controller_params, store.controller_params
+    if kept and fixed_old and fixed_new and fixed_old != fixed_new:
+        raise InputError.at(str(target), "controller_params", (
+            f"its other entries were learned with other fixed settings ({fixed_old}, now "
+            f"{fixed_new}); relearn them too, or install without --merge"))
+    return ParameterStore(store.robot, store.engine, kept + store.entries, k=old.k,
+                          radius_m=old.radius_m, eps_m=old.eps_m,
+                          controller_params=fixed_new or fixed_old)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -317,6 +342,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--restart", action="store_true", help="discard checkpoints, start over")
     p.add_argument("--no-install", dest="install", action="store_false",
                    help="do not install the learned stores with the robot")
+    p.add_argument("--merge", action="store_true",
+                   help="install by adding this scenario's entries to the robot's store, "
+                   "in place of its earlier ones, instead of replacing the whole store")
     p.set_defaults(func=cmd_learn)
     p = sub.add_parser("validate", help="check a scenario file without running it")
     p.add_argument("scenario")

@@ -24,9 +24,11 @@ def _segments(urdf_path) -> list[tuple[str, str]]:
 
 
 def plot_filmstrip(recs: Mapping[str, EpisodeRecord], urdf_path, path: str | Path, *,
-                   n_frames: int = 7, view: str = "side") -> Path:
-    """Stick figures from the push to the end of the episode; ``view`` "side" (x-z) or
-    "front" (y-z)."""
+                   n_frames: int = 7, view: str = "side", start: str = "push",
+                   span_s: float | None = None, title: str | None = None) -> Path:
+    """Stick figures from the push (``start="push"``) or the trigger (``"trigger"``) to
+    the end of the episode (or ``span_s`` after the start); ``view`` "side" (x-z) or
+    "front" (y-z). The axes scale with the robot's standing height."""
     axis = 0 if view == "side" else 1
     segments = _segments(urdf_path)
     fig = Figure(figsize=(1.7 * n_frames, 2.2 * len(recs) + 0.4), layout="constrained")
@@ -34,8 +36,13 @@ def plot_filmstrip(recs: Mapping[str, EpisodeRecord], urdf_path, path: str | Pat
     for row, (label, rec) in zip(axes, recs.items()):
         rows = np.flatnonzero(np.isfinite(rec["link_pos_W"][:, 0, 0]))
         t = rec.time_s[rows]
-        start = rec.meta.get("push_start_s", t[0])
-        picks = rows[np.searchsorted(t, np.linspace(start, t[-1], n_frames)).clip(0, len(rows) - 1)]
+        start_s = rec.meta.get("push_start_s", t[0])
+        if start == "trigger" and rec.meta.get("trigger_s") is not None:
+            start_s = rec.meta["trigger_s"]
+        height = float(np.nanmax(rec["link_pos_W"][rows[0], :, 2]))  # standing, m
+        end_s = t[-1] if span_s is None else min(t[-1], start_s + span_s)
+        picks = rows[np.searchsorted(t, np.linspace(start_s, end_s, n_frames)).clip(
+            0, len(rows) - 1)]
         names = {name: i for i, name in enumerate(rec.link_names)}
         forces = rec["contact_force_N"]
         for ax, k in zip(row, picks):
@@ -48,14 +55,14 @@ def plot_filmstrip(recs: Mapping[str, EpisodeRecord], urdf_path, path: str | Pat
             ax.scatter(pos[touching, axis], pos[touching, 2], color="C3", s=12, zorder=3)
             com = rec["com_pos_W"][k]
             ax.plot(com[axis], com[2], "k+", ms=8)
-            ax.set_title(f"{rec.time_s[k] - start:.2f} s", fontsize=8)
+            ax.set_title(f"{rec.time_s[k] - start_s:.2f} s", fontsize=8)
             ax.set_aspect("equal")
-            ax.set_xlim(pos[:, axis].mean() - 0.8, pos[:, axis].mean() + 0.8)
-            ax.set_ylim(-0.05, 1.4)
+            ax.set_xlim(pos[:, axis].mean() - 0.72 * height, pos[:, axis].mean() + 0.72 * height)
+            ax.set_ylim(-0.045 * height, 1.25 * height)
             ax.tick_params(labelsize=6)
         row[0].set_ylabel(f"{label}\nz (m)", fontsize=8)
-    fig.suptitle(f"Fall filmstrip ({view} view; red: links on the ground, +: CoM; "
-                 f"time from the push)", fontsize=9)
+    fig.suptitle(title or f"Fall filmstrip ({view} view; red: links on the ground, +: CoM; "
+                 f"time from the {'trigger' if start == 'trigger' else 'push'})", fontsize=9)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

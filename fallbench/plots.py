@@ -181,3 +181,51 @@ def plot_pe_ke(recs: Mapping[str, EpisodeRecord], path: str | Path) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)
+
+
+#: The paper's Fig. 13 styles: no control dotted blue, the tripod solid red.
+_ACCEL_STYLE = {"none": {"color": "tab:blue", "ls": ":", "lw": 1.6},
+                "tripod": {"color": "tab:red", "ls": "-", "lw": 1.4}}
+
+
+def plot_trunk_accel(recs: Mapping[str, EpisodeRecord], path: str | Path, *,
+                     before_s: float = 0.3, after_s: float = 1.2,
+                     title: str | None = None) -> Path:
+    """The trunk IMU's acceleration vs time from the trigger, one curve per episode
+    (cf. the paper's Fig. 13).
+
+    The curve is the accelerometer's norm ``|a - g|`` (``imu_specific_force_B`` of
+    :func:`fallbench.metrics.derive_imu`: g at rest, 0 in free fall); the thin line is
+    its component along the IMU's z axis (the trunk's "downward" axis when upright).
+
+    Args:
+        recs: Episodes by label (``none`` dotted blue, ``tripod`` solid red, as in the
+            paper; others in the default colours).
+        path: Output PNG path.
+        before_s: Time drawn before the trigger, s.
+        after_s: Time drawn after the trigger, s.
+    """
+    fig = Figure(figsize=(8.0, 4.2), layout="constrained")
+    ax = fig.subplots()
+    for j, (label, rec) in enumerate(recs.items()):
+        t0 = rec.meta.get("trigger_s")
+        t0 = rec.meta.get("push_start_s", 0.0) if t0 is None else t0
+        t = rec["time_s"] - float(t0)
+        keep = (t >= -before_s) & (t <= after_s)
+        f = np.asarray(rec["imu_specific_force_B"], dtype=float)[keep]
+        style = _ACCEL_STYLE.get(label, {"color": f"C{(j + 2) % 10}", "ls": "-", "lw": 1.1})
+        norm = np.linalg.norm(f, axis=1)
+        peak = int(np.argmax(norm)) if len(norm) else 0
+        ax.plot(t[keep], norm, **style,
+                label=f"{label}: peak {norm[peak]:.0f} m/s$^2$" if len(norm) else label)
+        ax.plot(t[keep], f[:, 2], color=style["color"], lw=0.6, alpha=0.5)
+        if len(norm):
+            ax.plot(t[keep][peak], norm[peak], "v", color=style["color"], ms=6)
+    ax.axvline(0.0, color="0.4", ls="--", lw=0.8, label="trigger")
+    ax.set_xlabel("time from the trigger (s)")
+    ax.set_ylabel("trunk acceleration (m/s$^2$)")
+    ax.set_title(title or "Trunk IMU acceleration |a - g| (thin: along the IMU z axis)",
+                 fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)

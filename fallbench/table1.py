@@ -8,7 +8,9 @@ controllers they need (by label):
   and the learned tripod, their ratios to ``none``, the paper's numbers
   (``paper_table1.csv``) beside them, the peak kinetic energy and whether the landing
   was a real tripod: no trunk, pelvis or head contact and a final CoM height of at
-  least ``TRIPOD_COM_M``;
+  least :func:`tripod_com_m` (half the standing CoM height, at most ``TRIPOD_COM_M``);
+  for a robot the paper has no numbers for (NAO) the paper columns give way to the
+  peak trunk IMU acceleration;
 - ``transfer.md`` / ``.csv`` (labels ``tripod_from_<engine>``): parameters learned on
   each engine evaluated on every engine, as the mean ratio of the 10 ms windowed peak
   to ``none``;
@@ -26,7 +28,7 @@ import numpy as np
 
 from fallbench.strategies import TRUNK_LINKS
 
-TRIPOD_COM_M = 0.35  # m, half of the standing CoM height
+TRIPOD_COM_M = 0.35  # m, half of the full-size robot's standing CoM height
 LEARNED, INITIAL, NONE = "tripod", "tripod_initial", "none"
 PAPER_CSV = "paper_table1.csv"
 
@@ -51,10 +53,19 @@ def _f(row: dict | None, key: str) -> float:
         return math.nan
 
 
+def tripod_com_m(row: dict) -> float:
+    """The final CoM height of a real tripod: half the standing CoM height
+    (``initial_com_height_m``), at most TRIPOD_COM_M (so 0.35 m for the full-size robot,
+    0.13 m for NAO); TRIPOD_COM_M if the row does not say."""
+    half = 0.5 * _f(row, "initial_com_height_m")
+    return min(TRIPOD_COM_M, half) if math.isfinite(half) else TRIPOD_COM_M
+
+
 def is_tripod(row: dict) -> bool:
-    """No trunk, pelvis or head contact, and the CoM ends at least TRIPOD_COM_M high."""
+    """No trunk, pelvis or head contact, and the CoM ends at least :func:`tripod_com_m`
+    high."""
     links = set((row.get("contact_order") or "").split(";"))
-    return not (links & set(TRUNK_LINKS)) and _f(row, "final_com_height_m") >= TRIPOD_COM_M
+    return not (links & set(TRUNK_LINKS)) and _f(row, "final_com_height_m") >= tripod_com_m(row)
 
 
 def _index(rows: list[dict]) -> dict:
@@ -87,6 +98,12 @@ def table1(rows: list[dict], engine: str) -> list[dict]:
         rec["paper_learned_ratio"] = rec["paper_learned_N"] / rec["paper_none_N"]
         for label, row in (("none", none), ("initial", init), ("learned", learned)):
             rec[f"{label}_max_ke_J"] = _f(row, "max_kinetic_energy_J")
+        base = _f(none, "peak_imu_accel_mps2")
+        for label, row in (("none", none), ("initial", init), ("learned", learned)):
+            rec[f"{label}_imu_mps2"] = _f(row, "peak_imu_accel_mps2")
+            if label != "none":
+                rec[f"{label}_imu_ratio"] = rec[f"{label}_imu_mps2"] / base if base > 0 \
+                    else math.nan
         rec["learned_final_com_m"] = _f(learned, "final_com_height_m")
         rec["learned_is_tripod"] = bool(learned) and is_tripod(learned)
         rec["learned_contacts"] = (learned or {}).get("contact_order", "")
@@ -94,7 +111,42 @@ def table1(rows: list[dict], engine: str) -> list[dict]:
     return out
 
 
+def _has_paper(recs: list[dict]) -> bool:
+    return any(np.isfinite(r["paper_none_N"]) for r in recs)
+
+
+def _table1_md_no_paper(engine: str, recs: list[dict]) -> str:
+    """Table I for a robot the paper gives no numbers for (NAO): the trunk IMU's peak
+    acceleration beside the impact forces."""
+    head = ("| push N | deg | none 10ms | initial 10ms | learned 10ms | initial/none | "
+            "learned/none | none raw | learned raw | learned/none raw | IMU none m/s2 | "
+            "IMU initial | IMU learned | IMU learned/none | KE none J | KE learned J | "
+            "final CoM m | tripod |")
+    lines = [f"# Table I on {engine}", "",
+             "Peak impact force (N) over the impact links (see `fallbench.metrics`): "
+             "10 ms windowed and raw (per step); the peak trunk IMU acceleration (the "
+             "accelerometer's norm |a - g|, 10 ms average). The paper gives no numbers for "
+             "this robot. *tripod*: no trunk, pelvis or head contact and a final CoM at "
+             "least half the standing CoM height.", "", head,
+             "|" + "---|" * (head.count("|") - 1)]
+    for r in recs:
+        cells = [f"{r['push_N']:g}", f"{r['angle_deg']:g}", _fmt(r["none_10ms_N"]),
+                 _fmt(r["initial_10ms_N"]), _fmt(r["learned_10ms_N"]),
+                 _fmt(r["initial_10ms_ratio"], 2), _fmt(r["learned_10ms_ratio"], 2),
+                 _fmt(r["none_raw_N"]), _fmt(r["learned_raw_N"]),
+                 _fmt(r["learned_raw_ratio"], 2), _fmt(r["none_imu_mps2"]),
+                 _fmt(r["initial_imu_mps2"]), _fmt(r["learned_imu_mps2"]),
+                 _fmt(r["learned_imu_ratio"], 2), _fmt(r["none_max_ke_J"], 2),
+                 _fmt(r["learned_max_ke_J"], 2), _fmt(r["learned_final_com_m"], 3),
+                 "yes" if r["learned_is_tripod"] else "NO"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", *summary_lines(engine, recs)]
+    return "\n".join(lines) + "\n"
+
+
 def _table1_md(engine: str, recs: list[dict]) -> str:
+    if not _has_paper(recs):
+        return _table1_md_no_paper(engine, recs)
     head = ("| push N | deg | none 10ms | initial 10ms | learned 10ms | initial/none | "
             "learned/none | none raw | initial raw | learned raw | learned/none raw | "
             "paper none | paper initial | paper learned | paper initial/none | "
@@ -131,8 +183,19 @@ def summary_lines(engine: str, recs: list[dict]) -> list[str]:
             mean, worst = stats(f"{label}_{tag}_ratio")
             out.append(f"- {engine}, {tag} peak, {label}/none: mean {mean:.3f}, worst "
                        f"{worst:.3f}")
-    pm, pw = stats("paper_learned_ratio")
-    out.append(f"- paper, learned/none: mean {pm:.3f}, worst {pw:.3f}")
+    if _has_paper(recs):
+        pm, pw = stats("paper_learned_ratio")
+        out.append(f"- paper, learned/none: mean {pm:.3f}, worst {pw:.3f}")
+    else:
+        for label in ("initial", "learned"):
+            mean, worst = stats(f"{label}_imu_ratio")
+            out.append(f"- {engine}, peak IMU acceleration, {label}/none: mean {mean:.3f}, "
+                       f"worst {worst:.3f}")
+    still = [f"{r['push_N']:g} N {r['angle_deg']:g} deg" for r in recs
+             if not r["none_10ms_N"] > 0]
+    if still:
+        out.append(f"- without fall control the robot does not fall from {len(still)} "
+                   f"push(es): {'; '.join(still)} (no ratio there)")
     beats = [r for r in recs if r["learned_10ms_N"] < r["initial_10ms_N"]]
     out.append(f"- learned below initial (10 ms peak) on {len(beats)} of {len(recs)} pushes")
     bad = [f"{r['push_N']:g} N {r['angle_deg']:g} deg ({r['learned_contacts']}, final CoM "
