@@ -29,6 +29,9 @@ class Controller(ABC):
 
     name: ClassVar[str] = "?"
     Params: ClassVar[type[ControllerParams]] = ControllerParams
+    #: True if :meth:`command` always returns None (the command only changes at reset
+    #: and trigger): the runner may then step the stretches between events in bulk.
+    open_loop: ClassVar[bool] = False
 
     def __init__(self, robot: Robot, params: ControllerParams | dict | None = None):
         self.robot = robot

@@ -57,5 +57,15 @@ class PushProfile:
             return self.magnitude_N
         return min(self.magnitude_N, self.rate_Nps * (j + 0.5) * self.dt)
 
+    def constant_until(self, j: int) -> int:
+        """The first step after ``j`` whose force may differ from step ``j``'s."""
+        if j < 0:
+            return 0
+        if self.n_steps is not None and j >= self.n_steps:
+            return 2**62
+        if self.rate_Nps is None or self.rate_Nps * (j + 0.5) * self.dt >= self.magnitude_N:
+            return self.n_steps if self.n_steps is not None else 2**62
+        return j + 1
+
     def force_W(self, j: int) -> np.ndarray:
         return self.magnitude_at(j) * self.direction_W

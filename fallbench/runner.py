@@ -30,6 +30,7 @@ from fallbench.simulator import Simulator
 from fallbench.triggers import make_trigger
 
 DIVERGENCE_CHECK_STEPS = 20  # check for a blow-up every this many steps
+BULK_STEPS = 500  # longest stretch stepped in one call (then a divergence check)
 
 SUMMARY_COLUMNS = [
     "episode_id", "simulator", "robot", "controller", "push_N", "angle_deg", "status",
@@ -108,6 +109,23 @@ class EpisodeRunner:
         return EpisodeResult(spec, status, {c: row.get(c, "") for c in SUMMARY_COLUMNS},
                              record, per_link)
 
+    @staticmethod
+    def _held_steps(k: int, n_settle: int, n_total: int, trigger, profile, pushing: bool,
+                    armed: bool) -> int:
+        """How many steps from ``k`` on have the inputs of step ``k``: up to the next
+        event (push start, push change, a step where the trigger may fire), at most
+        :data:`BULK_STEPS`."""
+        j = k - n_settle
+        nxt = n_total
+        if j < 0:
+            nxt = n_settle
+        else:
+            if armed:
+                nxt = min(nxt, n_settle + trigger.next_check(j + 1))
+            if pushing:
+                nxt = min(nxt, n_settle + profile.constant_until(j))
+        return max(1, min(nxt - k, BULK_STEPS))
+
     def _simulate(self, sim: Simulator, controller: Controller, spec: EpisodeSpec):
         """Settle, push, trigger, run; the trigger and the push follow the scenario.
 
@@ -141,7 +159,8 @@ class EpisodeRunner:
         pushing, applied = True, None  # is the push still on; the force last set (N)
         k_end = None  # the first step without push force
         try:
-            for k in range(n_total):
+            k = 0
+            while k < n_total:
                 j = k - n_settle  # steps since the push start
                 if j >= 0:
                     if meta["trigger_s"] is None and trigger.check(j, sim):
@@ -168,9 +187,19 @@ class EpisodeRunner:
                 command = controller.command(k * dt, sim)
                 if command is not None:
                     sim.apply(command)
-                sim.step()
-                if k % DIVERGENCE_CHECK_STEPS == 0:
+                n = 1
+                if controller.open_loop and command is None:
+                    n = self._held_steps(k, n_settle, n_total, trigger, profile, pushing,
+                                         meta["trigger_s"] is None)
+                if n == 1:
+                    sim.step()
+                    if k % DIVERGENCE_CHECK_STEPS == 0:
+                        sim.check()
+                else:  # nothing changes for n steps: one batched call (MuJoCo: rollout)
+                    sim.advance(n)
+                    push[k + 1:k + n] = push[k]
                     sim.check()
+                k += n
             sim.check()
         except DivergenceError as exc:
             status, error = "diverged", str(exc)

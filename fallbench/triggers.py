@@ -51,6 +51,11 @@ class Trigger:
     def check(self, j: int, sim) -> bool:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def next_check(self, j: int) -> int:
+        """The first step >= ``j`` at which :meth:`check` can fire (default: ``j``, it
+        must be asked every step)."""
+        return j
+
 
 class PushEndTrigger(Trigger):
     kind = "push_end"
@@ -61,6 +66,9 @@ class PushEndTrigger(Trigger):
 
     def check(self, j: int, sim) -> bool:
         return j == self.push_steps
+
+    def next_check(self, j: int) -> int:
+        return self.push_steps if j <= self.push_steps else 2**62
 
 
 class LeanTrigger(Trigger):

@@ -13,6 +13,7 @@ class NoControl(Controller):
     """The paper's "without fall control": hold the standing posture throughout."""
 
     name = "none"
+    open_loop = True
 
     def command(self, t_s, sim):
         return None
@@ -22,6 +23,7 @@ class Limp(Controller):
     """Stand with the robot's PD gains, then apply zero joint torque from the trigger on."""
 
     name = "limp"
+    open_loop = True
 
     def trigger(self, t_s, sim):
         super().trigger(t_s, sim)
@@ -47,6 +49,7 @@ class KneeFall(Controller):
 
     name = "knee"
     Params = KneeParams
+    open_loop = True
 
     def trigger(self, t_s, sim):
         super().trigger(t_s, sim)
