@@ -98,7 +98,9 @@ def table1(rows: list[dict], engine: str) -> list[dict]:
         rec["paper_learned_ratio"] = rec["paper_learned_N"] / rec["paper_none_N"]
         for label, row in (("none", none), ("initial", init), ("learned", learned)):
             rec[f"{label}_max_ke_J"] = _f(row, "max_kinetic_energy_J")
-        base = _f(none, "peak_imu_accel_mps2")
+        # No ratio where `none` does not fall (no impact): its IMU peak is only the push.
+        base = _f(none, "peak_imu_accel_mps2") if _f(none, "peak_force_10ms_N") > 0 \
+            else math.nan
         for label, row in (("none", none), ("initial", init), ("learned", learned)):
             rec[f"{label}_imu_mps2"] = _f(row, "peak_imu_accel_mps2")
             if label != "none":

@@ -64,8 +64,9 @@ def trunk_table(rows: list[dict]) -> list[dict]:
         key = (r["simulator"], float(r["push_N"]), float(r["angle_deg"]))
         none = base.get(key)
         rec = dict(r)
+        fell = _f(none, "peak_force_10ms_N") > 0  # no ratio where `none` does not fall
         for k in RATIO_KEYS:
-            b = _f(none, k)
+            b = _f(none, k) if fell else math.nan
             rec[f"{k}_ratio"] = _f(r, k) / b if b > 0 else math.nan
         out.append(rec)
     return out
@@ -80,11 +81,14 @@ def verdicts(recs: list[dict]) -> list[str]:
             continue
         imu = [r["peak_imu_accel_mps2_ratio"] for r in tri]
         win = [r["peak_force_10ms_N_ratio"] for r in tri]
-        both = sum(1 for a, b in zip(imu, win) if a < 1.0 and b < 1.0)
+        fell = [(a, b) for a, b in zip(imu, win) if math.isfinite(a) and math.isfinite(b)]
+        both = sum(1 for a, b in fell if a < 1.0 and b < 1.0)
+        still = len(tri) - len(fell)
         lines.append(
             f"- {engine}: tripod/none, peak IMU acceleration {_span(imu)}, 10 ms peak impact "
-            f"force {_span(win)}; both lower on {both} of {len(tri)} push(es)"
-            + (" - **yes**" if both == len(tri) else " - **no**"))
+            f"force {_span(win)}; both lower on {both} of {len(fell)} push(es)"
+            + (f" ({still} more where `none` does not fall)" if still else "")
+            + (" - **yes**" if fell and both == len(fell) else " - **no**"))
     return lines
 
 
