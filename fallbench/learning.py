@@ -292,7 +292,16 @@ def store_from_results(robot: str, engine: str, spec: LearningSpec, results: lis
     # included), so the store keeps meaning the same if a default changes later.
     fixed = next((r.trials[0]["info"].get("fixed_params") for r in results
                   if r.trials and r.trials[0]["info"].get("fixed_params")), None)
-    store = ParameterStore(robot, engine, controller_params=fixed or spec.controller_params)
+    if fixed is None:  # a controller that does not report them: its validated defaults
+        from fallbench.plugins import get_plugin_manager
+
+        pm = get_plugin_manager()
+        defaults = pm.robot(robot)().controller_defaults(spec.controller)
+        params = pm.controller(spec.controller).Params.model_validate(
+            {**defaults, **spec.controller_params})
+        fixed = params.model_dump(mode="json", exclude={"parameters", "store",
+                                                        "store_engine", *SIX})
+    store = ParameterStore(robot, engine, controller_params=fixed)
     for res in results:
         first, best = res.trials[0], res.best
         info = first["info"]
