@@ -96,6 +96,34 @@ def test_learners_are_deterministic_for_a_seed():
         assert np.array_equal(runs[0], runs[1])
 
 
+def test_learners_side_by_side_equal_learners_alone():
+    """One process runs one learner per push, interleaved: each must not depend on the
+    others (cma uses numpy's global random state)."""
+    for name in ("pg", "cma"):
+        def alone(seed, name=name):
+            learner = MANAGER.learner(name)(np.zeros(6), None, seed=seed)
+            learner.prime(10.0)
+            out = []
+            for _ in range(20):
+                x = learner.ask()
+                learner.tell(x, quadratic(x))
+                out.append(x)
+            return np.array(out)
+
+        a, b = (MANAGER.learner(name)(np.zeros(6), None, seed=s) for s in (1, 2))
+        for learner in (a, b):
+            learner.prime(10.0)
+        xs = {1: [], 2: []}
+        for _ in range(20):
+            for seed, learner in ((1, a), (2, b)):
+                np.random.rand()  # someone else using the global state in between
+                x = learner.ask()
+                learner.tell(x, quadratic(x))
+                xs[seed].append(x)
+        assert np.array_equal(np.array(xs[1]), alone(1))
+        assert np.array_equal(np.array(xs[2]), alone(2))
+
+
 # The store -----------------------------------------------------------------------------
 def params(step_x, step_y, angle):
     return dict(zip(SIX, [step_x, step_y, angle, 20.0, angle, 20.0]))

@@ -26,7 +26,13 @@ class CMAES(Learner):
         lo, hi = self.x0 - p.bound, self.x0 + p.bound
         opts = {"seed": int(seed) + 1, "popsize": p.popsize, "bounds": [list(lo), list(hi)],
                 "verbose": -9, "CMA_diagonal": False}
+        # `cma` draws from numpy's global random state (its `seed` option seeds it). Keep a
+        # private copy, so learners running side by side in one process (one per push)
+        # do not share one stream and stay reproducible whatever the interleaving.
+        outside = np.random.get_state()
         self.es = cma.CMAEvolutionStrategy(list(self.x0), p.sigma0, opts)
+        self._np_state = np.random.get_state()
+        np.random.set_state(outside)
         self._population: list[np.ndarray] = []
         self._costs: dict[int, float] = {}
         self._next = 0
@@ -39,7 +45,7 @@ class CMAES(Learner):
         if self._next >= len(self._population):
             if self._population:
                 raise RuntimeError("tell() every candidate of a generation before asking more")
-            self._population = [np.asarray(x, float) for x in self.es.ask()]
+            self._population = [np.asarray(x, float) for x in self._private(self.es.ask)]
             self._next = 0
         x = self._population[self._next]
         self._next += 1
@@ -53,8 +59,19 @@ class CMAES(Learner):
         if cost < self._best[1]:
             self._best = (x.copy(), float(cost))
         if len(self._costs) == len(self._population):
-            self.es.tell(self._population, [self._costs[i] for i in range(len(self._population))])
+            costs = [self._costs[i] for i in range(len(self._population))]
+            self._private(self.es.tell, self._population, costs)
             self._population, self._costs, self._next = [], {}, 0
+
+    def _private(self, fn, *args):
+        """Call ``fn`` with this learner's own numpy global random state."""
+        outside = np.random.get_state()
+        np.random.set_state(self._np_state)
+        try:
+            return fn(*args)
+        finally:
+            self._np_state = np.random.get_state()
+            np.random.set_state(outside)
 
     def best(self):
         return self._best[0].copy(), self._best[1]
