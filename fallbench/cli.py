@@ -262,6 +262,12 @@ def cmd_learn(args) -> int:
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[cost]}"), TimeElapsedColumn()]
     executor = _executor(args, workers)
+
+    def trials_on_disk() -> int:
+        return sum(max(0, len(p.read_text().splitlines()) - 1)
+                   for p in folder.glob("*.jsonl"))
+
+    before = trials_on_disk()
     wall0 = time.perf_counter()
     try:
         with executor, Progress(*columns, console=err, transient=False) as progress:
@@ -277,10 +283,17 @@ def cmd_learn(args) -> int:
         err.print(f"interrupted: every finished trial is kept in {folder}; rerun to resume")
         return 130
     wall_s = time.perf_counter() - wall0
+    # Every invocation is kept: a resumed run's wall time only covers its new trials.
+    runs = []
+    if (folder / "learn.json").is_file():
+        try:
+            runs = json.loads((folder / "learn.json").read_text()).get("runs", [])
+        except json.JSONDecodeError:
+            runs = []
+    runs.append({"executor": args.executor, "workers": workers, "cpu_count": os.cpu_count(),
+                 "trials_run": trials_on_disk() - before, "wall_s": round(wall_s, 1)})
     info = {"scenario": str(args.scenario), "learner": spec.learner, "trials": spec.trials,
-            "executor": args.executor, "workers": workers, "cpu_count": os.cpu_count(),
-            "wall_s": round(wall_s, 1),
-            "learning": spec.model_dump(mode="json")}
+            "pushes": len(jobs), "learning": spec.model_dump(mode="json"), "runs": runs}
     (folder / "learn.json").write_text(json.dumps(info, indent=1) + "\n")
     for sim in scenario.simulators:
         store = store_from_results(robot.name, sim, spec,
