@@ -9,7 +9,7 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         return
     groups: dict[str, dict[str, float]] = {}
     for bench in session.benchmarks:
-        if bench.stats is None:
+        if bench.stats is None or not bench.stats.data:
             continue
         groups.setdefault(bench.group or "", {})[bench.name] = bench.stats.median
     tr = terminalreporter
@@ -29,7 +29,7 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         for name, t in sorted(medians.items(), key=lambda kv: kv[1]):
             tr.write_line(f"{group:24s} {name:48s} {t * 1e3:9.1f} ms  speed {bare / t:5.2f}x")
     sweeps = {b.extra_info["workers"]: b.stats.median for b in session.benchmarks
-              if b.group == "sweep-workers" and b.stats is not None}
+              if b.group == "sweep-workers" and b.stats is not None and b.stats.data}
     if 1 in sweeps and 2 in sweeps:
         tr.write_sep("-", "scaling: 21-push sweep (42 episodes), warm local executor")
         tr.write_line(f"1 worker {sweeps[1]:.2f} s, 2 workers {sweeps[2]:.2f} s: speed-up "

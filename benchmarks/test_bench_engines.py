@@ -3,9 +3,9 @@
 Each benchmark runs the episode loop of a 280 N push with the ``none`` controller (PD
 every step, push, divergence checks, per-step recording of state and contact forces),
 and times, inside the same episode, every call of the engine's own step function
-(``mj_step``; pybullet's ``stepSimulation`` times its substeps; DART's
-``World.step``). So both numbers come from the same trajectory with the same contacts,
-in the same run:
+(``mj_step``, and ``rollout`` for the open-loop stretches; pybullet's
+``stepSimulation`` times its substeps; DART's ``World.step``). So both numbers come
+from the same trajectory with the same contacts, in the same run:
 
 - ``engine_steps_per_s``: steps per second if only the engine's step ran;
 - ``fallbench_steps_per_s``: steps per second of the whole loop;
@@ -36,11 +36,27 @@ class _Timed:
     def __init__(self, fn):
         self.fn, self.seconds = fn, 0.0
 
-    def __call__(self, *args):
+    def __call__(self, *args, **kwargs):
         t0 = time.perf_counter()
-        out = self.fn(*args)
+        out = self.fn(*args, **kwargs)
         self.seconds += time.perf_counter() - t0
         return out
+
+
+class _Sum:
+    """Several timers read as one."""
+
+    def __init__(self, *timers):
+        self.timers = timers
+
+    @property
+    def seconds(self) -> float:
+        return sum(t.seconds for t in self.timers)
+
+    @seconds.setter
+    def seconds(self, value: float) -> None:
+        for t in self.timers:
+            t.seconds = value
 
 
 class _WorldProxy:
@@ -54,12 +70,13 @@ class _WorldProxy:
 
 
 def timed_engine(sim, monkeypatch) -> _Timed:
-    if sim.name == "mujoco":
+    if sim.name == "mujoco":  # single steps and the rollouts of open-loop stretches
         import fallbench_mujoco.simulator as backend
 
-        timed = _Timed(backend.mujoco.mj_step)
-        monkeypatch.setattr(backend.mujoco, "mj_step", timed)
-        return timed
+        step, roll = _Timed(backend.mujoco.mj_step), _Timed(backend.rollout.rollout)
+        monkeypatch.setattr(backend.mujoco, "mj_step", step)
+        monkeypatch.setattr(backend.rollout, "rollout", roll)
+        return _Sum(step, roll)
     if sim.name == "pybullet":
         timed = _Timed(sim._step_sim)
         sim._step_sim = timed

@@ -15,7 +15,6 @@
 from __future__ import annotations
 
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -93,14 +92,22 @@ def test_memory_of_a_full_push_sweep(benchmark, tmp_path):
     """Peak resident memory of `fallbench run scenarios/push_sweep.yaml` (one process)."""
     benchmark.group = "memory"
 
+    peak = {}
+    # The high-water mark of the CLI's own memory map (/proc VmHWM): ru_maxrss would
+    # also count the pytest image the child was forked from.
+    code = ("import sys, fallbench.cli as cli; rc = cli.main(sys.argv[1:]); "
+            "print(next(x for x in open('/proc/self/status') if x.startswith('VmHWM'))); "
+            "sys.exit(rc)")
+
     def run():
-        cmd = [sys.executable, "-m", "fallbench.cli", "run", str(ROOT / "scenarios" /
-               "push_sweep.yaml"), "--out", str(tmp_path / "sweep"), "--workers", "1",
-               "--force"]
+        cmd = [sys.executable, "-c", code, "run", str(ROOT / "scenarios" / "push_sweep.yaml"),
+               "--out", str(tmp_path / "sweep"), "--workers", "1", "--force"]
         done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         assert done.returncode == 0, done.stderr[-2000:]
+        line = next(x for x in done.stdout.splitlines() if x.startswith("VmHWM"))
+        peak["MB"] = int(line.split()[1]) / 1024.0  # kB
 
     benchmark.pedantic(run, rounds=1, warmup_rounds=0)
-    peak_MB = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0  # KiB on Linux
+    peak_MB = peak["MB"]
     benchmark.extra_info.update({"peak_rss_MB": round(peak_MB, 1), "episodes": 105})
     assert peak_MB < 1024.0, f"peak resident memory {peak_MB:.0f} MB"
