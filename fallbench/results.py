@@ -180,6 +180,14 @@ def _fmt(value: Any) -> Any:
     return value
 
 
+def row_float(row: dict | None, key: str) -> float:
+    """A summary row's value as a float; NaN if the row or the value is missing."""
+    try:
+        return float(row[key])
+    except (TypeError, KeyError, ValueError):
+        return float("nan")
+
+
 def read_summary(path: str | Path) -> list[dict[str, str]]:
     with Path(path).open(newline="") as f:
         return list(csv.DictReader(f))

@@ -15,6 +15,8 @@ import statistics
 from collections import defaultdict
 from pathlib import Path
 
+from fallbench.results import row_float
+
 TRUNK_LINKS = ("torso", "pelvis", "head")
 
 
@@ -38,11 +40,7 @@ def _ratio(a: float, b: float) -> float:
     return a / b if b > 0 else math.nan
 
 
-def _f(row: dict, key: str) -> float:
-    try:
-        return float(row[key])
-    except (KeyError, TypeError, ValueError):
-        return math.nan
+_f = row_float  # a summary value as a float, NaN if missing
 
 
 def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fallbench.results import row_float
 from fallbench.strategies import TRUNK_LINKS
 
 TRIPOD_COM_M = 0.35  # m, half of the full-size robot's standing CoM height
@@ -46,11 +47,7 @@ def paper_table() -> dict[tuple[float, float], dict[str, float]]:
     return out
 
 
-def _f(row: dict | None, key: str) -> float:
-    try:
-        return float(row[key])
-    except (TypeError, KeyError, ValueError):
-        return math.nan
+_f = row_float  # a summary value as a float, NaN if missing
 
 
 def tripod_com_m(row: dict) -> float:

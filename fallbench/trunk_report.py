@@ -21,6 +21,8 @@ import csv
 import math
 from pathlib import Path
 
+from fallbench.results import row_float
+
 NONE, TRIPOD = "none", "tripod"
 #: (summary column, Markdown title, digits); the first two get ratios to `none`.
 RATIO_KEYS = ("peak_imu_accel_mps2", "peak_force_10ms_N", "peak_trunk_accel_mps2",
@@ -40,11 +42,7 @@ COLUMNS = (
 )
 
 
-def _f(row: dict | None, key: str) -> float:
-    try:
-        return float(row[key])
-    except (TypeError, KeyError, ValueError):
-        return math.nan
+_f = row_float  # a summary value as a float, NaN if missing
 
 
 def _cell(row: dict, key: str, digits: int | None) -> str:
