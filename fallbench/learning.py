@@ -214,8 +214,9 @@ class JobState:
         if not self.trials:  # trial 0: the initial parameters
             return (self.scenario, self.spec, self.job, {})
         self._asked = self.learner.ask()
-        params = {k: float(v) for k, v in zip(SIX, self.x0 + self._asked * self.scales)}
-        return (self.scenario, self.spec, self.job, params)
+        self._asked_params = {k: float(v) for k, v in
+                              zip(SIX, self.x0 + self._asked * self.scales)}
+        return (self.scenario, self.spec, self.job, self._asked_params)
 
     def record(self, result: dict) -> dict:
         """Append a finished trial to the checkpoint (fsynced) and tell the learner."""
@@ -224,9 +225,8 @@ class JobState:
             record = {"trial": 0, "u": [0.0] * len(SIX),
                       "params": result["info"].get("params", {}), **result}
         else:
-            params = {key: float(v) for key, v in zip(SIX, self.x0 + self._asked * self.scales)}
-            record = {"trial": k, "u": [float(v) for v in self._asked], "params": params,
-                      **result}
+            record = {"trial": k, "u": [float(v) for v in self._asked],
+                      "params": self._asked_params, **result}
         _append(self._file, record)
         self.trials.append(record)
         if k == 0:

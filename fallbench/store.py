@@ -81,6 +81,19 @@ class ParameterStore:
                                     f"params with {', '.join(SIX)}")
         return store
 
+    _cache: dict[Path, tuple[int, ParameterStore]] = {}
+
+    @classmethod
+    def load_cached(cls, path: str | Path) -> ParameterStore:
+        """:meth:`load`, read again only when the file changes (controllers look the store
+        up once per episode; treat the result as read-only)."""
+        path = Path(path).resolve()
+        mtime = path.stat().st_mtime_ns
+        hit = cls._cache.get(path)
+        if hit is None or hit[0] != mtime:
+            hit = cls._cache[path] = (mtime, cls.load(path))
+        return hit[1]
+
     def save(self, path: str | Path) -> None:
         data = {
             "robot": self.robot, "engine": self.engine, "frame": FRAME,

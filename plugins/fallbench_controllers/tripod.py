@@ -253,7 +253,7 @@ class Tripod(Controller):
             path = Path(p.store) if p.store else default_store_path(
                 self.robot.root, p.store_engine or engine)
             if path.is_file():
-                store = ParameterStore.load(path)
+                store = ParameterStore.load_cached(path)
                 lookup = store.lookup(gfpe_W[:2])
                 found, source = lookup.params, f"store {path.name}"
                 self.info["store_entries"] = lookup.used
