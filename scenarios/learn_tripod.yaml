@@ -29,7 +29,9 @@ learning:
     peak: 10ms            # or `raw`, as in the paper
     penalty_N: 5000.0     # Gamma
     com_threshold_m: 0.35 # Z_thresh, on the final CoM height (half of standing)
-    # Beyond the paper's cost: 10 N per J of peak kinetic energy. Without it the learner
+    # Beyond the paper's cost: 30 N per J of peak kinetic energy. Without it the learner
     # lowers the hand force by letting the CoM fall further (280 N, 0 deg on MuJoCo:
-    # 2.9 kN but 160 J, 0.59x none); with it, 3.1 kN and 115 J (0.42x).
-    ke_weight_N_per_J: 10.0
+    # 2.9 kN but 160 J, 0.59x none). 10 N/J was enough on MuJoCo (115 J, 0.42x) but not
+    # on the rigid engines (PyBullet 144 J, 0.53x; DART 0.59x); 30 N/J on that push alone:
+    # PyBullet 102 J, 2.7 kN; DART 115 J, 2.9 kN.
+    ke_weight_N_per_J: 30.0

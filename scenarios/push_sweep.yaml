@@ -24,4 +24,4 @@ push:
 learning:                # the same settings as scenarios/learn_tripod.yaml
   learner: cma
   trials: 60
-  cost: {ke_weight_N_per_J: 10.0}
+  cost: {ke_weight_N_per_J: 30.0}
