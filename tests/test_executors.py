@@ -75,3 +75,26 @@ def test_a_dead_worker_loses_only_its_task_and_is_retried_once(name, tmp_path):
     assert out["always"][0] is False  # died twice: reported, not retried forever
     assert type(out["always"][1]).__name__ == "WorkerDied"
     assert all(out[f"ok{i}"] == (True, 10 + i) for i in range(3))
+
+
+def test_a_dead_local_worker_gives_back_its_reserve_task_untried(tmp_path):
+    """Tasks held in reserve behind a task that kills its worker run once, normally."""
+    from fallbench_executors.local import LocalExecutor
+
+    for i in range(4):
+        (tmp_path / f"ok{i}").write_text("")
+    with LocalExecutor(2) as executor:
+        died = executor.submit(die_once, (str(tmp_path / "dies"), 0, True))
+        others = {executor.submit(die_once, (str(tmp_path / f"ok{i}"), i, False)): i
+                  for i in range(4)}
+        executor._feed()
+        held = [[task[0] for task in w.tickets] for w in executor._workers]
+        assert held[0][0] == died and len(held[0]) == 2  # a reserve behind the dying task
+        assert sum(map(len, held)) == 3
+        out = {}
+        while executor.pending():
+            ticket, ok, value = executor.wait()
+            out[ticket] = (ok, value)
+    assert type(out[died][1]).__name__ == "WorkerDied"
+    assert {out[t] for t in others} == {(True, i) for i in range(4)}
+    assert len(out) == 5  # every task reported exactly once

@@ -5,27 +5,48 @@ always knows which task a worker holds: when a worker dies (killed, out of memor
 exactly that task is reported lost (:class:`~fallbench.executor.WorkerDied`) and the
 worker is replaced; the other workers carry on. With one worker, tasks run in the
 calling process, in order, when ``wait()`` asks for them.
+
+While more tasks are queued than there are workers, each worker holds one task in
+reserve in its pipe (:data:`PREFETCH`), so it starts the next task the moment it sends
+a result instead of waiting for the driver to read it. The last tasks go only to idle
+workers, so none queues behind a long one at the end. A worker that dies loses the task
+it was running; its reserve goes back to the front of the queue untried.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import queue
+import threading
 from collections import deque
 from multiprocessing.connection import wait as wait_ready
 
 from fallbench.executor import Executor, WorkerDied
 
+PREFETCH = 1  # tasks a busy worker holds in reserve while the queue is long
+
 
 def _serve(conn) -> None:
-    """A worker's loop: receive ``(ticket, fn, arg)``, send ``(ticket, ok, value)``."""
-    while True:
-        try:
-            message = conn.recv()
-        except (EOFError, OSError):
-            return
-        if message is None:
-            return
+    """A worker's loop: receive ``(ticket, fn, arg)``, send ``(ticket, ok, value)``.
+
+    A reader thread drains the pipe into a local queue, so the driver's sends (a
+    reserve task) never block on a worker busy sending its own result back.
+    """
+    inbox: queue.SimpleQueue = queue.SimpleQueue()
+
+    def read() -> None:
+        while True:
+            try:
+                message = conn.recv()
+            except (EOFError, OSError):
+                message = None
+            inbox.put(message)
+            if message is None:
+                return
+
+    threading.Thread(target=read, daemon=True).start()
+    while (message := inbox.get()) is not None:
         ticket, fn, arg = message
         try:
             reply = (ticket, True, fn(arg))
@@ -43,7 +64,7 @@ class _Worker:
         self.process = ctx.Process(target=_serve, args=(child,), daemon=True)
         self.process.start()
         child.close()
-        self.ticket: int | None = None
+        self.tickets: deque = deque()  # (ticket, fn, arg) sent, oldest (running) first
 
     def stop(self, wait: bool) -> None:
         try:
@@ -74,19 +95,25 @@ class LocalExecutor(Executor):
         return ticket
 
     def pending(self) -> int:
-        return len(self._queue) + sum(w.ticket is not None for w in self._workers)
+        return len(self._queue) + sum(len(w.tickets) for w in self._workers)
+
+    def _send(self, worker: _Worker) -> None:
+        task = self._queue.popleft()
+        worker.tickets.append(task)
+        worker.conn.send(task)
 
     def _feed(self) -> None:
-        while self._queue:
-            idle = next((w for w in self._workers if w.ticket is None), None)
+        while self._queue:  # idle workers first, starting new ones up to the limit
+            idle = next((w for w in self._workers if not w.tickets), None)
             if idle is None and len(self._workers) < self.workers:
                 idle = _Worker(self._ctx)
                 self._workers.append(idle)
             if idle is None:
-                return
-            ticket, fn, arg = self._queue.popleft()
-            idle.ticket = ticket
-            idle.conn.send((ticket, fn, arg))
+                break
+            self._send(idle)
+        for worker in self._workers:  # then a reserve for each, while the queue is long
+            while len(self._queue) > self.workers and len(worker.tickets) <= PREFETCH:
+                self._send(worker)
 
     def wait(self):
         if self.workers <= 1:
@@ -96,24 +123,25 @@ class LocalExecutor(Executor):
             except Exception as exc:  # noqa: BLE001 - reported to the caller
                 return ticket, False, exc
         self._feed()
-        busy = [w for w in self._workers if w.ticket is not None]
+        busy = [w for w in self._workers if w.tickets]
         if not busy:
             raise RuntimeError("wait() with no task submitted")
         ready = wait_ready([w.conn for w in busy] + [w.process.sentinel for w in busy])
         for worker in busy:
             if worker.conn in ready or worker.process.sentinel in ready:
                 break
-        ticket = worker.ticket
         try:
             reply = worker.conn.recv()
         except (EOFError, OSError):
             reply = None
-        if reply is None:  # the process died holding this task: replace it
+        if reply is None:  # the process died running its oldest task: replace it
             code = worker.process.exitcode
             self._workers.remove(worker)
             worker.stop(wait=False)
+            ticket = worker.tickets.popleft()[0]
+            self._queue.extendleft(reversed(worker.tickets))  # the reserve, untried
             return ticket, False, WorkerDied(f"worker process died (exit code {code})")
-        worker.ticket = None
+        worker.tickets.popleft()
         return reply
 
     def close(self) -> None:
