@@ -232,6 +232,7 @@ class DartSimulator(Simulator):
         nj = len(self.joint_names)
         self._kp = np.zeros(nj)
         self._kd = np.zeros(nj)
+        self._kd_total = self._damping_urdf.copy()  # kd + URDF damping
         self._c0 = np.zeros(nj)  # kp q_des + tau_ff
         self._gen_forces = np.zeros(self._ndof)
         self._push: tuple[Any, np.ndarray, np.ndarray] | None = None  # (body, force, offset)
@@ -315,7 +316,7 @@ class DartSimulator(Simulator):
             np.minimum(tau, self._effort, out=tau)
             np.maximum(tau, -self._effort, out=tau)
             tau += kd_qd
-            tau -= (self._kd + self._damping_urdf) * dv
+            tau -= self._kd_total * dv
         else:
             np.minimum(tau, self._effort, out=tau)
             np.maximum(tau, -self._effort, out=tau)
@@ -355,6 +356,7 @@ class DartSimulator(Simulator):
         kp = np.array(command.kp_Nm_per_rad, dtype=float)
         kd = np.array(command.kd_Nms_per_rad, dtype=float)
         self._kp, self._kd = kp, kd
+        self._kd_total = kd + self._damping_urdf  # the damping DART applies implicitly
         self._c0 = kp * np.asarray(command.q_des_rad, dtype=float)
         if command.tau_ff_Nm is not None:
             self._c0 += np.asarray(command.tau_ff_Nm, dtype=float)

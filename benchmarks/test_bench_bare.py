@@ -1,0 +1,126 @@
+"""PyBullet and DART: one episode through fallbench against a bare loop on the same model.
+
+Neither engine has a joint PD that is the same control law as fallbench's (PyBullet's
+``PD_CONTROL`` is a stable-PD constraint, DART's ``SERVO`` a velocity servo), so the
+bare loop is the least a user must write to run this model: per engine step, the PD
+torque from the state (numpy), one call to set the torques, the engine step, one call
+to read the joints back, and the push. Same simulator instance (model, settings,
+substeps), same start state, gains, step count and push as the fallbench episode.
+What fallbench adds on top: contact forces every engine step, per-step recording,
+DART's implicit-damping correction, the controller, push schedule and divergence checks.
+
+``test_bench_engines.py`` gives the other view: the time inside the engine's own step
+function against the whole loop, for the same episode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fallbench.plugins import PluginManager
+from fallbench.push import push_force_W
+from fallbench.runner import EpisodeRunner
+from fallbench.scenario import Scenario
+
+MANAGER = PluginManager()
+N_SETTLE, N_PUSH, N_STEPS = 500, 100, 3500  # steps at 1 ms: 0.5 s settle + 3.0 s
+
+
+def scenario(engine: str) -> Scenario:
+    return Scenario.model_validate(dict(
+        name="bench", robot="fullsize", simulators=[engine], controllers=["none"],
+        timestep_s=0.001, settle_s=0.5, duration_s=3.0, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[280], angles_deg=[0])))
+
+
+def _start(engine: str):
+    sc = scenario(engine)
+    runner = EpisodeRunner(sc)
+    spec = sc.episodes()[0]
+    sim = runner.simulator(engine)
+    command = runner.controller(spec.controller).reset(sim)
+    return runner, spec, sim, command
+
+
+def _pybullet_bare(runner, spec, sim, command):
+    import pybullet
+
+    c, body, jidx = sim.client, sim.body, sim._jidx
+    trunk = sim._link_index[runner.robot.link("trunk")]
+    kp = np.asarray(command.kp_Nm_per_rad, float)
+    kd = np.asarray(command.kd_Nms_per_rad, float)
+    q_des = np.asarray(command.q_des_rad, float)
+    effort = sim._effort
+    force = push_force_W(spec.push_N, spec.angle_deg).tolist()
+    set_motors, step, joint_states = c.setJointMotorControlArray, c.stepSimulation, c.getJointStates
+    link_state, apply_force = c.getLinkState, c.applyExternalForce
+
+    def episode():
+        sim.reset(runner.base_height_m)
+        for k in range(N_STEPS):
+            pushing = N_SETTLE <= k < N_SETTLE + N_PUSH
+            for _ in range(sim._n_sub):
+                js = joint_states(body, jidx)
+                q = np.array([s[0] for s in js])
+                qd = np.array([s[1] for s in js])
+                tau = np.clip(kp * (q_des - q) - kd * qd, -effort, effort)
+                set_motors(body, jidx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
+                if pushing:
+                    com = link_state(body, trunk, computeForwardKinematics=1)[0]
+                    apply_force(body, trunk, force, com, pybullet.WORLD_FRAME)
+                step()
+        return c.getBasePositionAndOrientation(body)[0][2]
+
+    return episode
+
+
+def _dart_bare(runner, spec, sim, command):
+    skel, world, j = sim.skeleton, sim.world, sim._j
+    kp = np.asarray(command.kp_Nm_per_rad, float)
+    kd = np.asarray(command.kd_Nms_per_rad, float)
+    c0 = kp * np.asarray(command.q_des_rad, float)
+    effort = sim._effort
+    trunk = skel.getBodyNode(runner.robot.link("trunk"))
+    force = push_force_W(spec.push_N, spec.angle_deg)
+    forces = np.zeros(skel.getNumDofs())
+
+    def episode():
+        sim.reset(runner.base_height_m)
+        sim.apply(command)  # kd held implicitly in the joints' damping, as fallbench does
+        offset = trunk.getLocalCOM()
+        for k in range(N_STEPS):
+            q, qd = skel.getPositions()[j], skel.getVelocities()[j]
+            forces[j] = np.clip(c0 - kp * q - kd * qd, -effort, effort) + kd * qd
+            skel.setForces(forces)
+            if N_SETTLE <= k < N_SETTLE + N_PUSH:
+                trunk.addExtForce(force, offset, False, True)
+            world.step()
+        return skel.getPositions()[5]
+
+    return episode
+
+
+BARE = {"pybullet": _pybullet_bare, "dart": _dart_bare}
+ENGINES = [e for e in BARE if MANAGER.registry("simulator").get(e).available]
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_bare_loop(benchmark, engine):
+    benchmark.group = f"episode-{engine}"
+    runner, spec, sim, command = _start(engine)
+    episode = BARE[engine](runner, spec, sim, command)
+    base_height_m = benchmark.pedantic(episode, rounds=3, warmup_rounds=1)
+    assert base_height_m < 0.3  # it fell, like the fallbench episode
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_fallbench_simulation_loop(benchmark, engine):
+    benchmark.group = f"episode-{engine}"
+    runner, spec, sim, _ = _start(engine)
+
+    def episode():
+        return runner._simulate(sim, runner.controller(spec.controller), spec)
+
+    record, status, _ = benchmark.pedantic(episode, rounds=3, warmup_rounds=1)
+    assert status == "ok" and record.n == N_STEPS
