@@ -68,6 +68,13 @@ class Controller(ABC):
         self.triggered_at_s = t_s
         return None
 
+    @property
+    def holding(self) -> bool:
+        """True while :meth:`command` returns None, without reading the simulator, until
+        the next :meth:`trigger`: the runner may then step in bulk (MuJoCo: ``rollout``).
+        Open-loop controllers always hold; a closed-loop one may hold in some phases."""
+        return self.open_loop
+
     @abstractmethod
     def command(self, t_s: float, sim: Simulator) -> JointCommand | None:
         """Called every step; ``None`` keeps the previous command."""

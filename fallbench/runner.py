@@ -188,7 +188,7 @@ class EpisodeRunner:
                 if command is not None:
                     sim.apply(command)
                 n = 1
-                if controller.open_loop and command is None:
+                if command is None and controller.holding:
                     n = self._held_steps(k, n_settle, n_total, trigger, profile, pushing,
                                          meta["trigger_s"] is None)
                 if n == 1:

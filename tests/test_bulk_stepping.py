@@ -15,7 +15,7 @@ ENGINES = [e for e in ("mujoco", "pybullet", "dart")
 
 
 @pytest.mark.parametrize("engine", ENGINES)
-@pytest.mark.parametrize("controller", ["none", "knee"])
+@pytest.mark.parametrize("controller", ["none", "knee", "tripod"])
 def test_bulk_stepping_changes_nothing(engine, controller, monkeypatch):
     sc = Scenario.model_validate(dict(
         name="bulk", robot="fullsize", simulators=[engine], controllers=[controller],

@@ -201,6 +201,12 @@ class Tripod(Controller):
                          step_x_m=float(step[0]), step_y_m=float(step[1]))
         return self.command(t_s, sim)
 
+    @property
+    def holding(self) -> bool:
+        """Standing before the trigger, and once legs and arms are locked, the command
+        stays as it is and nothing is read: those stretches may be stepped in bulk."""
+        return self.phase == "stand" or (self.legs_locked and self.arms_locked)
+
     def command(self, t_s, sim):
         if self.phase == "stand":
             return None
