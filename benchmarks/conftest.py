@@ -28,6 +28,14 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
             continue
         for name, t in sorted(medians.items(), key=lambda kv: kv[1]):
             tr.write_line(f"{group:24s} {name:48s} {t * 1e3:9.1f} ms  speed {bare / t:5.2f}x")
+    trials = {b.extra_info["stepping"]: b.stats.median for b in session.benchmarks
+              if b.group == "learning-trial" and b.stats is not None and b.stats.data}
+    if len(trials) == 2:
+        tr.write_sep("-", "one tripod learning trial (MuJoCo), one core")
+        tr.write_line(f"bulk {trials['bulk'] * 1e3:.1f} ms, step by step "
+                      f"{trials['step_by_step'] * 1e3:.1f} ms: "
+                      f"{1 / trials['bulk']:.2f} vs {1 / trials['step_by_step']:.2f} trials/s "
+                      f"per core ({trials['step_by_step'] / trials['bulk']:.2f}x)")
     sweeps = {b.extra_info["workers"]: b.stats.median for b in session.benchmarks
               if b.group == "sweep-workers" and b.stats is not None and b.stats.data}
     if 1 in sweeps and 2 in sweeps:

@@ -2,7 +2,8 @@
 
 - ``episode-per-controller``: one 280 N episode (3.5 s at 1 ms) on MuJoCo per
   controller, including the metrics;
-- ``learning-trial``: one tripod learning trial (:func:`fallbench.tasks.run_trial`);
+- ``learning-trial``: one tripod learning trial (:func:`fallbench.tasks.run_trial`), with
+  and without bulk stepping of its holding stretches;
 - ``sweep-workers``: the paper's 21 pushes with ``none`` and the tripod (42 episodes)
   on the local executor with 1 and 2 workers, started and warmed up before timing (so
   the ratio is the steady-state scaling; worker start-up is reported apart);
@@ -48,14 +49,23 @@ def test_episode_per_controller(benchmark, controller):
     assert result.status == "ok"
 
 
-def test_learning_trial(benchmark):
+@pytest.mark.parametrize("stepping", ["bulk", "step_by_step"])
+def test_learning_trial(benchmark, stepping, monkeypatch):
+    """One tripod trial; ``bulk``: its holding stretches (standing before the trigger,
+    locked after the landing) go through MuJoCo's ``rollout``; ``step_by_step``: every
+    step through ``mj_step`` (the same trial, bit for bit)."""
+    import fallbench.runner as runner_mod
+
     benchmark.group = "learning-trial"
+    if stepping == "step_by_step":
+        monkeypatch.setattr(runner_mod, "BULK_STEPS", 1)
     sc = scenario(["tripod"])
     spec = LearningSpec()
     job = Job("mujoco", 280.0, 0.0)
     out = benchmark.pedantic(run_trial, args=((sc, spec, job, {"step_x_m": 0.1}),),
-                             rounds=3, warmup_rounds=1)
+                             rounds=5, warmup_rounds=1)
     assert out["metrics"]["status"] == "ok" and out["cost"] > 0
+    benchmark.extra_info["stepping"] = stepping
 
 
 def _sweep_items(sc):

@@ -62,7 +62,9 @@ def _write_tables(folder: Path, rows: list[dict], spec) -> list[Path]:
     lines = [
         f"# Learning with `{spec.learner}`, {spec.trials} trials per push", "",
         f"Cost: {cost.alpha:g} F_foot + {cost.beta:g} F_hand + {cost.other_weight:g} F_other "
-        f"({cost.peak} peak) + Gamma = {cost.penalty_N:g} N if the final CoM height < "
+        f"({cost.peak} peak)"
+        + (f" + {cost.ke_weight_N_per_J:g} N/J x peak KE" if cost.ke_weight_N_per_J else "")
+        + f" + Gamma = {cost.penalty_N:g} N if the final CoM height < "
         f"{cost.com_threshold_m:g} m. Learner settings: `{json.dumps(spec.learner_params)}`.",
         "",
         "| engine | push N | deg | cost initial N | cost learned N | ratio | best trial "
