@@ -41,7 +41,13 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if 1 in sweeps and 2 in sweeps:
         tr.write_sep("-", "scaling: 21-push sweep (42 episodes), warm local executor")
         tr.write_line(f"1 worker {sweeps[1]:.2f} s, 2 workers {sweeps[2]:.2f} s: speed-up "
-                      f"{sweeps[1] / sweeps[2]:.2f}x")
+                      f"{sweeps[1] / sweeps[2]:.2f}x (episodes, .npz, .mcap and summary)")
+    for b in session.benchmarks:
+        if b.group == "sweep-plain-processes" and "speedup" in b.extra_info:
+            i = b.extra_info
+            tr.write_line(f"the machine alone: the 42 episodes in 1 process {i['one_process_s']}"
+                          f" s, split over 2 independent processes {i['two_processes_s']} s: "
+                          f"{i['speedup']:.2f}x")
     for b in session.benchmarks:
         if b.group == "memory" and "peak_rss_MB" in b.extra_info:
             tr.write_sep("-", "memory")

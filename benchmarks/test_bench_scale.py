@@ -26,7 +26,7 @@ import pytest
 from fallbench.executor import map_tasks
 from fallbench.learning import Job, LearningSpec
 from fallbench.scenario import ControllerSpec, EpisodeSpec, Scenario
-from fallbench.tasks import run_episode, run_trial
+from fallbench.tasks import run_episode, run_episode_files, run_trial
 
 pytest.importorskip("mujoco")
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,10 +34,10 @@ PUSHES = [(m, a) for m in (240, 260, 280, 300, 320, 340, 360) for a in (0, 20, 3
 
 
 def scenario(controllers=("none",), **kw) -> Scenario:
-    return Scenario.model_validate(dict(
+    return Scenario.model_validate({**dict(
         name="bench", robot="fullsize", simulators=["mujoco"], controllers=list(controllers),
         timestep_s=0.001, settle_s=0.5, duration_s=3.0, mcap=False,
-        push=dict(duration_s=0.1, magnitudes_N=[280], angles_deg=[0]), **kw))
+        push=dict(duration_s=0.1, magnitudes_N=[280], angles_deg=[0])), **kw})
 
 
 @pytest.mark.parametrize("controller", ["none", "limp", "knee", "tripod"])
@@ -76,26 +76,56 @@ def _sweep_items(sc):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_sweep_workers(benchmark, workers):
+def test_sweep_workers(benchmark, workers, tmp_path):
+    """What `fallbench run` does: workers run the episodes and serialise their .npz and
+    .mcap files; the driver writes each episode's files and the summary."""
+    from fallbench.results import ResultsDir
     from fallbench_executors.local import LocalExecutor
 
     benchmark.group = "sweep-workers"
-    sc = scenario(["none", "tripod"])
+    sc = scenario(["none", "tripod"], mcap=True)
     items = _sweep_items(sc)
+    urdf = ROOT / "robots" / "fullsize" / "fullsize.urdf"
+    results = ResultsDir(tmp_path / "sweep", sc, urdf)
     with LocalExecutor(workers) as executor:
         t0 = time.perf_counter()
-        list(map_tasks(executor, run_episode, items[:workers]))  # start and warm workers
+        list(map_tasks(executor, run_episode_files, items[:workers]))  # start, warm workers
         startup_s = time.perf_counter() - t0
 
         def sweep():
-            out = list(map_tasks(executor, run_episode, items))
-            assert all(ok and r.status == "ok" for _, ok, r in out)
-            return out
+            for _, ok, result in map_tasks(executor, run_episode_files, items):
+                assert ok and result.status == "ok"
+                results.write_episode(result, urdf_path=urdf, mcap=True)
+                results.write_summary()
 
         benchmark.pedantic(sweep, rounds=2, warmup_rounds=0)
+    assert len(list((tmp_path / "sweep").rglob("*.mcap"))) == len(items)
     benchmark.extra_info.update({"episodes": len(items), "workers": workers,
                                  "cpu_count": os.cpu_count(),
                                  "startup_s": round(startup_s, 2)})
+
+
+@pytest.mark.parametrize("workers", [2])
+def test_two_plain_processes(benchmark, workers):
+    """The machine's own scaling: the same 42 episodes split over two independent
+    processes (no executor, nothing written), against one process doing all 42."""
+    benchmark.group = "sweep-plain-processes"
+    code = ("import sys, time; from benchmarks.test_bench_scale import scenario, _sweep_items;"
+            "from fallbench.tasks import run_episode; sc = scenario(['none', 'tripod']);"
+            "items = _sweep_items(sc)[int(sys.argv[1])::int(sys.argv[2])];"
+            "run_episode(items[0][1]); t = time.perf_counter();"
+            "[run_episode(arg) for _, arg in items]; print(time.perf_counter() - t)")
+
+    def timed(parts: int) -> float:
+        procs = [subprocess.Popen([sys.executable, "-c", code, str(i), str(parts)],
+                                  stdout=subprocess.PIPE, text=True, cwd=ROOT)
+                 for i in range(parts)]
+        return max(float(p.communicate()[0].split()[-1]) for p in procs)
+
+    one = timed(1)
+    two = benchmark.pedantic(timed, args=(workers,), rounds=1, warmup_rounds=0)
+    benchmark.extra_info.update({"one_process_s": round(one, 2), "two_processes_s":
+                                 round(two, 2), "speedup": round(one / two, 2)})
 
 
 def test_memory_of_a_full_push_sweep(benchmark, tmp_path):

@@ -117,13 +117,13 @@ def cmd_run(args) -> int:
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TimeElapsedColumn()]
     from fallbench.executor import map_tasks
-    from fallbench.tasks import run_episode
+    from fallbench.tasks import run_episode_files
 
     try:
         with executor, Progress(*columns, console=err, transient=False) as progress:
             task = progress.add_task("episodes", total=len(todo))
             items = [(spec, (scenario, spec)) for spec in todo]
-            for spec, ok, result in map_tasks(executor, run_episode, items):
+            for spec, ok, result in map_tasks(executor, run_episode_files, items):
                 progress.update(task, description=spec.episode_id)
                 if not ok:  # the worker died twice, or the task could not run
                     failures += 1

@@ -30,6 +30,7 @@ as the metadata record ``episode`` (strings kept, other values JSON-encoded).
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import time
@@ -175,6 +176,18 @@ def write_episode_mcap(
         frame_period_s: Sampling period of the downsampled topics, s (<= 0: every step).
     """
     path = Path(path)
+    data = episode_mcap_bytes(rec, urdf_path, frame_period_s=frame_period_s)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def episode_mcap_bytes(rec: EpisodeRecord, urdf_path: str | Path, *,
+                       frame_period_s: float = 0.01) -> bytes:
+    """One episode as the bytes of an MCAP file (see :func:`write_episode_mcap`)."""
     urdf_text = Path(urdf_path).read_text()
     links = list(rec.link_names)
     time_s = np.asarray(rec["time_s"], dtype=float)
@@ -212,84 +225,80 @@ def write_episode_mcap(
         imu_acc_l = _nullable(np.round(np.asarray(rec["imu_acc_W"], dtype=float)[idx], 5))
         imu_tilt_l = _nullable(np.round(np.asarray(rec["imu_tilt_deg"], dtype=float)[idx], 5))
 
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as stream:
-            writer = Writer(stream, compression=CompressionType.ZSTD)
-            writer.start(profile="", library="fallbench")
+    stream = io.BytesIO()
+    writer = Writer(stream, compression=CompressionType.ZSTD)
+    writer.start(profile="", library="fallbench")
 
-            def channel(topic: str, schema: dict[str, Any]) -> int:
-                sid = writer.register_schema(
-                    name=schema["title"], encoding="jsonschema",
-                    data=json.dumps(schema, separators=_SEP).encode())
-                return writer.register_channel(topic=topic, message_encoding="json",
-                                               schema_id=sid)
+    def channel(topic: str, schema: dict[str, Any]) -> int:
+        sid = writer.register_schema(
+            name=schema["title"], encoding="jsonschema",
+            data=json.dumps(schema, separators=_SEP).encode())
+        return writer.register_channel(topic=topic, message_encoding="json",
+                                       schema_id=sid)
 
-            ch_tf = channel("/tf", FRAME_TRANSFORMS_SCHEMA)
-            ch_com = channel("/com", POSE_IN_FRAME_SCHEMA)
-            ch_energy = channel("/energy", ENERGY_SCHEMA)
-            ch_contacts = channel("/contacts", _contact_schema(links))
-            ch_urdf = channel("/robot_description", STRING_SCHEMA)
-            ch_imu = channel("/imu", IMU_SCHEMA) if has_imu else None
+    ch_tf = channel("/tf", FRAME_TRANSFORMS_SCHEMA)
+    ch_com = channel("/com", POSE_IN_FRAME_SCHEMA)
+    ch_energy = channel("/energy", ENERGY_SCHEMA)
+    ch_contacts = channel("/contacts", _contact_schema(links))
+    ch_urdf = channel("/robot_description", STRING_SCHEMA)
+    ch_imu = channel("/imu", IMU_SCHEMA) if has_imu else None
 
-            dumps = json.JSONEncoder(separators=_SEP).encode
-            seq = 0
+    dumps = json.JSONEncoder(separators=_SEP).encode
+    seq = 0
 
-            def emit(ch: int, t: int, msg: dict[str, Any]) -> None:
-                nonlocal seq
-                writer.add_message(channel_id=ch, log_time=t, data=dumps(msg).encode(),
-                                   publish_time=t, sequence=seq)
-                seq += 1
+    def emit(ch: int, t: int, msg: dict[str, Any]) -> None:
+        nonlocal seq
+        writer.add_message(channel_id=ch, log_time=t, data=dumps(msg).encode(),
+                           publish_time=t, sequence=seq)
+        seq += 1
 
-            if t_ns:
-                emit(ch_urdf, t_ns[0], {"data": urdf_text})
-            for j, t in enumerate(t_ns):
-                stamp = {"sec": t // 1_000_000_000, "nsec": t % 1_000_000_000}
-                if tf_ok[j]:
-                    pos_j, quat_j = link_pos_l[j], link_quat_l[j]
-                    transforms = []
-                    for i, name in enumerate(links):
-                        p, q = pos_j[i], quat_j[i]
-                        transforms.append({
-                            "timestamp": stamp, "parent_frame_id": "world",
-                            "child_frame_id": name,
-                            "translation": {"x": p[0], "y": p[1], "z": p[2]},
-                            "rotation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]},
-                        })
-                    emit(ch_tf, t, {"transforms": transforms})
-                c = com_l[j]
-                emit(ch_com, t, {
-                    "timestamp": stamp, "frame_id": "world",
-                    "pose": {"position": {"x": c[0], "y": c[1], "z": c[2]},
-                             "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+    if t_ns:
+        emit(ch_urdf, t_ns[0], {"data": urdf_text})
+    for j, t in enumerate(t_ns):
+        stamp = {"sec": t // 1_000_000_000, "nsec": t % 1_000_000_000}
+        if tf_ok[j]:
+            pos_j, quat_j = link_pos_l[j], link_quat_l[j]
+            transforms = []
+            for i, name in enumerate(links):
+                p, q = pos_j[i], quat_j[i]
+                transforms.append({
+                    "timestamp": stamp, "parent_frame_id": "world",
+                    "child_frame_id": name,
+                    "translation": {"x": p[0], "y": p[1], "z": p[2]},
+                    "rotation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]},
                 })
-                e = energy_l[j]
-                emit(ch_energy, t, {"timestamp": stamp, "ke_com_J": e[0], "ke_full_J": e[1],
-                                    "pe_J": e[2]})
-                emit(ch_contacts, t, {
-                    "timestamp": stamp, "total_N": total_l[j], "push_N": push_l[j],
-                    "forces_N": dict(zip(links, force_l[j], strict=True)),
-                })
-                if ch_imu is not None:
-                    emit(ch_imu, t, {"timestamp": stamp, "specific_force_B": imu_f_l[j],
-                                     "specific_force_norm": imu_norm_l[j],
-                                     "acc_W": imu_acc_l[j], "tilt_deg": imu_tilt_l[j]})
+            emit(ch_tf, t, {"transforms": transforms})
+        c = com_l[j]
+        emit(ch_com, t, {
+            "timestamp": stamp, "frame_id": "world",
+            "pose": {"position": {"x": c[0], "y": c[1], "z": c[2]},
+                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+        })
+        e = energy_l[j]
+        emit(ch_energy, t, {"timestamp": stamp, "ke_com_J": e[0], "ke_full_J": e[1],
+                            "pe_J": e[2]})
+        emit(ch_contacts, t, {
+            "timestamp": stamp, "total_N": total_l[j], "push_N": push_l[j],
+            "forces_N": dict(zip(links, force_l[j], strict=True)),
+        })
+        if ch_imu is not None:
+            emit(ch_imu, t, {"timestamp": stamp, "specific_force_B": imu_f_l[j],
+                             "specific_force_norm": imu_norm_l[j],
+                             "acc_W": imu_acc_l[j], "tilt_deg": imu_tilt_l[j]})
 
-            t0 = t_ns[0] if t_ns else 0
-            writer.add_attachment(create_time=time.time_ns(), log_time=t0, name="robot.urdf",
-                                  media_type="application/xml", data=urdf_text.encode())
-            writer.add_metadata("episode", {str(k): _stringify(v) for k, v in rec.meta.items()})
-            writer.add_metadata("robot", {
-                "link_names": json.dumps(links),
-                "joint_names": json.dumps(list(rec.joint_names)),
-                "timestep_s": repr(float(rec.timestep_s)),
-                "mass_kg": repr(float(rec.mass_kg)),
-                "frame_period_s": repr(float(frame_period_s)),
-            })
-            writer.finish()
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    t0 = t_ns[0] if t_ns else 0
+    writer.add_attachment(create_time=time.time_ns(), log_time=t0, name="robot.urdf",
+                          media_type="application/xml", data=urdf_text.encode())
+    writer.add_metadata("episode", {str(k): _stringify(v) for k, v in rec.meta.items()})
+    writer.add_metadata("robot", {
+        "link_names": json.dumps(links),
+        "joint_names": json.dumps(list(rec.joint_names)),
+        "timestep_s": repr(float(rec.timestep_s)),
+        "mass_kg": repr(float(rec.mass_kg)),
+        "frame_period_s": repr(float(frame_period_s)),
+    })
+    writer.finish()
+    return stream.getvalue()
 
 
 def read_mcap(path: str | Path) -> dict[str, Any]:

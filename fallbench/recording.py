@@ -16,6 +16,7 @@ state by :mod:`fallbench.kinematics`, so they mean the same on every engine.
 
 from __future__ import annotations
 
+import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -114,8 +115,9 @@ class EpisodeRecord:
         self.__dict__.update(state)
 
     # Storage ---------------------------------------------------------------------
-    def save(self, path: str | Path) -> None:
-        """Write a compressed ``.npz`` (float32 for the bulky arrays)."""
+    def npz_bytes(self) -> bytes:
+        """The compressed ``.npz`` form (float32 for the bulky arrays), as bytes: a worker
+        can serialise an episode and leave only the writing to the driver."""
         self.truncate()
         header = {
             "link_names": self.link_names,
@@ -128,9 +130,15 @@ class EpisodeRecord:
         for key, value in self.arrays.items():
             bulky = value.ndim >= 2 and key not in ("base_pos_W", "base_quat_xyzw")
             out[key] = value.astype(np.float32) if bulky else value
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, header=np.array(json.dumps(header)), **out)
+        return buffer.getvalue()
+
+    def save(self, path: str | Path) -> None:
+        """Write :meth:`npz_bytes` to ``path`` (atomically: tmp file, then rename)."""
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez_compressed(tmp, header=np.array(json.dumps(header)), **out)
+        tmp.write_bytes(self.npz_bytes())
         tmp.replace(path)
 
     @classmethod

@@ -36,9 +36,27 @@ PACKAGES = ("fallbench", "numpy", "pin", "pydantic", "mujoco", "pybullet", "dart
 
 
 def atomic_write_text(path: Path, text: str) -> None:
+    atomic_write_bytes(path, text.encode())
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
+    tmp.write_bytes(data)
     os.replace(tmp, path)
+
+
+def episode_files(result, urdf_path: Path | None, mcap: bool = True) -> dict[str, bytes]:
+    """An episode's data files (suffix -> bytes): the ``.npz`` record and, with ``mcap``,
+    the ``.mcap`` recording. Workers call this so that the driver only writes bytes."""
+    rec = result.record
+    if rec is None or not rec.n:
+        return {}
+    files = {".npz": rec.npz_bytes()}
+    if mcap and "link_pos_W" in rec and urdf_path is not None:
+        from fallbench.mcap_io import episode_mcap_bytes
+
+        files[".mcap"] = episode_mcap_bytes(rec, urdf_path)
+    return files
 
 
 def package_versions() -> dict[str, str]:
@@ -139,13 +157,13 @@ class ResultsDir:
 
     def write_episode(self, result: EpisodeResult, *, urdf_path: Path | None,
                       mcap: bool = True) -> None:
+        """Write an episode's files (serialised by the worker when ``result.files`` is
+        set, else here), then its ``.json``: an episode is done once that exists."""
         spec = result.spec
-        if result.record is not None and result.record.n:
-            result.record.save(self.path(spec, ".npz"))
-            if mcap and "link_pos_W" in result.record:
-                from fallbench.mcap_io import write_episode_mcap
-
-                write_episode_mcap(self.path(spec, ".mcap"), result.record, urdf_path)
+        files = result.files if result.files is not None else episode_files(
+            result, urdf_path, mcap)
+        for suffix, data in files.items():
+            atomic_write_bytes(self.path(spec, suffix), data)
         payload = {
             "row": result.row,
             "per_link": [dataclasses.asdict(x) for x in result.per_link],

@@ -52,6 +52,9 @@ class EpisodeResult:
     row: dict
     record: EpisodeRecord | None = None
     per_link: list = field(default_factory=list)
+    #: the episode's data files as bytes (suffix -> bytes), when a worker serialised
+    #: them (:func:`fallbench.tasks.run_episode_files`); the record is then dropped
+    files: dict[str, bytes] | None = None
 
 
 class EpisodeRunner:

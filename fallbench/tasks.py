@@ -29,6 +29,21 @@ def run_episode(args):
     return runner_for(scenario).run(spec)
 
 
+def run_episode_files(args):
+    """``(scenario, episode spec)`` -> :class:`~fallbench.runner.EpisodeResult` with its
+    ``.npz`` and ``.mcap`` files serialised here, in the worker, and no record: the
+    driver only writes bytes (compressing and encoding cost about as much as the
+    episode itself, and would make the driver the bottleneck of a parallel sweep)."""
+    from fallbench.results import episode_files
+
+    scenario, spec = args
+    runner = runner_for(scenario)
+    result = runner.run(spec)
+    result.files = episode_files(result, runner.robot.urdf_path, scenario.mcap)
+    result.record = None
+    return result
+
+
 def run_trial(args) -> dict:
     """``(scenario, learning spec, job, params)`` -> the trial's cost, its parts, metrics."""
     from fallbench.learning import trial_cost
