@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import orjson
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
@@ -243,12 +244,11 @@ def episode_mcap_bytes(rec: EpisodeRecord, urdf_path: str | Path, *,
     ch_urdf = channel("/robot_description", STRING_SCHEMA)
     ch_imu = channel("/imu", IMU_SCHEMA) if has_imu else None
 
-    dumps = json.JSONEncoder(separators=_SEP).encode
     seq = 0
 
     def emit(ch: int, t: int, msg: dict[str, Any]) -> None:
         nonlocal seq
-        writer.add_message(channel_id=ch, log_time=t, data=dumps(msg).encode(),
+        writer.add_message(channel_id=ch, log_time=t, data=orjson.dumps(msg),
                            publish_time=t, sequence=seq)
         seq += 1
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import io
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -126,12 +127,24 @@ class EpisodeRecord:
             "mass_kg": self.mass_kg,
             "meta": self.meta,
         }
-        out = {}
+        out = {"header": np.array(json.dumps(header))}
         for key, value in self.arrays.items():
             bulky = value.ndim >= 2 and key not in ("base_pos_W", "base_quat_xyzw")
             out[key] = value.astype(np.float32) if bulky else value
+        # An .npz is a zip of .npy files. The state arrays hardly compress (to ~88 %) and
+        # deflating them was most of the time, so only the mostly-NaN or zero arrays
+        # (contacts, link poses at 100 Hz) are deflated: 11 ms instead of 52 ms for a
+        # 3.5 s episode, 10 % larger. A fixed timestamp makes the bytes reproducible.
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, header=np.array(json.dumps(header)), **out)
+        with zipfile.ZipFile(buffer, "w", allowZip64=True) as archive:
+            for key, value in out.items():
+                npy = io.BytesIO()
+                np.lib.format.write_array(npy, np.asanyarray(value), allow_pickle=False)
+                entry = zipfile.ZipInfo(f"{key}.npy", date_time=_ZIP_TIME)
+                sparse = value.dtype.kind == "f" and _mostly_empty(value)
+                archive.writestr(entry, npy.getvalue(), compresslevel=1 if sparse else None,
+                                 compress_type=zipfile.ZIP_DEFLATED if sparse
+                                 else zipfile.ZIP_STORED)
         return buffer.getvalue()
 
     def save(self, path: str | Path) -> None:
@@ -152,6 +165,12 @@ class EpisodeRecord:
 
 
 _PACK_MIN_SIZE = 4096  # elements; smaller arrays travel as they are
+_ZIP_TIME = (1980, 1, 1, 0, 0, 0)  # the zip format's earliest date
+
+
+def _mostly_empty(a: np.ndarray) -> bool:
+    """More than half of the values are NaN or exactly zero."""
+    return a.size > 0 and int(np.count_nonzero(np.isnan(a) | (a == 0))) > a.size // 2
 
 
 def _pack(a: np.ndarray):
