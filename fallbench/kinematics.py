@@ -96,12 +96,14 @@ class Kinematics:
         q[2] = self.standing_base_height()
         return q
 
-    def derive(self, rec, pose_period_s: float = POSE_PERIOD_S) -> None:
+    def derive(self, rec, pose_period_s: float = POSE_PERIOD_S, *,
+               link_poses: bool = True) -> None:
         """Fill the derived arrays of an :class:`~fallbench.recording.EpisodeRecord`.
 
         CoM, energies and the IMU link's velocity and orientation are computed at every
         step; link poses (for recordings and pictures) at the rows
-        ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere.
+        ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere, and nowhere with
+        ``link_poses=False`` (a quarter of the time; no metric reads them).
         """
         n, nl = rec.n, len(rec.link_names)
         model, data = self.model, self.data
@@ -123,7 +125,7 @@ class Kinematics:
             ke_full[k] = pin.computeKineticEnergy(model, data)
             imu_rot[k] = pin.updateFramePlacement(model, data, imu_fid).rotation
             imu_vel[k] = pin.getFrameVelocity(model, data, imu_fid, world_aligned).linear
-        rows = frame_indices(rec.time_s, pose_period_s)
+        rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
         link_pos = np.full((n, nl, 3), np.nan)
         rot = np.empty((len(rows), nl, 3, 3))
         for j, k in enumerate(rows):
@@ -133,8 +135,9 @@ class Kinematics:
                 link_pos[k, i] = placement.translation
                 rot[j, i] = placement.rotation
         link_quat = np.full((n, nl, 4), np.nan)
-        link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
-            len(rows), nl, 4)
+        if len(rows):
+            link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
+                len(rows), nl, 4)
         if n:  # the IMU link's orientation at every step (the lean, the IMU frame)
             link_quat[:, imu] = Rotation.from_matrix(imu_rot).as_quat()
         link_vel = np.full((n, nl, 3), np.nan)

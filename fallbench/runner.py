@@ -81,7 +81,10 @@ class EpisodeRunner:
     def controller(self, spec) -> Controller:
         return self.pm.controller(spec.name)(self.robot, spec.params)
 
-    def run(self, spec: EpisodeSpec) -> EpisodeResult:
+    def run(self, spec: EpisodeSpec, *, link_poses: bool = True) -> EpisodeResult:
+        """Simulate one episode and compute its metrics. ``link_poses=False`` skips the
+        100 Hz link poses (for recordings and pictures; no metric uses them), which a
+        learning trial does not need."""
         wall0 = time.perf_counter()
         row = {
             "episode_id": spec.episode_id, "simulator": spec.simulator, "robot": self.robot.name,
@@ -99,7 +102,7 @@ class EpisodeRunner:
         per_link = []
         push_start_s = record.meta["push_start_s"] if record is not None else 0.0
         if record is not None and record.n > 1 and record.time_s[-1] > push_start_s:
-            self.kin.derive(record)
+            self.kin.derive(record, link_poses=link_poses)
             derive_imu(record, self.robot)
             metrics = episode_metrics(record, self.robot, self.kin)
             per_link = metrics.pop("per_link")

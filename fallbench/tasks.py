@@ -54,7 +54,7 @@ def run_trial(args) -> dict:
     ctrl = ControllerSpec(name=spec.controller, params={
         **spec.controller_params, "parameters": "initial", **params})
     ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg, scenario.timesteps_s[0])
-    result = runner.run(ep)
+    result = runner.run(ep, link_poses=False)  # no recording: no link poses
     cost, parts = trial_cost(result.row, result.per_link, runner.robot, spec.cost)
     info = json.loads(result.row["controller_info"] or "{}")
     keep = ("status", "peak_force_N", "peak_force_10ms_N", "impulse_Ns",

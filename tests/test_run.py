@@ -140,3 +140,28 @@ def test_schema_and_validate(tmp_path, capsys):
     assert "push" in schema["properties"]
     assert main(["validate", str(write_scenario(tmp_path))]) == 0
     assert "ok (2 episodes" in capsys.readouterr().out
+
+
+def test_an_episode_without_link_poses_has_the_same_metrics():
+    """Learning trials skip the 100 Hz link poses; no summary value may depend on them."""
+    import math
+
+    import numpy as np
+
+    from fallbench.runner import EpisodeRunner
+    from fallbench.scenario import Scenario
+
+    sc = Scenario.model_validate(dict(
+        name="poses", robot="fullsize", simulators=["mujoco"], controllers=["tripod"],
+        timestep_s=0.002, settle_s=0.2, duration_s=2.0, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[300], angles_deg=[20])))
+    runner = EpisodeRunner(sc)
+    spec = sc.episodes()[0]
+    full, lean = runner.run(spec), runner.run(spec, link_poses=False)
+    assert full.status == lean.status == "ok"
+    assert not math.isnan(full.record["link_pos_W"][0, 0, 0])
+    assert np.isnan(lean.record["link_pos_W"]).all()
+    for key, value in full.row.items():
+        other = lean.row[key]
+        if key != "wall_s":
+            assert value == other or (value != value and other != other), key  # NaN == NaN
