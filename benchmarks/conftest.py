@@ -2,6 +2,40 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+
+def _scaling_figure(sweeps: dict[int, float], plain: dict | None, folder: Path) -> Path:
+    """Bars of the 2-worker speed-up over 1 worker, beside the machine's own 2-process
+    speed-up and the ideal 2x."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = ["fallbench run,\n2 workers vs 1\n(episodes + files)"]
+    values = [sweeps[1] / sweeps[2]]
+    if plain:
+        labels.append("2 plain processes\nvs 1 (episodes only,\nno executor)")
+        values.append(plain["speedup"])
+    fig, ax = plt.subplots(figsize=(5.0, 3.4), dpi=120)
+    bars = ax.bar(labels, values, color=["tab:blue", "tab:gray"][: len(values)], width=0.5)
+    ax.axhline(2.0, color="k", ls="--", lw=1, label="ideal on 2 cores")
+    ax.axhline(1.8, color="tab:red", ls=":", lw=1, label="aim (1.8x)")
+    for bar, value in zip(bars, values, strict=True):
+        ax.text(bar.get_x() + bar.get_width() / 2, value - 0.2, f"{value:.2f}x", ha="center",
+                color="white", fontweight="bold")
+    ax.set_ylim(0, 2.4)
+    ax.set_ylabel("speed-up")
+    ax.set_title("21-push sweep, 42 episodes (MuJoCo)", fontsize=10)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "scaling.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     session = getattr(config, "_benchmarksession", None)
@@ -42,12 +76,15 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         tr.write_sep("-", "scaling: 21-push sweep (42 episodes), warm local executor")
         tr.write_line(f"1 worker {sweeps[1]:.2f} s, 2 workers {sweeps[2]:.2f} s: speed-up "
                       f"{sweeps[1] / sweeps[2]:.2f}x (episodes, .npz, .mcap and summary)")
-    for b in session.benchmarks:
-        if b.group == "sweep-plain-processes" and "speedup" in b.extra_info:
-            i = b.extra_info
-            tr.write_line(f"the machine alone: the 42 episodes in 1 process {i['one_process_s']}"
-                          f" s, split over 2 independent processes {i['two_processes_s']} s: "
-                          f"{i['speedup']:.2f}x")
+    plain = next((b.extra_info for b in session.benchmarks
+                  if b.group == "sweep-plain-processes" and "speedup" in b.extra_info), None)
+    if plain:
+        tr.write_line(f"the machine alone: the 42 episodes in 1 process {plain['one_process_s']}"
+                      f" s, split over 2 independent processes {plain['two_processes_s']} s: "
+                      f"{plain['speedup']:.2f}x")
+    if 1 in sweeps and 2 in sweeps:
+        path = _scaling_figure(sweeps, plain, Path(config.rootpath) / "results" / "benchmarks")
+        tr.write_line(f"scaling figure: {path}")
     for b in session.benchmarks:
         if b.group == "memory" and "peak_rss_MB" in b.extra_info:
             tr.write_sep("-", "memory")
