@@ -14,6 +14,10 @@ The cost of a trial (the paper's eq. (3)-(4), with the impact links of
     cost = alpha F_foot + beta F_hand + other_weight F_other + Gamma [final CoM height < Z_thresh]
            + ke_weight max KE
 
+With ``body_contact_penalty`` (off by default), Gamma is also added when the trunk,
+pelvis or head touches the ground: the other half of the tripod check, for robots whose
+impact forces are small beside Gamma's job of ruling such landings out.
+
 ``F_foot`` is the largest impact force on either foot (the swing foot's landing, or the
 stance foot's if it lifts and lands again), ``F_hand`` on either hand and ``F_other``
 on any other link (knees, forearms, trunk, ...): landing on the forearms or the knees
@@ -59,6 +63,8 @@ class CostSpec(BaseModel):
     peak: Literal["10ms", "raw"] = Field("10ms", description="windowed (10 ms) or raw peak")
     penalty_N: float = Field(5000.0, ge=0, description="Gamma: added if the CoM drops too low")
     com_threshold_m: float = Field(0.35, description="Z_thresh on the final CoM height")
+    body_contact_penalty: bool = Field(
+        False, description="add Gamma also when the trunk, pelvis or head touches the ground")
     ke_weight_N_per_J: float = Field(
         0.0, ge=0, description="weight of the peak kinetic energy (0: the paper's cost)")
     diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
@@ -88,13 +94,15 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec) -> tuple[float,
     hands = {robot.link("left_hand"), robot.link("right_hand")}
     parts = {"foot_N": 0.0, "hand_N": 0.0, "other_N": 0.0}
     other_links = []
+    body = {robot.link(role) for role in ("trunk", "pelvis", "head")}
     for imp in per_link:
         key = "foot_N" if imp.link in feet else "hand_N" if imp.link in hands else "other_N"
         parts[key] = max(parts[key], float(getattr(imp, attr)))
         if key == "other_N":
             other_links.append(imp.link)
     low = float(row["final_com_height_m"]) < cost.com_threshold_m
-    parts["penalty_N"] = cost.penalty_N if low else 0.0
+    touched = cost.body_contact_penalty and bool(body & set(other_links))
+    parts["penalty_N"] = cost.penalty_N if low or touched else 0.0
     parts["other_links"] = ";".join(other_links)
     parts["ke_N"] = cost.ke_weight_N_per_J * float(row.get("max_kinetic_energy_J") or 0.0)
     total = (cost.alpha * parts["foot_N"] + cost.beta * parts["hand_N"]
@@ -145,11 +153,28 @@ def _read_checkpoint(path: Path, header: dict) -> list[dict]:
             f.truncate(good_bytes)
     if not records:
         return []
-    if records[0].get("header") != header:
+    if not _same_header(records[0].get("header"), header):
         raise InputError.at(str(path), "header", (
             "this checkpoint was written for other learning settings; delete it or run "
             "`fallbench learn --restart`"))
     return records[1:]
+
+
+def _same_header(old, new: dict) -> bool:
+    """The checkpoint's settings are the run's. The learning settings are compared as
+    validated specs, so a checkpoint written before a setting existed still matches
+    when the run leaves that setting at its default."""
+    if not isinstance(old, dict):
+        return False
+    old, new = dict(old), dict(new)
+    old_learning, new_learning = old.pop("learning", None), new.pop("learning", None)
+    if old != new or not isinstance(old_learning, dict):
+        return False
+    try:
+        spec = LearningSpec.model_validate(old_learning)
+    except ValueError:
+        return False
+    return spec.model_dump(mode="json", exclude={"trials"}) == new_learning
 
 
 def _append(f, record: dict) -> None:

@@ -5,7 +5,7 @@
 # full-size robot. Without fall control, NAO does not fall from the three weakest
 # sideways pushes (22.67 N at 20 and 30 deg, 24.56 N at 30 deg) and falls slowly (over
 # 1-2 s) from the other weak ones: NAO's feet are larger for its height.
-#   fallbench learn scenarios/nao_push_sweep.yaml --workers 1 --merge
+#   fallbench learn scenarios/nao_push_sweep.yaml --merge
 #   fallbench run scenarios/nao_push_sweep.yaml      # table1_<engine>.md, nao.md
 name: nao_push_sweep
 description: Paper's 21 training pushes scaled to NAO's mass; none, initial and learned tripod
@@ -35,7 +35,10 @@ learning:
     other_weight: 1.0
     peak: 10ms
     penalty_N: 500.0      # Gamma, scaled to NAO's impact forces (a tenth of fullsize's)
-    com_threshold_m: 0.13 # half of NAO's standing CoM height (0.266 m)
+    com_threshold_m: 0.133 # half of NAO's standing CoM height (0.266 m), the tripod check
+    # Gamma also for a trunk, pelvis or head contact: NAO's head hits at 40-100 N, too
+    # little beside its hand forces to rule such a landing out by force alone.
+    body_contact_penalty: true
   scales:                 # normalisation of the learned parameters, for NAO's size
     step_x_m: 0.02
     step_y_m: 0.02

@@ -45,6 +45,18 @@ def test_cost_adds_foot_hand_other_links_and_the_penalty():
     assert trial_cost({"status": "diverged"}, [], ROBOT, spec)[0] == spec.diverged_cost_N
 
 
+def test_body_contact_penalty_adds_gamma_for_a_head_landing_above_the_threshold():
+    spec = CostSpec(penalty_N=500.0, com_threshold_m=0.13)
+    per_link = [impact("r_foot", 200.0), impact("l_hand", 150.0), impact("head", 40.0)]
+    row = {"status": "ok", "final_com_height_m": 0.15}  # high enough, but the head hit
+    assert trial_cost(row, per_link, ROBOT, spec)[1]["penalty_N"] == 0.0  # off by default
+    on = spec.model_copy(update={"body_contact_penalty": True})
+    cost, parts = trial_cost(row, per_link, ROBOT, on)
+    assert parts["penalty_N"] == 500.0 and cost == pytest.approx(200 + 150 + 40 + 500)
+    knee = [impact("r_foot", 200.0), impact("l_knee", 90.0)]  # not trunk, pelvis, head
+    assert trial_cost(row, knee, ROBOT, on)[1]["penalty_N"] == 0.0
+
+
 # Learners ------------------------------------------------------------------------------
 def quadratic(x):
     return float(1.0 + np.sum((np.asarray(x) - 1.5) ** 2))
@@ -287,6 +299,28 @@ def test_a_checkpoint_from_other_settings_is_refused(tmp_path):
 
     with pytest.raises(InputError, match="other learning settings"):
         JobState(sc, LearningSpec(learner="cma"), Job("mujoco", 280.0, 0.0), path)
+
+
+def test_a_checkpoint_from_before_a_new_setting_still_resumes(tmp_path):
+    """A header written without a setting that has since been added (at its default)
+    is the same settings; the same setting changed is not."""
+    import json
+
+    from fallbench.errors import InputError
+    from fallbench.learning import Job, JobState, LearningSpec
+    from fallbench.scenario import Scenario
+
+    sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
+    path = tmp_path / "ck.jsonl"
+    JobState(sc, LearningSpec(learner="pg"), Job("mujoco", 280.0, 0.0), path).close()
+    lines = path.read_text().splitlines()
+    header = json.loads(lines[0])
+    del header["header"]["learning"]["cost"]["body_contact_penalty"]  # an older checkpoint
+    path.write_text("\n".join([json.dumps(header), *lines[1:]]) + "\n")
+    JobState(sc, LearningSpec(learner="pg"), Job("mujoco", 280.0, 0.0), path).close()
+    changed = LearningSpec(learner="pg", cost={"body_contact_penalty": True})
+    with pytest.raises(InputError, match="other learning settings"):
+        JobState(sc, changed, Job("mujoco", 280.0, 0.0), path)
 
 
 def yaml_of(text: str) -> dict:
