@@ -65,7 +65,10 @@ def _write_tables(folder: Path, rows: list[dict], spec) -> list[Path]:
         f"({cost.peak} peak)"
         + (f" + {cost.ke_weight_N_per_J:g} N/J x peak KE" if cost.ke_weight_N_per_J else "")
         + f" + Gamma = {cost.penalty_N:g} N if the final CoM height < "
-        f"{cost.com_threshold_m:g} m. Learner settings: `{json.dumps(spec.learner_params)}`.",
+        f"{cost.com_threshold_m:g} m"
+        + (" or the trunk, pelvis or head touches the ground" if cost.body_contact_penalty
+           else "")
+        + f". Learner settings: `{json.dumps(spec.learner_params)}`.",
         "",
         "| engine | push N | deg | cost initial N | cost learned N | ratio | best trial "
         "| trials to 5% | 10ms peak initial N | 10ms peak learned N | final CoM m |",
