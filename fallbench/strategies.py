@@ -13,16 +13,45 @@ import csv
 import math
 import statistics
 from collections import defaultdict
+from functools import cache
 from pathlib import Path
 
 from fallbench.results import row_float
 
-TRUNK_LINKS = ("torso", "pelvis", "head")
+#: The full-size robot's link for each role, used when a row's robot cannot be loaded.
+DEFAULT_LINKS = {"trunk": "torso", "pelvis": "pelvis", "head": "head",
+                 "left_foot": "l_foot", "right_foot": "r_foot", "left_hand": "l_hand",
+                 "right_hand": "r_hand", "left_knee": "l_shank", "right_knee": "r_shank"}
 
 
-def tripod_order_ok(order: str, swing_foot: str = "r_foot",
-                    hands=("l_hand", "r_hand"), trunk=TRUNK_LINKS) -> bool:
-    """Swing foot, then the hands, before any trunk, pelvis or head contact."""
+@cache
+def robot_links(robot_name: str | None) -> dict[str, str]:
+    """Role -> link name of the robot a summary row names (its plugin's ``robot.yaml``
+    roles), so that the contact checks work for any robot; :data:`DEFAULT_LINKS` if the
+    robot is not installed here."""
+    from fallbench.errors import InputError
+    from fallbench.plugins import get_plugin_manager
+
+    if not robot_name:
+        return dict(DEFAULT_LINKS)
+    try:
+        robot = get_plugin_manager().robot(robot_name)()
+    except InputError:
+        return dict(DEFAULT_LINKS)
+    return {role: robot.link(role) for role in DEFAULT_LINKS}
+
+
+def trunk_links(robot_name: str | None = None) -> set[str]:
+    """The trunk, pelvis and head links: a real tripod touches none of them."""
+    links = robot_links(robot_name)
+    return {links["trunk"], links["pelvis"], links["head"]}
+
+
+def tripod_order_ok(order: str, robot_name: str | None = None) -> bool:
+    """Swing (right) foot, then the hands, before any trunk, pelvis or head contact."""
+    roles = robot_links(robot_name)
+    swing_foot, hands = roles["right_foot"], (roles["left_hand"], roles["right_hand"])
+    trunk = trunk_links(robot_name)
     links = order.split(";") if order else []
     if swing_foot not in links:
         return False
@@ -32,8 +61,9 @@ def tripod_order_ok(order: str, swing_foot: str = "r_foot",
         not trunk_idx or trunk_idx[0] > max(hand_idx))
 
 
-def knee_order_ok(first_contact_body: str, knees=("l_shank", "r_shank")) -> bool:
-    return first_contact_body in knees
+def knee_order_ok(first_contact_body: str, robot_name: str | None = None) -> bool:
+    roles = robot_links(robot_name)
+    return first_contact_body in (roles["left_knee"], roles["right_knee"])
 
 
 def _ratio(a: float, b: float) -> float:
@@ -75,8 +105,10 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                     if r is None or n is None:
                         continue
                     ratio = _ratio(_f(r, "peak_force_10ms_N"), _f(n, "peak_force_10ms_N"))
-                    ok = (tripod_order_ok(r["contact_order"]) if c == "tripod" else
-                          knee_order_ok(r["first_contact_body"]) if c == "knee" else True)
+                    robot = r.get("robot")
+                    ok = (tripod_order_ok(r["contact_order"], robot) if c == "tripod" else
+                          knee_order_ok(r["first_contact_body"], robot) if c == "knee"
+                          else True)
                     ratios.append(ratio)
                     oks.append(ok)
                     finals.append(_f(r, "final_com_height_m"))

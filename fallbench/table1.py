@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from fallbench.results import row_float
-from fallbench.strategies import TRUNK_LINKS
+from fallbench.strategies import trunk_links
 
 TRIPOD_COM_M = 0.35  # m, half of the full-size robot's standing CoM height
 LEARNED, INITIAL, NONE = "tripod", "tripod_initial", "none"
@@ -62,7 +62,8 @@ def is_tripod(row: dict) -> bool:
     """No trunk, pelvis or head contact, and the CoM ends at least :func:`tripod_com_m`
     high."""
     links = set((row.get("contact_order") or "").split(";"))
-    return not (links & set(TRUNK_LINKS)) and _f(row, "final_com_height_m") >= tripod_com_m(row)
+    touched = links & trunk_links(row.get("robot"))
+    return not touched and _f(row, "final_com_height_m") >= tripod_com_m(row)
 
 
 def _index(rows: list[dict]) -> dict:

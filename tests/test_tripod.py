@@ -72,3 +72,34 @@ def test_initial_step_is_the_midpoint_of_right_foot_and_gfpe():
     assert info["step_clipped"] is False
     assert info["step_x_m"] == pytest.approx(0.5 * (0.0 + info["gfpe_x_m"]), abs=1e-9)
     assert info["step_y_m"] == pytest.approx(0.5 * (-0.085 + info["gfpe_y_m"]), abs=1e-9)
+
+
+def test_contact_checks_use_the_robots_own_link_names(monkeypatch):
+    """A third-party robot names its links as it likes; its roles say which is which."""
+    import fallbench.plugins as plugins
+    from fallbench.strategies import robot_links
+    from fallbench.table1 import is_tripod
+
+    names = {"trunk": "Chest", "pelvis": "Hips", "head": "Skull", "left_foot": "LFoot",
+             "right_foot": "RFoot", "left_hand": "LHand", "right_hand": "RHand",
+             "left_knee": "LShin", "right_knee": "RShin"}
+
+    class Renamed:
+        def link(self, role):
+            return names[role]
+
+    class Manager:
+        def robot(self, name):
+            return Renamed
+
+    monkeypatch.setattr(plugins, "get_plugin_manager", Manager)
+    robot_links.cache_clear()
+    try:
+        assert tripod_order_ok("LFoot;RFoot;LHand;RHand", "renamed")
+        assert not tripod_order_ok("RFoot;LHand;Skull;RHand", "renamed")
+        row = {"robot": "renamed", "contact_order": "RFoot;LHand;RHand;Chest",
+               "final_com_height_m": 0.5, "initial_com_height_m": 0.8}
+        assert not is_tripod(row)
+        assert is_tripod({**row, "contact_order": "RFoot;LHand;RHand"})
+    finally:
+        robot_links.cache_clear()
