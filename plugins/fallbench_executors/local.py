@@ -34,6 +34,7 @@ def _serve(conn) -> None:
     reserve task) never block on a worker busy sending its own result back.
     """
     inbox: queue.SimpleQueue = queue.SimpleQueue()
+    stopping = threading.Event()  # told to stop (or the driver is gone): skip the reserve
 
     def read() -> None:
         while True:
@@ -41,12 +42,14 @@ def _serve(conn) -> None:
                 message = conn.recv()
             except (EOFError, OSError):
                 message = None
+            if message is None:
+                stopping.set()
             inbox.put(message)
             if message is None:
                 return
 
     threading.Thread(target=read, daemon=True).start()
-    while (message := inbox.get()) is not None:
+    while (message := inbox.get()) is not None and not stopping.is_set():
         ticket, fn, arg = message
         try:
             reply = (ticket, True, fn(arg))
