@@ -39,7 +39,12 @@ def run_episode_files(args):
     scenario, spec = args
     runner = runner_for(scenario)
     result = runner.run(spec)
-    result.files = episode_files(result, runner.robot.urdf_path, scenario.mcap)
+    try:
+        result.files = episode_files(result, runner.robot.urdf_path, scenario.mcap)
+    except Exception as exc:  # noqa: BLE001 - the metrics are computed: keep them
+        result.files = {}
+        note = f"files not written: {type(exc).__name__}: {exc}"
+        result.row["error"] = "; ".join(x for x in (result.row.get("error"), note) if x)
     result.record = None
     return result
 

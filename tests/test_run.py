@@ -165,3 +165,25 @@ def test_an_episode_without_link_poses_has_the_same_metrics():
         other = lean.row[key]
         if key != "wall_s":
             assert value == other or (value != value and other != other), key  # NaN == NaN
+
+
+def test_an_episode_whose_files_cannot_be_made_keeps_its_metrics(monkeypatch):
+    """Serialising the .npz/.mcap happens in the worker, after the metrics: if it
+    fails, the summary row comes back with the reason, not a lost episode."""
+    import fallbench.results as results
+    from fallbench.scenario import Scenario
+    from fallbench.tasks import run_episode_files
+
+    sc = Scenario.model_validate(dict(
+        name="files", robot="fullsize", simulators=["mujoco"], controllers=["none"],
+        timestep_s=0.002, settle_s=0.2, duration_s=1.5,
+        push=dict(duration_s=0.1, magnitudes_N=[300], angles_deg=[0])))
+
+    def broken(*args, **kwargs):
+        raise OSError("no space left on device")
+
+    monkeypatch.setattr(results, "episode_files", broken)
+    result = run_episode_files((sc, sc.episodes()[0]))
+    assert result.status == "ok" and result.files == {} and result.record is None
+    assert result.row["peak_force_10ms_N"] > 0
+    assert "files not written: OSError: no space left on device" in result.row["error"]
