@@ -101,20 +101,6 @@ class EpisodeRecord:
         for key in RAW_FIELDS:
             self.arrays[key] = self.arrays[key][: self.n]
 
-    # Transport -------------------------------------------------------------------
-    # Executors send records from worker to driver by pickling. Most derived link
-    # arrays are NaN (poses at 100 Hz, velocities of the IMU link only) and contact
-    # forces are mostly 0, so they travel as bit masks and their other values:
-    # 9.1 MB -> 2.5 MB for a 3.5 s full-size episode, restored bit for bit.
-    def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state["arrays"] = {k: _pack(v) for k, v in self.arrays.items()}
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        state["arrays"] = {k: _unpack(v) for k, v in state["arrays"].items()}
-        self.__dict__.update(state)
-
     # Storage ---------------------------------------------------------------------
     def npz_bytes(self) -> bytes:
         """The compressed ``.npz`` form (float32 for the bulky arrays), as bytes: a worker
@@ -164,36 +150,12 @@ class EpisodeRecord:
                    header["mass_kg"], header["meta"], arrays, n)
 
 
-_PACK_MIN_SIZE = 4096  # elements; smaller arrays travel as they are
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)  # the zip format's earliest date
 
 
 def _mostly_empty(a: np.ndarray) -> bool:
     """More than half of the values are NaN or exactly zero."""
     return a.size > 0 and int(np.count_nonzero(np.isnan(a) | (a == 0))) > a.size // 2
-
-
-def _pack(a: np.ndarray):
-    """A float64 array that is mostly NaN or +0.0 as (shape, masks, other values)."""
-    if a.dtype != np.float64 or a.size < _PACK_MIN_SIZE:
-        return a
-    nan = np.isnan(a)
-    other = ~nan & (a.view(np.uint64) != 0)  # -0.0 is kept as a value
-    if other.sum() > a.size // 2:
-        return a
-    return ("packed", a.shape, np.packbits(nan, axis=None), np.packbits(other, axis=None),
-            a[other])
-
-
-def _unpack(v) -> np.ndarray:
-    if not isinstance(v, tuple):
-        return v
-    _, shape, nan_bits, other_bits, values = v
-    size = int(np.prod(shape))
-    a = np.zeros(shape)
-    a[np.unpackbits(nan_bits, count=size).astype(bool).reshape(shape)] = np.nan
-    a[np.unpackbits(other_bits, count=size).astype(bool).reshape(shape)] = values
-    return a
 
 
 def frame_indices(time_s: np.ndarray, frame_period_s: float) -> np.ndarray:
