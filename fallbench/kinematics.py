@@ -116,15 +116,14 @@ class Kinematics:
         imu_vel = np.empty((n, 3))
         imu_rot = np.empty((n, 3, 3))
         world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        velocity_level = pin.KinematicLevel.VELOCITY
-        for k in range(n):
-            pin.forwardKinematics(model, data, Q[k], V[k])
-            pin.centerOfMass(model, data, velocity_level, False)
-            com[k] = data.com[0]
+        center_of_mass, kinetic_energy = pin.centerOfMass, pin.computeKineticEnergy
+        frame_placement, frame_velocity = pin.updateFramePlacement, pin.getFrameVelocity
+        for k in range(n):  # centerOfMass(q, v) runs the forward kinematics the rest reads
+            com[k] = center_of_mass(model, data, Q[k], V[k], False)
             com_vel[k] = data.vcom[0]
-            ke_full[k] = pin.computeKineticEnergy(model, data)
-            imu_rot[k] = pin.updateFramePlacement(model, data, imu_fid).rotation
-            imu_vel[k] = pin.getFrameVelocity(model, data, imu_fid, world_aligned).linear
+            ke_full[k] = kinetic_energy(model, data)
+            imu_rot[k] = frame_placement(model, data, imu_fid).rotation
+            imu_vel[k] = frame_velocity(model, data, imu_fid, world_aligned).linear
         rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
         link_pos = np.full((n, nl, 3), np.nan)
         rot = np.empty((len(rows), nl, 3, 3))
