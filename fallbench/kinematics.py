@@ -126,13 +126,13 @@ class Kinematics:
             imu_vel[k] = frame_velocity(model, data, imu_fid, world_aligned).linear
         rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
         link_pos = np.full((n, nl, 3), np.nan)
-        rot = np.empty((len(rows), nl, 3, 3))
+        T = np.empty((len(rows), nl, 4, 4))  # one homogeneous matrix per link and row
+        frames, oMf = self.frame_ids, data.oMf
         for j, k in enumerate(rows):
             pin.framesForwardKinematics(model, data, Q[k])
-            for i, fid in enumerate(self.frame_ids):
-                placement = data.oMf[fid]
-                link_pos[k, i] = placement.translation
-                rot[j, i] = placement.rotation
+            T[j] = [oMf[fid].homogeneous for fid in frames]
+        link_pos[rows] = T[:, :, :3, 3]
+        rot = T[:, :, :3, :3]
         link_quat = np.full((n, nl, 4), np.nan)
         if len(rows):
             link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
