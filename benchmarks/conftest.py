@@ -55,6 +55,12 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
             tr.write_line(f"{name:48s} engine {info['engine_steps_per_s']:7d} steps/s  "
                           f"fallbench {info['fallbench_steps_per_s']:7d} steps/s  "
                           f"ratio {info['ratio']:.2f}")
+    pairs = [(b.name, b.extra_info) for b in session.benchmarks if "bare_ms" in b.extra_info]
+    if pairs:
+        tr.write_sep("-", "fallbench loop vs a bare loop, alternating rounds (medians)")
+        for name, info in pairs:
+            tr.write_line(f"{name:48s} bare {info['bare_ms']:8.1f} ms  fallbench "
+                          f"{info['fallbench_ms']:8.1f} ms  speed {info['ratio']:.2f}x")
     tr.write_sep("-", "speed relative to the bare engine loop (median times, same run)")
     for group, medians in sorted(groups.items()):
         bare = next((t for name, t in medians.items() if "bare" in name), None)

@@ -15,6 +15,9 @@ function against the whole loop, for the same episode.
 
 from __future__ import annotations
 
+import statistics
+import time
+
 import numpy as np
 import pytest
 
@@ -106,21 +109,28 @@ ENGINES = [e for e in BARE if MANAGER.registry("simulator").get(e).available]
 
 
 @pytest.mark.parametrize("engine", ENGINES)
-def test_bare_loop(benchmark, engine):
+def test_loop_vs_bare_loop(benchmark, engine):
+    """Alternate the two loops, one pair per round, so that a slow spell of this noisy
+    machine hits both; report the median of each and their ratio."""
     benchmark.group = f"episode-{engine}"
     runner, spec, sim, command = _start(engine)
-    episode = BARE[engine](runner, spec, sim, command)
-    base_height_m = benchmark.pedantic(episode, rounds=3, warmup_rounds=1)
-    assert base_height_m < 0.3  # it fell, like the fallbench episode
+    bare = BARE[engine](runner, spec, sim, command)
+    times: dict[str, list[float]] = {"bare": [], "fallbench": []}
 
+    def pair():
+        t0 = time.perf_counter()
+        base_height_m = bare()
+        t1 = time.perf_counter()
+        record, status, _ = runner._simulate(sim, runner.controller(spec.controller), spec)
+        t2 = time.perf_counter()
+        assert base_height_m < 0.3  # the bare loop's robot fell too
+        assert status == "ok" and record.n == N_STEPS
+        times["bare"].append(t1 - t0)
+        times["fallbench"].append(t2 - t1)
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_fallbench_simulation_loop(benchmark, engine):
-    benchmark.group = f"episode-{engine}"
-    runner, spec, sim, _ = _start(engine)
-
-    def episode():
-        return runner._simulate(sim, runner.controller(spec.controller), spec)
-
-    record, status, _ = benchmark.pedantic(episode, rounds=3, warmup_rounds=1)
-    assert status == "ok" and record.n == N_STEPS
+    benchmark.pedantic(pair, rounds=5, warmup_rounds=1)
+    bare_s = statistics.median(times["bare"][1:])  # the warm-up round is the first
+    loop_s = statistics.median(times["fallbench"][1:])
+    benchmark.extra_info.update({"bare_ms": round(bare_s * 1e3, 1),
+                                 "fallbench_ms": round(loop_s * 1e3, 1),
+                                 "ratio": round(bare_s / loop_s, 3)})
