@@ -43,8 +43,8 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         return
     groups: dict[str, dict[str, float]] = {}
     for bench in session.benchmarks:
-        if bench.stats is None or not bench.stats.data:
-            continue
+        if bench.stats is None or not bench.stats.data or "bare_ms" in bench.extra_info:
+            continue  # (alternating pairs report their own ratio)
         groups.setdefault(bench.group or "", {})[bench.name] = bench.stats.median
     tr = terminalreporter
     infos = [(b.name, b.extra_info) for b in session.benchmarks
