@@ -45,6 +45,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from fallbench.errors import InputError
+from fallbench.robot import BODY_ROLES
 from fallbench.store import SIX
 
 CHECKPOINT_FORMAT = 1
@@ -94,7 +95,7 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec) -> tuple[float,
     hands = {robot.link("left_hand"), robot.link("right_hand")}
     parts = {"foot_N": 0.0, "hand_N": 0.0, "other_N": 0.0}
     other_links = []
-    body = {robot.link(role) for role in ("trunk", "pelvis", "head")}
+    body = {robot.link(role) for role in BODY_ROLES}
     for imp in per_link:
         key = "foot_N" if imp.link in feet else "hand_N" if imp.link in hands else "other_N"
         parts[key] = max(parts[key], float(getattr(imp, attr)))

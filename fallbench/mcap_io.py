@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -42,6 +41,7 @@ import orjson
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
+from fallbench.fileio import atomic_write_bytes
 from fallbench.recording import EpisodeRecord, frame_indices
 
 _SEP = (",", ":")
@@ -176,14 +176,7 @@ def write_episode_mcap(
         urdf_path: URDF of the robot, attached and published on ``/robot_description``.
         frame_period_s: Sampling period of the downsampled topics, s (<= 0: every step).
     """
-    path = Path(path)
-    data = episode_mcap_bytes(rec, urdf_path, frame_period_s=frame_period_s)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_bytes(data)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    atomic_write_bytes(path, episode_mcap_bytes(rec, urdf_path, frame_period_s=frame_period_s))
 
 
 def episode_mcap_bytes(rec: EpisodeRecord, urdf_path: str | Path, *,

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fallbench.fileio import atomic_write_bytes
+
 RAW_FIELDS = (
     "time_s",
     "base_pos_W",
@@ -135,10 +137,7 @@ class EpisodeRecord:
 
     def save(self, path: str | Path) -> None:
         """Write :meth:`npz_bytes` to ``path`` (atomically: tmp file, then rename)."""
-        path = Path(path)
-        tmp = path.with_name(path.name + ".tmp.npz")
-        tmp.write_bytes(self.npz_bytes())
-        tmp.replace(path)
+        atomic_write_bytes(path, self.npz_bytes())
 
     @classmethod
     def load(cls, path: str | Path) -> EpisodeRecord:

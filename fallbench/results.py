@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import hashlib
+import io
 import json
 import os
 import platform
@@ -26,6 +27,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from fallbench.fileio import atomic_write_bytes, atomic_write_text
 from fallbench.runner import SUMMARY_COLUMNS, EpisodeResult
 from fallbench.scenario import EpisodeSpec, Scenario
 
@@ -33,16 +35,6 @@ from fallbench.scenario import EpisodeSpec, Scenario
 RESULTS_FORMAT = 2
 PACKAGES = ("fallbench", "numpy", "pin", "pydantic", "mujoco", "pybullet", "dartpy", "placo",
             "mcap")
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode())
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def episode_files(result, urdf_path: Path | None, mcap: bool = True) -> dict[str, bytes]:
@@ -182,13 +174,12 @@ class ResultsDir:
 
     def write_summary(self) -> Path:
         path = self.root / "summary.csv"
-        tmp = path.with_name(".summary.csv.tmp")
-        with tmp.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
-            writer.writeheader()
-            for row in self.rows():
-                writer.writerow({k: _fmt(row.get(k, "")) for k in SUMMARY_COLUMNS})
-        os.replace(tmp, path)
+        text = io.StringIO(newline="")
+        writer = csv.DictWriter(text, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        for row in self.rows():
+            writer.writerow({k: _fmt(row.get(k, "")) for k in SUMMARY_COLUMNS})
+        atomic_write_text(path, text.getvalue())
         return path
 
 
@@ -204,6 +195,12 @@ def row_float(row: dict | None, key: str) -> float:
         return float(row[key])
     except (TypeError, KeyError, ValueError):
         return float("nan")
+
+
+def ratio_or_nan(value: float, base: float) -> float:
+    """``value / base`` against a baseline (e.g. a controller against ``none``); NaN when
+    the baseline is not positive (no impact) or missing."""
+    return value / base if base > 0 else float("nan")
 
 
 def read_summary(path: str | Path) -> list[dict[str, str]]:

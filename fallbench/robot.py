@@ -24,6 +24,8 @@ REQUIRED_ROLES = (
     "right_knee",
     "imu",
 )
+#: The roles a real tripod never lands on (the tripod check, the learning penalty).
+BODY_ROLES = ("trunk", "pelvis", "head")
 
 
 class Gains(BaseModel):

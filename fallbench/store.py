@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from fallbench.errors import InputError
+from fallbench.fileio import atomic_write_text
 
 SIX = ("step_x_m", "step_y_m", "left_shoulder_pitch_deg", "left_shoulder_roll_deg",
        "right_shoulder_pitch_deg", "right_shoulder_roll_deg")
@@ -102,10 +103,7 @@ class ParameterStore:
                        "eps_m": self.eps_m},
             "entries": self.entries,
         }
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.tmp")
-        tmp.write_text(json.dumps(data, indent=1) + "\n")
-        tmp.replace(path)
+        atomic_write_text(path, json.dumps(data, indent=1) + "\n")
 
     def add(self, gfpe_xy, params: dict[str, float], **extra) -> None:
         self.entries.append({"gfpe_m": [float(gfpe_xy[0]), float(gfpe_xy[1])],

@@ -16,7 +16,8 @@ from collections import defaultdict
 from functools import cache
 from pathlib import Path
 
-from fallbench.results import row_float
+from fallbench.results import ratio_or_nan, row_float
+from fallbench.robot import BODY_ROLES
 
 #: The full-size robot's link for each role, used when a row's robot cannot be loaded.
 DEFAULT_LINKS = {"trunk": "torso", "pelvis": "pelvis", "head": "head",
@@ -44,7 +45,7 @@ def robot_links(robot_name: str | None) -> dict[str, str]:
 def trunk_links(robot_name: str | None = None) -> set[str]:
     """The trunk, pelvis and head links: a real tripod touches none of them."""
     links = robot_links(robot_name)
-    return {links["trunk"], links["pelvis"], links["head"]}
+    return {links[role] for role in BODY_ROLES}
 
 
 def tripod_order_ok(order: str, robot_name: str | None = None) -> bool:
@@ -64,10 +65,6 @@ def tripod_order_ok(order: str, robot_name: str | None = None) -> bool:
 def knee_order_ok(first_contact_body: str, robot_name: str | None = None) -> bool:
     roles = robot_links(robot_name)
     return first_contact_body in (roles["left_knee"], roles["right_knee"])
-
-
-def _ratio(a: float, b: float) -> float:
-    return a / b if b > 0 else math.nan
 
 
 _f = row_float  # a summary value as a float, NaN if missing
@@ -104,7 +101,7 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                     r, n = by.get((e, c, *push)), by.get((e, "none", *push))
                     if r is None or n is None:
                         continue
-                    ratio = _ratio(_f(r, "peak_force_10ms_N"), _f(n, "peak_force_10ms_N"))
+                    ratio = ratio_or_nan(_f(r, "peak_force_10ms_N"), _f(n, "peak_force_10ms_N"))
                     robot = r.get("robot")
                     ok = (tripod_order_ok(r["contact_order"], robot) if c == "tripod" else
                           knee_order_ok(r["first_contact_body"], robot) if c == "knee"
@@ -116,7 +113,7 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                     wins.append(_f(r, "peak_force_10ms_N"))
                     w.writerow([e, c, push[0], push[1], r["peak_force_10ms_N"],
                                 n["peak_force_10ms_N"], f"{ratio:.4f}", r["peak_force_N"],
-                                f"{_ratio(_f(r, 'peak_force_N'), _f(n, 'peak_force_N')):.4f}",
+                                f"{ratio_or_nan(_f(r, 'peak_force_N'), _f(n, 'peak_force_N')):.4f}",
                                 r["max_kinetic_energy_J"], r["final_com_height_m"],
                                 r["contact_order"], ok])
                     if c != "none" and not ok:
@@ -129,7 +126,7 @@ def strategy_report(rows: list[dict], out_dir: Path) -> list[Path]:
                     continue
                 r280, n280 = by.get((e, c, 280.0, 0.0)), by.get((e, "none", 280.0, 0.0))
                 ke_key = "max_kinetic_energy_J"
-                ke = (f"{_ratio(_f(r280, ke_key), _f(n280, ke_key)):.2f}"
+                ke = (f"{ratio_or_nan(_f(r280, ke_key), _f(n280, ke_key)):.2f}"
                       if r280 and n280 else "-")
                 summary.append(f"| {e} | {c} | {statistics.mean(ratios):.2f} | "
                                f"{max(ratios):.2f} | {sum(oks)}/{len(oks)} | {ke} | "

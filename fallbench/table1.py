@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fallbench.results import row_float
+from fallbench.results import ratio_or_nan, row_float
 from fallbench.strategies import trunk_links
 
 TRIPOD_COM_M = 0.35  # m, half of the full-size robot's standing CoM height
@@ -88,7 +88,7 @@ def table1(rows: list[dict], engine: str) -> list[dict]:
             for label, row in (("none", none), ("initial", init), ("learned", learned)):
                 rec[f"{label}_{tag}_N"] = _f(row, key)
                 if label != "none":
-                    rec[f"{label}_{tag}_ratio"] = _f(row, key) / base if base > 0 else math.nan
+                    rec[f"{label}_{tag}_ratio"] = ratio_or_nan(_f(row, key), base)
         rec["paper_none_N"] = p.get("no_control_N", math.nan)
         rec["paper_initial_N"] = p.get("start_of_learning_N", math.nan)
         rec["paper_learned_N"] = p.get("end_of_learning_N", math.nan)
@@ -102,8 +102,7 @@ def table1(rows: list[dict], engine: str) -> list[dict]:
         for label, row in (("none", none), ("initial", init), ("learned", learned)):
             rec[f"{label}_imu_mps2"] = _f(row, "peak_imu_accel_mps2")
             if label != "none":
-                rec[f"{label}_imu_ratio"] = rec[f"{label}_imu_mps2"] / base if base > 0 \
-                    else math.nan
+                rec[f"{label}_imu_ratio"] = ratio_or_nan(rec[f"{label}_imu_mps2"], base)
         rec["learned_final_com_m"] = _f(learned, "final_com_height_m")
         rec["learned_is_tripod"] = bool(learned) and is_tripod(learned)
         rec["learned_contacts"] = (learned or {}).get("contact_order", "")

@@ -21,7 +21,7 @@ import csv
 import math
 from pathlib import Path
 
-from fallbench.results import row_float
+from fallbench.results import ratio_or_nan, row_float
 
 NONE, TRIPOD = "none", "tripod"
 #: (summary column, Markdown title, digits); the first two get ratios to `none`.
@@ -65,7 +65,7 @@ def trunk_table(rows: list[dict]) -> list[dict]:
         fell = _f(none, "peak_force_10ms_N") > 0  # no ratio where `none` does not fall
         for k in RATIO_KEYS:
             b = _f(none, k) if fell else math.nan
-            rec[f"{k}_ratio"] = _f(r, k) / b if b > 0 else math.nan
+            rec[f"{k}_ratio"] = ratio_or_nan(_f(r, k), b)
         out.append(rec)
     return out
 

@@ -93,18 +93,21 @@ def test_learners_reduce_a_quadratic_cost(name, params):
     assert best < 0.5 * quadratic(np.zeros(4))
 
 
+def learner_alone(name: str, seed: int, trials: int) -> np.ndarray:
+    """The points a fresh learner asks for on the quadratic cost, trial after trial."""
+    learner = MANAGER.learner(name)(np.zeros(6), None, seed=seed)
+    learner.prime(10.0)
+    xs = []
+    for _ in range(trials):
+        x = learner.ask()
+        learner.tell(x, quadratic(x))
+        xs.append(x)
+    return np.array(xs)
+
+
 def test_learners_are_deterministic_for_a_seed():
     for name in ("pg", "cma"):
-        runs = []
-        for _ in range(2):
-            learner = MANAGER.learner(name)(np.zeros(6), None, seed=7)
-            learner.prime(10.0)
-            xs = []
-            for _ in range(12):
-                x = learner.ask()
-                learner.tell(x, quadratic(x))
-                xs.append(x)
-            runs.append(np.array(xs))
+        runs = [learner_alone(name, 7, 12) for _ in range(2)]
         assert np.array_equal(runs[0], runs[1])
 
 
@@ -112,16 +115,6 @@ def test_learners_side_by_side_equal_learners_alone():
     """One process runs one learner per push, interleaved: each must not depend on the
     others (cma uses numpy's global random state)."""
     for name in ("pg", "cma"):
-        def alone(seed, name=name):
-            learner = MANAGER.learner(name)(np.zeros(6), None, seed=seed)
-            learner.prime(10.0)
-            out = []
-            for _ in range(20):
-                x = learner.ask()
-                learner.tell(x, quadratic(x))
-                out.append(x)
-            return np.array(out)
-
         a, b = (MANAGER.learner(name)(np.zeros(6), None, seed=s) for s in (1, 2))
         for learner in (a, b):
             learner.prime(10.0)
@@ -132,8 +125,8 @@ def test_learners_side_by_side_equal_learners_alone():
                 x = learner.ask()
                 learner.tell(x, quadratic(x))
                 xs[seed].append(x)
-        assert np.array_equal(np.array(xs[1]), alone(1))
-        assert np.array_equal(np.array(xs[2]), alone(2))
+        assert np.array_equal(np.array(xs[1]), learner_alone(name, 1, 20))
+        assert np.array_equal(np.array(xs[2]), learner_alone(name, 2, 20))
 
 
 # The store -----------------------------------------------------------------------------
