@@ -21,10 +21,10 @@ import time
 import numpy as np
 import pytest
 
-from fallbench.plugins import PluginManager
-from fallbench.push import push_force_W
-from fallbench.runner import EpisodeRunner
-from fallbench.scenario import Scenario
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.run.push import push_force_W
+from fallbench.run.runner import EpisodeRunner
 
 MANAGER = PluginManager()
 N_SETTLE, N_PUSH, N_STEPS = 500, 100, 3500  # steps at 1 ms: 0.5 s settle + 3.0 s

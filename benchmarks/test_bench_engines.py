@@ -20,9 +20,9 @@ import time
 
 import pytest
 
-from fallbench.plugins import PluginManager
-from fallbench.runner import EpisodeRunner
-from fallbench.scenario import Scenario
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.run.runner import EpisodeRunner
 
 MANAGER = PluginManager()
 ENGINES = [e for e in ("mujoco", "pybullet", "dart")

@@ -10,9 +10,9 @@ from __future__ import annotations
 import mujoco
 import pytest
 
-from fallbench.push import push_force_W
-from fallbench.runner import EpisodeRunner
-from fallbench.scenario import Scenario
+from fallbench.config.scenario import Scenario
+from fallbench.run.push import push_force_W
+from fallbench.run.runner import EpisodeRunner
 from fallbench_mujoco.simulator import build_model
 
 SCENARIO = Scenario.model_validate(dict(

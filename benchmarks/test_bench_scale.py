@@ -2,7 +2,7 @@
 
 - ``episode-per-controller``: one 280 N episode (3.5 s at 1 ms) on MuJoCo per
   controller, including the metrics;
-- ``learning-trial``: one tripod learning trial (:func:`fallbench.tasks.run_trial`), with
+- ``learning-trial``: one tripod learning trial (:func:`fallbench.run.tasks.run_trial`), with
   and without bulk stepping of its holding stretches;
 - ``sweep-workers``: the paper's 21 pushes with ``none`` and the tripod (42 episodes)
   on the local executor with 1 and 2 workers, started and warmed up before timing (so
@@ -23,10 +23,10 @@ from pathlib import Path
 
 import pytest
 
-from fallbench.executor import map_tasks
-from fallbench.learning import Job, LearningSpec
-from fallbench.scenario import ControllerSpec, EpisodeSpec, Scenario
-from fallbench.tasks import run_episode, run_episode_files, run_trial
+from fallbench.config.scenario import ControllerSpec, EpisodeSpec, Scenario
+from fallbench.core.executor import map_tasks
+from fallbench.learn.jobs import Job, LearningSpec
+from fallbench.run.tasks import run_episode, run_episode_files, run_trial
 
 pytest.importorskip("mujoco")
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,7 +54,7 @@ def test_learning_trial(benchmark, stepping, monkeypatch):
     """One tripod trial; ``bulk``: its holding stretches (standing before the trigger,
     locked after the landing) go through MuJoCo's ``rollout``; ``step_by_step``: every
     step through ``mj_step`` (the same trial, bit for bit)."""
-    import fallbench.runner as runner_mod
+    import fallbench.run.runner as runner_mod
 
     benchmark.group = "learning-trial"
     if stepping == "step_by_step":
@@ -79,7 +79,7 @@ def _sweep_items(sc):
 def test_sweep_workers(benchmark, workers, tmp_path):
     """What `fallbench run` does: workers run the episodes and serialise their .npz and
     .mcap files; the driver writes each episode's files and the summary."""
-    from fallbench.results import ResultsDir
+    from fallbench.run.results import ResultsDir
     from fallbench_executors.local import LocalExecutor
 
     benchmark.group = "sweep-workers"
@@ -111,7 +111,7 @@ def test_two_plain_processes(benchmark, workers):
     processes (no executor, nothing written), against one process doing all 42."""
     benchmark.group = "sweep-plain-processes"
     code = ("import sys, time; from benchmarks.test_bench_scale import scenario, _sweep_items;"
-            "from fallbench.tasks import run_episode; sc = scenario(['none', 'tripod']);"
+            "from fallbench.run.tasks import run_episode; sc = scenario(['none', 'tripod']);"
             "items = _sweep_items(sc)[int(sys.argv[1])::int(sys.argv[2])];"
             "run_episode(items[0][1]); t = time.perf_counter();"
             "[run_episode(arg) for _, arg in items]; print(time.perf_counter() - t)")

@@ -41,7 +41,7 @@ def _num(value: str) -> str:
 
 
 def cmd_validate(args) -> int:
-    from fallbench.scenario import load_scenario
+    from fallbench.config.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     n = len(scenario.episodes())
@@ -52,14 +52,14 @@ def cmd_validate(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from fallbench.scenario import Scenario
+    from fallbench.config.scenario import Scenario
 
     print(json.dumps(Scenario.model_json_schema(), indent=2))
     return EXIT_OK
 
 
 def cmd_plugins(args) -> int:
-    from fallbench.plugins import get_plugin_manager
+    from fallbench.core.plugins import get_plugin_manager
 
     table = Table("kind", "name", "provider", "available", "description")
     for entry in get_plugin_manager().entries():
@@ -70,7 +70,7 @@ def cmd_plugins(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from fallbench.results import read_summary
+    from fallbench.run.results import read_summary
 
     path = Path(args.results) / "summary.csv"
     if not path.is_file():
@@ -92,10 +92,10 @@ def cmd_show(args) -> int:
 def cmd_run(args) -> int:
     import os
 
-    from fallbench.report import write_single_push_plots
-    from fallbench.results import ResultsDir
-    from fallbench.runner import EpisodeRunner
-    from fallbench.scenario import load_scenario
+    from fallbench.config.scenario import load_scenario
+    from fallbench.report.single_push import write_single_push_plots
+    from fallbench.run.results import ResultsDir
+    from fallbench.run.runner import EpisodeRunner
 
     scenario = load_scenario(args.scenario)
     executor = _executor(args, args.workers or os.cpu_count() or 1)
@@ -116,8 +116,8 @@ def cmd_run(args) -> int:
     failures = 0
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TimeElapsedColumn()]
-    from fallbench.executor import map_tasks
-    from fallbench.tasks import run_episode_files
+    from fallbench.core.executor import map_tasks
+    from fallbench.run.tasks import run_episode_files
 
     try:
         with executor, Progress(*columns, console=err, transient=False) as progress:
@@ -149,9 +149,9 @@ def cmd_run(args) -> int:
     if len(scenario.push.magnitudes_N) == 1 and len(scenario.push.angles_deg) == 1:
         for path in write_single_push_plots(results, scenario):
             out.print(f"plot: {path}")
-    from fallbench.compare import compare_report
-    from fallbench.table1 import paper_reports
-    from fallbench.trunk_report import trunk_reports
+    from fallbench.report.compare import compare_report
+    from fallbench.report.table1 import paper_reports
+    from fallbench.report.trunk import trunk_reports
 
     for path in (compare_report(results.root) + paper_reports(results.root)
                  + trunk_reports(results, scenario)):
@@ -162,12 +162,12 @@ def cmd_run(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from fallbench.compare import compare_report
+    from fallbench.report.compare import compare_report
 
     path = Path(args.results)
     if not (path / "summary.csv").is_file():
         raise InputError.at(str(path), "-", "no summary.csv here (run `fallbench run`)")
-    from fallbench.table1 import paper_reports
+    from fallbench.report.table1 import paper_reports
 
     written = compare_report(path) + paper_reports(path)
     if not written:
@@ -181,7 +181,7 @@ def cmd_compare(args) -> int:
 
 def _executor(args, workers: int):
     """The executor named on the command line (``local`` by default)."""
-    from fallbench.plugins import get_plugin_manager
+    from fallbench.core.plugins import get_plugin_manager
 
     try:
         cls = get_plugin_manager().registry("executor").load(args.executor)
@@ -215,11 +215,11 @@ def cmd_learn(args) -> int:
     import shutil
     import time
 
-    from fallbench.learn_report import learning_report
-    from fallbench.learning import Job, LearningSpec, run_jobs, store_from_results
-    from fallbench.plugins import get_plugin_manager
-    from fallbench.scenario import format_validation_error, load_scenario
-    from fallbench.store import default_store_path
+    from fallbench.config.scenario import format_validation_error, load_scenario
+    from fallbench.core.plugins import get_plugin_manager
+    from fallbench.learn.jobs import Job, LearningSpec, run_jobs, store_from_results
+    from fallbench.learn.store import default_store_path
+    from fallbench.report.learning import learning_report
 
     scenario = load_scenario(args.scenario)
     spec = scenario.learning or LearningSpec()
@@ -317,7 +317,7 @@ def cmd_learn(args) -> int:
 def _merged(store, target: Path, scenario_name: str):
     """``store``'s entries, tagged with the scenario, added to the store at ``target``
     in place of that scenario's earlier entries (``learn --merge``)."""
-    from fallbench.store import ParameterStore
+    from fallbench.learn.store import ParameterStore
 
     for entry in store.entries:
         entry["scenario"] = scenario_name

@@ -27,10 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fallbench.controller import Controller
-from fallbench.kinematics import GRAVITY_MPS2, Kinematics
-from fallbench.robot import Robot
-from fallbench.simulator import Simulator
+from fallbench.core.controller import Controller
+from fallbench.core.robot import Robot
+from fallbench.core.simulator import Simulator
+from fallbench.physics.kinematics import GRAVITY_MPS2, Kinematics
 
 LIMITS = {
     "mass_rel": 1e-3,  # 0.1 %

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import fallbench
-from fallbench.robot import Robot
+from fallbench.core.robot import Robot
 
 HERE = Path(__file__).resolve().parent
 

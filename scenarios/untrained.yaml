@@ -1,5 +1,5 @@
 # Pushes that were never trained: the tripod looks its parameters up in the store by the
-# push's GFPE (nearest entries, blended; see fallbench.store).
+# push's GFPE (nearest entries, blended; see fallbench.learn.store).
 #   fallbench run scenarios/untrained.yaml
 name: untrained
 description: Learned tripod on pushes between the training pushes, on every engine

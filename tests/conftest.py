@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from fallbench.plugins import reset_plugin_manager
+from fallbench.core.plugins import reset_plugin_manager
 
 
 @pytest.fixture
@@ -24,6 +24,6 @@ def robot():
 
 @pytest.fixture(scope="session")
 def kin(robot):
-    from fallbench.kinematics import Kinematics
+    from fallbench.physics.kinematics import Kinematics
 
     return Kinematics(robot)

@@ -12,7 +12,7 @@ import yaml
 
 import fallbench
 from fallbench.cli import main
-from fallbench.plugins import ENV_VAR, PluginManager, reset_plugin_manager
+from fallbench.core.plugins import ENV_VAR, PluginManager, reset_plugin_manager
 
 VALID = {
     "name": "bad_input",

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fallbench.runner as runner_mod
-from fallbench.plugins import PluginManager
-from fallbench.scenario import Scenario
+import fallbench.run.runner as runner_mod
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
 
 MANAGER = PluginManager()
 ENGINES = [e for e in ("mujoco", "pybullet", "dart")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from fallbench.plugins import PluginManager
+from fallbench.core.plugins import PluginManager
 from fallbench.testing import check_simulator
 
 MANAGER = PluginManager()

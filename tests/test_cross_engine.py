@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from fallbench.plugins import PluginManager
-from fallbench.runner import EpisodeRunner
-from fallbench.scenario import Scenario
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.run.runner import EpisodeRunner
 
 ENGINES = ("mujoco", "pybullet", "dart")
 MANAGER = PluginManager()

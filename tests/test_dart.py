@@ -9,10 +9,10 @@ import pytest
 
 pytest.importorskip("dartpy")
 
+from fallbench.config.scenario import Scenario  # noqa: E402
 from fallbench.errors import DivergenceError  # noqa: E402
-from fallbench.kinematics import GRAVITY_MPS2  # noqa: E402
-from fallbench.runner import EpisodeRunner  # noqa: E402
-from fallbench.scenario import Scenario  # noqa: E402
+from fallbench.physics.kinematics import GRAVITY_MPS2  # noqa: E402
+from fallbench.run.runner import EpisodeRunner  # noqa: E402
 from fallbench_controllers.baselines import NoControl  # noqa: E402
 from fallbench_dart.simulator import DartSimulator, rotvec_to_quat_xyzw  # noqa: E402
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from fallbench.plugins import ENV_VAR, PluginManager
-from fallbench.scenario import Scenario, check_scenario_plugins
+from fallbench.config.scenario import Scenario, check_scenario_plugins
+from fallbench.core.plugins import ENV_VAR, PluginManager
 
 try:
     import tomllib
@@ -51,7 +51,7 @@ def plugin_module(tmp_path, monkeypatch):
 
 def test_one_file_plugin_runs_an_episode_on_mujoco(plugin_module):
     pytest.importorskip("mujoco")
-    from fallbench.runner import EpisodeRunner
+    from fallbench.run.runner import EpisodeRunner
 
     manager = PluginManager(plugins=[plugin_module])
     entry = manager.registry("controller").get("crouch")

@@ -8,8 +8,8 @@ import pytest
 import yaml
 
 from fallbench.cli import main
-from fallbench.executor import map_tasks
-from fallbench.plugins import PluginManager
+from fallbench.core.executor import map_tasks
+from fallbench.core.plugins import PluginManager
 from fallbench.testing import die_once
 
 pytest.importorskip("mujoco")

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fallbench.gfpe import capture_point_distance, fpe_angle_rad, fpe_distance, gfpe
+from fallbench.physics.gfpe import capture_point_distance, fpe_angle_rad, fpe_distance, gfpe
 
 REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "fpe_cases.csv"
 ROWS = [

@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fallbench.learning import CostSpec, trial_cost
-from fallbench.metrics import LinkImpact
-from fallbench.plugins import PluginManager
-from fallbench.store import SIX, ParameterStore
+from fallbench.core.plugins import PluginManager
+from fallbench.learn.jobs import CostSpec, trial_cost
+from fallbench.learn.store import SIX, ParameterStore
+from fallbench.metrics.episode import LinkImpact
 
 MANAGER = PluginManager()
 ROBOT = MANAGER.robot("fullsize")()
@@ -156,8 +156,8 @@ def test_tripod_looks_up_a_push_between_two_trained_ones(tmp_path):
     """On an engine: the GFPE of a 280 N push lies between those of 260 and 300 N."""
     pytest.importorskip("mujoco")
     pytest.importorskip("placo")
-    from fallbench.runner import EpisodeRunner
-    from fallbench.scenario import ControllerSpec, EpisodeSpec, Scenario
+    from fallbench.config.scenario import ControllerSpec, EpisodeSpec, Scenario
+    from fallbench.run.runner import EpisodeRunner
 
     sc = Scenario.model_validate({
         "name": "t", "robot": "fullsize", "simulators": ["mujoco"], "controllers": ["tripod"],
@@ -282,8 +282,8 @@ def test_learn_bad_input_is_one_line(tmp_path, capsys, argv, field):
 
 
 def test_a_checkpoint_from_other_settings_is_refused(tmp_path):
-    from fallbench.learning import Job, JobState, LearningSpec
-    from fallbench.scenario import Scenario
+    from fallbench.config.scenario import Scenario
+    from fallbench.learn.jobs import Job, JobState, LearningSpec
 
     sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
     path = tmp_path / "ck.jsonl"
@@ -299,9 +299,9 @@ def test_a_checkpoint_from_before_a_new_setting_still_resumes(tmp_path):
     is the same settings; the same setting changed is not."""
     import json
 
+    from fallbench.config.scenario import Scenario
     from fallbench.errors import InputError
-    from fallbench.learning import Job, JobState, LearningSpec
-    from fallbench.scenario import Scenario
+    from fallbench.learn.jobs import Job, JobState, LearningSpec
 
     sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
     path = tmp_path / "ck.jsonl"
@@ -326,8 +326,8 @@ def yaml_of(text: str) -> dict:
 def test_table1_ratios_paper_columns_and_tripod_check(tmp_path):
     import csv
 
-    from fallbench.runner import SUMMARY_COLUMNS
-    from fallbench.table1 import paper_reports
+    from fallbench.report.table1 import paper_reports
+    from fallbench.run.runner import SUMMARY_COLUMNS
 
     def row(ctrl, peak, raw, order, com, ke):
         return {"simulator": "mujoco", "controller": ctrl, "push_N": "280", "angle_deg": "0",

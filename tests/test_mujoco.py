@@ -7,10 +7,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+from fallbench.config.scenario import Scenario  # noqa: E402
 from fallbench.errors import DivergenceError  # noqa: E402
-from fallbench.kinematics import GRAVITY_MPS2  # noqa: E402
-from fallbench.runner import EpisodeRunner  # noqa: E402
-from fallbench.scenario import Scenario  # noqa: E402
+from fallbench.physics.kinematics import GRAVITY_MPS2  # noqa: E402
+from fallbench.run.runner import EpisodeRunner  # noqa: E402
 from fallbench_controllers.baselines import NoControl  # noqa: E402
 from fallbench_mujoco.simulator import MujocoSimulator  # noqa: E402
 

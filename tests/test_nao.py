@@ -14,9 +14,9 @@ import sys
 import numpy as np
 import pytest
 
-from fallbench.kinematics import Kinematics
-from fallbench.plugins import PluginManager
-from fallbench.urdf import parse_urdf
+from fallbench.core.plugins import PluginManager
+from fallbench.core.urdf import parse_urdf
+from fallbench.physics.kinematics import Kinematics
 
 MANAGER = PluginManager()
 ENGINES = [n for n in ("mujoco", "pybullet", "dart")
@@ -168,8 +168,8 @@ def test_engines_agree_on_a_no_control_fall():
     Before the DART backend kept the damping correction outside the effort clip, DART's
     saturated ankles gave way and its head landed 0.25 s early.
     """
-    from fallbench.runner import EpisodeRunner
-    from fallbench.scenario import Scenario
+    from fallbench.config.scenario import Scenario
+    from fallbench.run.runner import EpisodeRunner
 
     rows = {}
     for engine in ENGINES:

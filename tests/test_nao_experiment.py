@@ -15,10 +15,10 @@ import pytest
 import yaml
 
 from fallbench.cli import main
-from fallbench.plugins import PluginManager
-from fallbench.push import PushProfile
-from fallbench.runner import EpisodeRunner
-from fallbench.scenario import Scenario
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.run.push import PushProfile
+from fallbench.run.runner import EpisodeRunner
 
 MANAGER = PluginManager()
 ENGINES = [n for n in ("mujoco", "pybullet", "dart")
@@ -90,7 +90,7 @@ def test_trigger_shorthand_and_defaults():
 
 
 def test_bad_robot_controller_defaults_name_robot_yaml(tmp_path, capsys):
-    from fallbench.robot import Robot
+    from fallbench.core.robot import Robot
 
     src = MANAGER.robot("nao")()
     meta = yaml.safe_load((src.root / "robot.yaml").read_text())
@@ -98,8 +98,8 @@ def test_bad_robot_controller_defaults_name_robot_yaml(tmp_path, capsys):
     meta["controllers"]["tripod"]["max_step"] = 0.2
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(meta))
     robot = Robot.from_yaml(tmp_path / "robot.yaml")
+    from fallbench.config.scenario import check_scenario_plugins
     from fallbench.errors import InputError
-    from fallbench.scenario import check_scenario_plugins
 
     class Pm:  # the real registries, with this robot in place of nao
         def registry(self, kind):
@@ -120,7 +120,7 @@ def test_bad_robot_controller_defaults_name_robot_yaml(tmp_path, capsys):
 
 
 def test_equal_joints_must_be_joints_of_the_groups():
-    from fallbench.robot import RobotMeta
+    from fallbench.core.robot import RobotMeta
 
     meta = yaml.safe_load((MANAGER.robot("nao")().root / "robot.yaml").read_text())
     meta["equal_joints"] = [["LHipYawPitch", "RHipYawPitsch"]]
@@ -198,7 +198,7 @@ def test_imu_of_a_standing_robot_reads_g_up_and_no_acceleration(engine):
 # The NAO tripod --------------------------------------------------------------------------
 @needs_mujoco
 def test_nao_tripod_lands_feet_then_hands_with_equal_hip_yaw_pitch(monkeypatch):
-    from fallbench.strategies import tripod_order_ok
+    from fallbench.report.strategies import tripod_order_ok
     from fallbench_controllers.tripod import Tripod
 
     commands = []
@@ -256,7 +256,7 @@ def test_scenarios_validate():
 def _summary(tmp_path: Path, rows: list[dict]) -> None:
     import csv
 
-    from fallbench.runner import SUMMARY_COLUMNS
+    from fallbench.run.runner import SUMMARY_COLUMNS
 
     with (tmp_path / "summary.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
@@ -272,8 +272,8 @@ def _row(ctrl, imu, peak, push="30", order="r_foot;l_hand;r_hand", com=0.16):
 
 
 def test_trunk_report_gives_the_ratios_and_the_verdict(tmp_path):
-    from fallbench.results import ResultsDir
-    from fallbench.trunk_report import trunk_reports
+    from fallbench.report.trunk import trunk_reports
+    from fallbench.run.results import ResultsDir
 
     sc = scenario(controllers=["none", "knee", "tripod"])
     _summary(tmp_path, [_row("none", 150.0, 500.0, order="head;torso", com=0.07),
@@ -286,7 +286,7 @@ def test_trunk_report_gives_the_ratios_and_the_verdict(tmp_path):
 
 
 def test_table1_without_paper_numbers_shows_the_imu_and_a_robot_sized_tripod(tmp_path):
-    from fallbench.table1 import paper_reports
+    from fallbench.report.table1 import paper_reports
 
     _summary(tmp_path, [_row("none", 150.0, 500.0, push="22.67", order="head", com=0.07),
                         _row("tripod_initial", 100.0, 300.0, push="22.67"),
@@ -304,8 +304,8 @@ def test_table1_without_paper_numbers_shows_the_imu_and_a_robot_sized_tripod(tmp
 
 @needs_mujoco
 def test_the_imu_series_are_saved_and_in_the_mcap(tmp_path):
-    from fallbench.mcap_io import read_mcap, write_episode_mcap
-    from fallbench.recording import EpisodeRecord
+    from fallbench.run.mcap_io import read_mcap, write_episode_mcap
+    from fallbench.run.recording import EpisodeRecord
 
     result = run_one(scenario(duration_s=0.3))
     rec = result.record

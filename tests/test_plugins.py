@@ -11,15 +11,15 @@ import pluggy
 import pytest
 
 import fallbench
-from fallbench import hookspecs
 from fallbench.cli import main
-from fallbench.controller import Controller, ControllerParams
+from fallbench.core import hookspecs
+from fallbench.core.controller import Controller, ControllerParams
+from fallbench.core.executor import Executor
+from fallbench.core.learner import Learner
+from fallbench.core.plugins import ENV_VAR, PluginManager, reset_plugin_manager
+from fallbench.core.robot import Robot
+from fallbench.core.simulator import JointCommand
 from fallbench.errors import MissingDependencyError, PluginError
-from fallbench.executor import Executor
-from fallbench.learner import Learner
-from fallbench.plugins import ENV_VAR, PluginManager, reset_plugin_manager
-from fallbench.robot import Robot
-from fallbench.simulator import JointCommand
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -160,7 +160,7 @@ def test_third_party_plugin_registers_every_kind():
     assert pm.robot("test_robot")().name == "fullsize"
     assert not pm.registry("simulator").get("test_ghost").available
 
-    from fallbench.executor import map_tasks
+    from fallbench.core.executor import map_tasks
 
     with pm.executor("test_inline")() as executor:
         out = sorted(map_tasks(executor, abs, [("a", -2), ("b", 3)]))

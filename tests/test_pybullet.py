@@ -7,11 +7,11 @@ import pytest
 
 pytest.importorskip("pybullet")
 
+from fallbench.config.scenario import Scenario  # noqa: E402
+from fallbench.core.robot import Robot  # noqa: E402
 from fallbench.errors import DivergenceError  # noqa: E402
-from fallbench.kinematics import GRAVITY_MPS2  # noqa: E402
-from fallbench.robot import Robot  # noqa: E402
-from fallbench.runner import EpisodeRunner  # noqa: E402
-from fallbench.scenario import Scenario  # noqa: E402
+from fallbench.physics.kinematics import GRAVITY_MPS2  # noqa: E402
+from fallbench.run.runner import EpisodeRunner  # noqa: E402
 from fallbench_controllers.baselines import NoControl  # noqa: E402
 from fallbench_pybullet.simulator import PybulletSimulator  # noqa: E402
 
@@ -208,7 +208,7 @@ def test_fall_matches_mujoco(push_rows):
 
 def test_custom_robot_with_rotated_base_inertia(tmp_path, robot):
     """The base CoM frame may be offset *and* rotated: the state still is the link origin."""
-    from fallbench.kinematics import Kinematics
+    from fallbench.physics.kinematics import Kinematics
 
     urdf = robot.urdf_path.read_text()
     old = '<inertial><origin xyz="0 0 0.03" rpy="0 0 0"/><mass value="8"/>'

@@ -12,7 +12,7 @@ import yaml
 pytest.importorskip("mujoco")
 
 from fallbench.cli import main  # noqa: E402
-from fallbench.mcap_io import read_mcap  # noqa: E402
+from fallbench.run.mcap_io import read_mcap  # noqa: E402
 
 SCENARIO = {
     "name": "tiny",
@@ -109,7 +109,7 @@ def test_rerun_skips_finished_episodes_and_force_reruns(tmp_path, capsys):
 
 def test_interrupted_sweep_keeps_finished_episodes(tmp_path, monkeypatch):
     """An episode that raises KeyboardInterrupt stops the sweep; what finished is kept."""
-    from fallbench import runner as runner_mod
+    from fallbench.run import runner as runner_mod
 
     scenario = write_scenario(tmp_path, controllers=["none", "limp"], duration_s=0.5)
     out = tmp_path / "out"
@@ -148,8 +148,8 @@ def test_an_episode_without_link_poses_has_the_same_metrics():
 
     import numpy as np
 
-    from fallbench.runner import EpisodeRunner
-    from fallbench.scenario import Scenario
+    from fallbench.config.scenario import Scenario
+    from fallbench.run.runner import EpisodeRunner
 
     sc = Scenario.model_validate(dict(
         name="poses", robot="fullsize", simulators=["mujoco"], controllers=["tripod"],
@@ -170,9 +170,9 @@ def test_an_episode_without_link_poses_has_the_same_metrics():
 def test_an_episode_whose_files_cannot_be_made_keeps_its_metrics(monkeypatch):
     """Serialising the .npz/.mcap happens in the worker, after the metrics: if it
     fails, the summary row comes back with the reason, not a lost episode."""
-    import fallbench.results as results
-    from fallbench.scenario import Scenario
-    from fallbench.tasks import run_episode_files
+    import fallbench.run.results as results
+    from fallbench.config.scenario import Scenario
+    from fallbench.run.tasks import run_episode_files
 
     sc = Scenario.model_validate(dict(
         name="files", robot="fullsize", simulators=["mujoco"], controllers=["none"],

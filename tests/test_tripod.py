@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fallbench.plugins import PluginManager
-from fallbench.runner import EpisodeRunner
-from fallbench.scenario import Scenario
-from fallbench.strategies import tripod_order_ok
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.report.strategies import tripod_order_ok
+from fallbench.run.runner import EpisodeRunner
 
 pytest.importorskip("placo")
 
@@ -76,9 +76,9 @@ def test_initial_step_is_the_midpoint_of_right_foot_and_gfpe():
 
 def test_contact_checks_use_the_robots_own_link_names(monkeypatch):
     """A third-party robot names its links as it likes; its roles say which is which."""
-    import fallbench.plugins as plugins
-    from fallbench.strategies import robot_links
-    from fallbench.table1 import is_tripod
+    import fallbench.core.plugins as plugins
+    from fallbench.report.strategies import robot_links
+    from fallbench.report.table1 import is_tripod
 
     names = {"trunk": "Chest", "pelvis": "Hips", "head": "Skull", "left_foot": "LFoot",
              "right_foot": "RFoot", "left_hand": "LHand", "right_hand": "RHand",

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field
 
-from fallbench.controller import Controller, ControllerParams
-from fallbench.simulator import JointCommand
+from fallbench.core.controller import Controller, ControllerParams
+from fallbench.core.simulator import JointCommand
 
 
 class NoControl(Controller):

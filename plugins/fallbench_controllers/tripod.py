@@ -36,11 +36,11 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from fallbench.controller import Controller, ControllerParams
-from fallbench.gfpe import gfpe
-from fallbench.kinematics import kinematics_for
-from fallbench.simulator import JointCommand
-from fallbench.store import SIX, ParameterStore, default_store_path
+from fallbench.core.controller import Controller, ControllerParams
+from fallbench.core.simulator import JointCommand
+from fallbench.learn.store import SIX, ParameterStore, default_store_path
+from fallbench.physics.gfpe import gfpe
+from fallbench.physics.kinematics import kinematics_for
 
 IK_PERIOD_S = 0.005  # s, inverse kinematics update period
 ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock

@@ -89,8 +89,8 @@ import numpy as np
 from pydantic import Field
 from scipy.spatial.transform import Rotation
 
-from fallbench.robot import Robot
-from fallbench.simulator import (
+from fallbench.core.robot import Robot
+from fallbench.core.simulator import (
     MAX_JOINT_SPEED_RADPS,
     MAX_LINEAR_SPEED_MPS,
     JointCommand,
@@ -98,7 +98,7 @@ from fallbench.simulator import (
     Simulator,
     State,
 )
-from fallbench.urdf import parse_urdf
+from fallbench.core.urdf import parse_urdf
 
 _DETECTORS = {
     "bullet": dart.collision.BulletCollisionDetector,

@@ -2,7 +2,7 @@
 
 Each worker is a ``spawn``-started process fed through its own pipe, so the executor
 always knows which task a worker holds: when a worker dies (killed, out of memory),
-exactly that task is reported lost (:class:`~fallbench.executor.WorkerDied`) and the
+exactly that task is reported lost (:class:`~fallbench.core.executor.WorkerDied`) and the
 worker is replaced; the other workers carry on. With one worker, tasks run in the
 calling process, in order, when ``wait()`` asks for them.
 
@@ -22,7 +22,7 @@ import threading
 from collections import deque
 from multiprocessing.connection import wait as wait_ready
 
-from fallbench.executor import Executor, WorkerDied
+from fallbench.core.executor import Executor, WorkerDied
 
 PREFETCH = 1  # tasks a busy worker holds in reserve while the queue is long
 

@@ -14,7 +14,7 @@ import os
 import ray
 from ray.exceptions import NodeDiedError, WorkerCrashedError
 
-from fallbench.executor import Executor, WorkerDied
+from fallbench.core.executor import Executor, WorkerDied
 
 
 class RayExecutor(Executor):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field
 
-from fallbench.learner import Learner, LearnerParams
+from fallbench.core.learner import Learner, LearnerParams
 
 
 class CMAParams(LearnerParams):

@@ -25,7 +25,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from fallbench.learner import Learner, LearnerParams
+from fallbench.core.learner import Learner, LearnerParams
 
 
 class PGParams(LearnerParams):

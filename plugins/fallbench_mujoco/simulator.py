@@ -26,8 +26,8 @@ from mujoco import rollout
 from pydantic import Field
 from scipy.spatial.transform import Rotation
 
-from fallbench.robot import Robot
-from fallbench.simulator import (
+from fallbench.core.robot import Robot
+from fallbench.core.simulator import (
     MAX_JOINT_SPEED_RADPS,
     MAX_LINEAR_SPEED_MPS,
     JointCommand,

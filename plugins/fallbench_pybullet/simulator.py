@@ -53,7 +53,7 @@ Conventions and pitfalls handled here:
 - ``getBasePositionAndOrientation`` / ``getBaseVelocity`` and
   ``resetBasePositionAndOrientation`` use the base's *inertial* (CoM) frame, not the URDF
   link origin (the pelvis CoM sits 3 cm above its origin). They are converted to the
-  link-origin convention of :mod:`fallbench.recording`: R = R_com R_l^-1, origin = com -
+  link-origin convention of :mod:`fallbench.run.recording`: R = R_com R_l^-1, origin = com -
   R l, velocity of the origin = v_com + w x (origin - com), with (l, R_l) the inertial
   frame in the link (checked against finite differences: 3.5e-3 m/s vs 0.11 m/s for the
   raw CoM velocity, mid-fall).
@@ -102,9 +102,8 @@ with quiet_stdout():  # pybullet prints its build time on import and on every co
     from pybullet_utils.bullet_client import BulletClient
 from pydantic import Field
 
-from fallbench.errors import InputError
-from fallbench.robot import Robot
-from fallbench.simulator import (
+from fallbench.core.robot import Robot
+from fallbench.core.simulator import (
     MAX_JOINT_SPEED_RADPS,
     MAX_LINEAR_SPEED_MPS,
     JointCommand,
@@ -112,6 +111,7 @@ from fallbench.simulator import (
     Simulator,
     State,
 )
+from fallbench.errors import InputError
 
 PLANE_FRICTION = 1.0  # the plane's own coefficient; the pair gets robot x plane = friction
 #: Explicit PD stability margins used by ``substeps: auto`` (the hard limits are 2 and 2).

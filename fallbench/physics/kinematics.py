@@ -1,0 +1,201 @@
+"""Engine-independent kinematics of a robot with pinocchio.
+
+fallbench computes CoM, energies and link motion from the recorded joint state with
+one model, so those numbers mean the same whichever engine produced the motion.
+The state convention is the one in :mod:`fallbench.run.recording`.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import pinocchio as pin
+from scipy.spatial.transform import Rotation
+
+from fallbench.core.robot import Robot
+from fallbench.run.recording import frame_indices
+
+GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity used by every backend
+POSE_PERIOD_S = 0.01  # s, link poses are derived at this period (recordings, pictures)
+
+
+class Kinematics:
+    """A pinocchio model of ``robot`` (free-flyer root) and helpers on it."""
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        self.model = pin.buildModelFromUrdf(str(robot.urdf_path), pin.JointModelFreeFlyer())
+        self.data = self.model.createData()
+        # Map fallbench's joint order onto pinocchio's q / v layout.
+        self._q_idx = np.array([self.model.idx_qs[self.model.getJointId(j)]
+                                for j in robot.joint_names])
+        self._v_idx = np.array([self.model.idx_vs[self.model.getJointId(j)]
+                                for j in robot.joint_names])
+        self.frame_ids = [int(self.model.getFrameId(link)) for link in robot.link_names]
+
+    @cached_property
+    def mass_kg(self) -> float:
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+    # Conversions -------------------------------------------------------------------
+    def q(self, base_pos_W, base_quat_xyzw, joint_pos_rad) -> np.ndarray:
+        q = np.zeros(self.model.nq)
+        q[:3] = base_pos_W
+        q[3:7] = base_quat_xyzw
+        q[self._q_idx] = joint_pos_rad
+        return q
+
+    def v(self, base_quat_xyzw, base_linvel_W, base_angvel_W, joint_vel_radps) -> np.ndarray:
+        """Pinocchio's free-flyer velocity is expressed in the base (local) frame."""
+        R_W_base = pin.Quaternion(np.asarray(base_quat_xyzw, float)).toRotationMatrix()
+        v = np.zeros(self.model.nv)
+        v[:3] = R_W_base.T @ np.asarray(base_linvel_W)
+        v[3:6] = R_W_base.T @ np.asarray(base_angvel_W)
+        v[self._v_idx] = joint_vel_radps
+        return v
+
+    def q_v_of(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio q and v of a :class:`fallbench.core.simulator.State`."""
+        quat = state.base_quat_xyzw / np.linalg.norm(state.base_quat_xyzw)
+        return (self.q(state.base_pos_W, quat, state.joint_pos_rad),
+                self.v(quat, state.base_linvel_W, state.base_angvel_W, state.joint_vel_radps))
+
+    def neutral_q(self, posture: dict[str, float], base_pos_W=(0.0, 0.0, 0.0)) -> np.ndarray:
+        joints = [posture.get(j, 0.0) for j in self.robot.joint_names]
+        return self.q(base_pos_W, (0.0, 0.0, 0.0, 1.0), joints)
+
+    # Queries -----------------------------------------------------------------------
+    def com(self, q: np.ndarray) -> np.ndarray:
+        return pin.centerOfMass(self.model, self.data, q).copy()
+
+    def link_poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (n, 3) and quaternions xyzw (n, 4) of every URDF link."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        pos = np.empty((len(self.frame_ids), 3))
+        quat = np.empty((len(self.frame_ids), 4))
+        for i, fid in enumerate(self.frame_ids):
+            placement = self.data.oMf[fid]
+            pos[i] = placement.translation
+            quat[i] = pin.Quaternion(placement.rotation).coeffs()
+        return pos, quat
+
+    def lowest_collision_z(self, q: np.ndarray) -> float:
+        """Height of the lowest point of any collision shape (boxes, cylinders, spheres)."""
+        from fallbench.physics.geometry import lowest_point_z
+
+        return lowest_point_z(self, q)
+
+    def standing_base_height(self) -> float:
+        """Base height that puts the lowest collision point of the standing robot at z = 0."""
+        q = self.neutral_q(self.robot.standing_posture())
+        return -self.lowest_collision_z(q)
+
+    def standing_q(self) -> np.ndarray:
+        q = self.neutral_q(self.robot.standing_posture())
+        q[2] = self.standing_base_height()
+        return q
+
+    def derive(self, rec, pose_period_s: float = POSE_PERIOD_S, *,
+               link_poses: bool = True) -> None:
+        """Fill the derived arrays of an :class:`~fallbench.run.recording.EpisodeRecord`.
+
+        CoM, energies and the IMU link's velocity and orientation are computed at every
+        step; link poses (for recordings and pictures) at the rows
+        ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere, and nowhere with
+        ``link_poses=False`` (a quarter of the time; no metric reads them).
+        """
+        n, nl = rec.n, len(rec.link_names)
+        model, data = self.model, self.data
+        Q, V = self.q_v_rows(rec)
+        com = np.empty((n, 3))
+        com_vel = np.empty((n, 3))
+        ke_full = np.empty(n)
+        imu = rec.link_index(self.robot.link("imu"))
+        imu_fid = self.frame_ids[imu]
+        imu_vel = np.empty((n, 3))
+        imu_rot = np.empty((n, 3, 3))
+        world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        center_of_mass, kinetic_energy = pin.centerOfMass, pin.computeKineticEnergy
+        frame_placement, frame_velocity = pin.updateFramePlacement, pin.getFrameVelocity
+        for k in range(n):  # centerOfMass(q, v) runs the forward kinematics the rest reads
+            com[k] = center_of_mass(model, data, Q[k], V[k], False)
+            com_vel[k] = data.vcom[0]
+            ke_full[k] = kinetic_energy(model, data)
+            imu_rot[k] = frame_placement(model, data, imu_fid).rotation
+            imu_vel[k] = frame_velocity(model, data, imu_fid, world_aligned).linear
+        rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
+        link_pos = np.full((n, nl, 3), np.nan)
+        T = np.empty((len(rows), nl, 4, 4))  # one homogeneous matrix per link and row
+        frames, oMf = self.frame_ids, data.oMf
+        for j, k in enumerate(rows):
+            pin.framesForwardKinematics(model, data, Q[k])
+            T[j] = [oMf[fid].homogeneous for fid in frames]
+        link_pos[rows] = T[:, :, :3, 3]
+        rot = T[:, :, :3, :3]
+        link_quat = np.full((n, nl, 4), np.nan)
+        if len(rows):
+            link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
+                len(rows), nl, 4)
+        if n:  # the IMU link's orientation at every step (the lean, the IMU frame)
+            link_quat[:, imu] = Rotation.from_matrix(imu_rot).as_quat()
+        link_vel = np.full((n, nl, 3), np.nan)
+        link_vel[:, imu] = imu_vel
+        mass = self.mass_kg
+        rec.arrays.update(
+            com_pos_W=com,
+            com_vel_W=com_vel,
+            ke_com_J=0.5 * mass * np.sum(com_vel**2, axis=1),
+            ke_full_J=ke_full,
+            pe_J=mass * GRAVITY_MPS2 * com[:, 2],
+            link_pos_W=link_pos,
+            link_quat_xyzw=link_quat,
+            link_vel_W=link_vel,
+        )
+
+    def q_v_rows(self, rec) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio q (n, nq) and v (n, nv) for every row of a recording, vectorised."""
+        n = rec.n
+        quat = rec["base_quat_xyzw"] / np.linalg.norm(rec["base_quat_xyzw"], axis=1)[:, None]
+        R_W_base = Rotation.from_quat(quat).as_matrix()  # (n, 3, 3)
+        Q = np.zeros((n, self.model.nq))
+        Q[:, :3] = rec["base_pos_W"]
+        Q[:, 3:7] = quat
+        Q[:, self._q_idx] = rec["joint_pos_rad"]
+        V = np.zeros((n, self.model.nv))
+        V[:, :3] = np.einsum("kji,kj->ki", R_W_base, rec["base_linvel_W"])
+        V[:, 3:6] = np.einsum("kji,kj->ki", R_W_base, rec["base_angvel_W"])
+        V[:, self._v_idx] = rec["joint_vel_radps"]
+        return Q, V
+
+    def lowest_point_velocity_W(self, q: np.ndarray, v: np.ndarray, link: str) -> np.ndarray:
+        """World velocity of the lowest collision point of ``link`` (rigidly attached)."""
+        from fallbench.physics.geometry import link_lowest_point
+
+        i = self.robot.link_names.index(link)
+        pin.forwardKinematics(self.model, self.data, q, v)
+        pin.updateFramePlacements(self.model, self.data)
+        fid = self.frame_ids[i]
+        point_W = link_lowest_point(self, i)
+        twist = pin.getFrameVelocity(self.model, self.data, fid,
+                                     pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return twist.linear + np.cross(twist.angular, point_W - self.data.oMf[fid].translation)
+
+    def record_q_v(self, rec, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio q and v of row ``k`` of a recording."""
+        quat = rec["base_quat_xyzw"][k] / np.linalg.norm(rec["base_quat_xyzw"][k])
+        q = self.q(rec["base_pos_W"][k], quat, rec["joint_pos_rad"][k])
+        v = self.v(quat, rec["base_linvel_W"][k], rec["base_angvel_W"][k],
+                   rec["joint_vel_radps"][k])
+        return q, v
+
+
+_CACHE: dict = {}
+
+
+def kinematics_for(robot: Robot) -> Kinematics:
+    """A shared :class:`Kinematics` per robot URDF (building one takes a few ms)."""
+    key = str(robot.urdf_path)
+    if key not in _CACHE:
+        _CACHE[key] = Kinematics(robot)
+    return _CACHE[key]

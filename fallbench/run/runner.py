@@ -1,0 +1,225 @@
+"""Run episodes: settle, push, trigger the controller, record, measure.
+
+The push (:class:`fallbench.run.push.PushProfile`) and the trigger
+(:mod:`fallbench.run.triggers`) come from the scenario; the runner evaluates them the same
+way for every robot and engine. Times in the summary are from the push start:
+``trigger_s`` (NaN if the trigger never fired), ``push_duration_s``, and
+``first_contact_time_s``; the episode meta keeps the absolute ``push_start_s``,
+``push_end_s`` and ``trigger_s`` (None if it never fired) and, for a lean trigger, the
+lean at the trigger (``trigger_lean_deg``).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import traceback
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fallbench.config.scenario import EpisodeSpec, Scenario
+from fallbench.core.controller import Controller
+from fallbench.core.robot import Robot
+from fallbench.core.simulator import Simulator
+from fallbench.errors import DivergenceError
+from fallbench.metrics.episode import derive_imu, episode_metrics
+from fallbench.physics.kinematics import Kinematics
+from fallbench.run.push import PushProfile
+from fallbench.run.recording import EpisodeRecord
+from fallbench.run.triggers import make_trigger
+
+DIVERGENCE_CHECK_STEPS = 20  # check for a blow-up every this many steps
+BULK_STEPS = 500  # longest stretch stepped in one call (then a divergence check)
+
+SUMMARY_COLUMNS = [
+    "episode_id", "simulator", "robot", "controller", "push_N", "angle_deg", "status",
+    "peak_force_N", "peak_force_body", "peak_force_10ms_N", "impulse_Ns", "impulse_non_foot_Ns",
+    "max_impact_velocity_mps", "first_contact_body", "first_contact_time_s", "contact_order",
+    "peak_hand_force_N", "peak_hand_force_10ms_N", "peak_swing_foot_force_N",
+    "peak_swing_foot_force_10ms_N", "max_kinetic_energy_J", "max_kinetic_energy_full_J",
+    "initial_com_height_m", "min_com_height_m", "final_com_height_m", "min_potential_energy_J",
+    "peak_trunk_accel_mps2", "peak_imu_accel_mps2", "peak_imu_accel_time_s", "trigger_s",
+    "trigger_lean_deg", "push_duration_s", "push_impulse_Ns", "push_peak_N", "timestep_s",
+    "wall_s", "error", "controller_info",
+]
+
+
+@dataclass
+class EpisodeResult:
+    spec: EpisodeSpec
+    status: str  # "ok" | "diverged" | "error"
+    row: dict
+    record: EpisodeRecord | None = None
+    per_link: list = field(default_factory=list)
+    #: the episode's data files as bytes (suffix -> bytes), when a worker serialised
+    #: them (:func:`fallbench.run.tasks.run_episode_files`); the record is then dropped
+    files: dict[str, bytes] | None = None
+
+
+class EpisodeRunner:
+    """Runs the episodes of one scenario; one simulator instance per engine is reused."""
+
+    def __init__(self, scenario: Scenario, manager=None):
+        from fallbench.core.plugins import get_plugin_manager
+
+        self.scenario = scenario
+        self.pm = manager or get_plugin_manager()
+        self.robot: Robot = self.pm.robot(scenario.robot)()
+        self.kin = Kinematics(self.robot)
+        self.base_height_m = self.kin.standing_base_height()
+        self._sims: dict[tuple[str, float], Simulator] = {}
+
+    def simulator(self, name: str, timestep_s: float | None = None) -> Simulator:
+        """The (reused) simulator ``name`` at ``timestep_s`` (default: the first one)."""
+        dt = self.scenario.timesteps_s[0] if timestep_s is None else timestep_s
+        if (name, dt) not in self._sims:
+            cls = self.pm.simulator(name)
+            self._sims[name, dt] = cls(self.robot, dt, self.scenario.engine.get(name, {}))
+        return self._sims[name, dt]
+
+    def controller(self, spec) -> Controller:
+        return self.pm.controller(spec.name)(self.robot, spec.params)
+
+    def run(self, spec: EpisodeSpec, *, link_poses: bool = True) -> EpisodeResult:
+        """Simulate one episode and compute its metrics. ``link_poses=False`` skips the
+        100 Hz link poses (for recordings and pictures; no metric uses them), which a
+        learning trial does not need."""
+        wall0 = time.perf_counter()
+        row = {
+            "episode_id": spec.episode_id, "simulator": spec.simulator, "robot": self.robot.name,
+            "controller": spec.controller.display, "push_N": spec.push_N,
+            "angle_deg": spec.angle_deg, "timestep_s": spec.timestep_s, "error": "",
+        }
+        record = None
+        try:
+            sim = self.simulator(spec.simulator, spec.timestep_s)
+            controller = self.controller(spec.controller)
+            record, status, error = self._simulate(sim, controller, spec)
+        except Exception as exc:  # noqa: BLE001 - one broken episode must not stop a sweep
+            status, error = "error", f"{type(exc).__name__}: {exc}"
+            traceback.print_exc()
+        per_link = []
+        push_start_s = record.meta["push_start_s"] if record is not None else 0.0
+        if record is not None and record.n > 1 and record.time_s[-1] > push_start_s:
+            self.kin.derive(record, link_poses=link_poses)
+            derive_imu(record, self.robot)
+            metrics = episode_metrics(record, self.robot, self.kin)
+            per_link = metrics.pop("per_link")
+            row.update(metrics)
+        row["status"] = status
+        row["error"] = error
+        if record is not None and record.meta.get("controller_info"):
+            row["controller_info"] = json.dumps(record.meta["controller_info"], sort_keys=True)
+        row["wall_s"] = round(time.perf_counter() - wall0, 3)
+        return EpisodeResult(spec, status, {c: row.get(c, "") for c in SUMMARY_COLUMNS},
+                             record, per_link)
+
+    @staticmethod
+    def _held_steps(k: int, n_settle: int, n_total: int, trigger, profile, pushing: bool,
+                    armed: bool) -> int:
+        """How many steps from ``k`` on have the inputs of step ``k``: up to the next
+        event (push start, push change, a step where the trigger may fire), at most
+        :data:`BULK_STEPS`."""
+        j = k - n_settle
+        nxt = n_total
+        if j < 0:
+            nxt = n_settle
+        else:
+            if armed:
+                nxt = min(nxt, n_settle + trigger.next_check(j + 1))
+            if pushing:
+                nxt = min(nxt, n_settle + profile.constant_until(j))
+        return max(1, min(nxt - k, BULK_STEPS))
+
+    def _simulate(self, sim: Simulator, controller: Controller, spec: EpisodeSpec):
+        """Settle, push, trigger, run; the trigger and the push follow the scenario.
+
+        Step ``k`` integrates from ``k dt`` to ``(k + 1) dt``. The push starts at step
+        ``n_settle``. From then on the trigger is asked at the start of every step, with
+        the state at that time; when it fires, a steady push stops from that step on and
+        the controller's ``trigger`` is called before the step's ``command``.
+        """
+        sc = self.scenario
+        dt = sim.timestep_s
+        n_settle = int(round(sc.settle_s / dt))
+        n_total = n_settle + int(round(sc.duration_s / dt))
+        push_link = self.robot.link(sc.push.body)
+        profile = PushProfile.of(sc.push, spec.push_N, spec.angle_deg, dt)
+        trigger = make_trigger(sc.trigger, profile.n_steps, self.kin, self.robot.link("imu"))
+        push = np.zeros((n_total, 3))  # recorded as applied during each step
+        meta = {
+            "simulator": spec.simulator, "robot": self.robot.name,
+            "controller": spec.controller.display, "controller_name": spec.controller.name,
+            "controller_params": spec.controller.params, "push_N": spec.push_N,
+            "angle_deg": spec.angle_deg, "push_body": push_link, "push_kind": sc.push.kind,
+            "push_rate_Nps": sc.push.rate_Nps, "push_start_s": n_settle * dt,
+            "trigger_kind": sc.trigger.kind, "trigger_s": None, "timestep_s": dt,
+        }
+        sim.reset(self.base_height_m)
+        command = controller.reset(sim)
+        if command is not None:
+            sim.apply(command)
+        sim.start_recording(n_total)
+        status, error = "ok", ""
+        pushing, applied = True, None  # is the push still on; the force last set (N)
+        k_end = None  # the first step without push force
+        try:
+            k = 0
+            while k < n_total:
+                j = k - n_settle  # steps since the push start
+                if j >= 0:
+                    if meta["trigger_s"] is None and trigger.check(j, sim):
+                        meta["trigger_s"] = k * dt
+                        if profile.stops_at_trigger:
+                            pushing = False
+                        fired = True
+                    else:
+                        fired = False
+                    magnitude = profile.magnitude_at(j) if pushing else 0.0
+                    if magnitude == 0.0 and k_end is None:
+                        k_end, pushing = k, False
+                    if magnitude != applied:
+                        force_W = magnitude * profile.direction_W
+                        sim.set_external_force(push_link, force_W if magnitude else None)
+                        applied = magnitude
+                        push[k] = force_W
+                    elif magnitude:
+                        push[k] = push[k - 1]
+                    if fired:
+                        command = controller.trigger(k * dt, sim)
+                        if command is not None:
+                            sim.apply(command)
+                command = controller.command(k * dt, sim)
+                if command is not None:
+                    sim.apply(command)
+                n = 1
+                if command is None and controller.holding:
+                    n = self._held_steps(k, n_settle, n_total, trigger, profile, pushing,
+                                         meta["trigger_s"] is None)
+                if n == 1:
+                    sim.step()
+                    if k % DIVERGENCE_CHECK_STEPS == 0:
+                        sim.check()
+                else:  # nothing changes for n steps: one batched call (MuJoCo: rollout)
+                    sim.advance(n)
+                    push[k + 1:k + n] = push[k]
+                    sim.check()
+                k += n
+            sim.check()
+        except DivergenceError as exc:
+            status, error = "diverged", str(exc)
+        meta["push_end_s"] = (k_end if k_end is not None else n_total) * dt
+        meta.update({key: value for key, value in trigger.info.items() if key != "trigger"})
+        meta["controller_info"] = dict(getattr(controller, "info", {}) or {})
+        raw = sim.stop_recording()
+        n = len(raw.get("time_s", ()))
+        raw["push_force_W"] = push[:n]
+        record = EpisodeRecord(self.robot.link_names, self.robot.joint_names, dt,
+                               self.kin.mass_kg, meta, raw, n)
+        if status == "diverged":
+            # Keep only the finite prefix of the data for the metrics.
+            finite = np.all(np.isfinite(record["joint_vel_radps"]), axis=1)
+            record.n = int(np.argmin(finite)) if not finite.all() else n
+        record.truncate()
+        return record, status, error
