@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -19,14 +20,10 @@ from rich.table import Table
 from fallbench.errors import FallbenchError, InputError
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
-SHOW_COLUMNS = [
-    ("simulator", "sim"), ("controller", "controller"), ("push_N", "push N"),
-    ("angle_deg", "deg"), ("status", "status"), ("peak_force_N", "peak N"),
-    ("peak_force_body", "at"), ("peak_force_10ms_N", "10ms peak N"),
-    ("impulse_Ns", "impulse Ns"), ("max_impact_velocity_mps", "v_imp m/s"),
-    ("first_contact_body", "first contact"), ("max_kinetic_energy_J", "max KE J"),
-    ("final_com_height_m", "final CoM m"),
-]
+#: `fallbench show`: these columns, then every metric the registry shows.
+SHOW_IDENTITY = [("simulator", "sim"), ("controller", "controller"), ("push_N", "push N"),
+                 ("angle_deg", "deg"), ("status", "status")]
+SHOW_OUTCOME = [("landing_as_intended", "as intended")]
 
 out = Console(width=None if sys.stdout.isatty() else 200)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
@@ -40,8 +37,16 @@ def _num(value: str) -> str:
     return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
 
 
+def show_columns(manager=None) -> list[tuple[str, str]]:
+    from fallbench.core.plugins import get_plugin_manager
+
+    pm = manager or get_plugin_manager()
+    return (SHOW_IDENTITY + [(m.column, m.show) for m in pm.metrics() if m.show]
+            + SHOW_OUTCOME)
+
+
 def cmd_validate(args) -> int:
-    from fallbench.config.scenario import load_scenario
+    from fallbench.config.loading import load_scenario
 
     scenario = load_scenario(args.scenario)
     n = len(scenario.episodes())
@@ -70,45 +75,55 @@ def cmd_plugins(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from fallbench.run.results import read_summary
-
     path = Path(args.results) / "summary.csv"
     if not path.is_file():
         raise InputError.at(str(args.results), "-", "no summary.csv here (run `fallbench run`)")
-    rows = read_summary(path)
+    from fallbench.report.view import read_summary
+
+    rows = read_summary(args.results)  # no robot needed
+    columns = show_columns()
     if getattr(args, "markdown", False):
-        print("| " + " | ".join(title for _, title in SHOW_COLUMNS) + " |")
-        print("|" + "---|" * len(SHOW_COLUMNS))
+        print("| " + " | ".join(title for _, title in columns) + " |")
+        print("|" + "---|" * len(columns))
         for row in rows:
-            print("| " + " | ".join(_num(row.get(key, "")) for key, _ in SHOW_COLUMNS) + " |")
+            print("| " + " | ".join(_num(row.get(key, "")) for key, _ in columns) + " |")
         return EXIT_OK
-    table = Table(*[title for _, title in SHOW_COLUMNS], title=str(path))
+    table = Table(*[title for _, title in columns], title=str(path))
     for row in rows:
-        table.add_row(*[_num(row.get(key, "")) for key, _ in SHOW_COLUMNS])
+        table.add_row(*[_num(row.get(key, "")) for key, _ in columns])
     out.print(table)
     return EXIT_OK
 
 
-def cmd_run(args) -> int:
-    import os
+def write_reports(folder: Path) -> tuple[list[Path], int]:
+    """Every ``run`` report that applies to the folder (the same set for run and
+    compare); each failed report is one line on stderr. Returns the files written and
+    the number of failed reports."""
+    from fallbench.report.view import RunView, write_reports
 
-    from fallbench.config.scenario import load_scenario
-    from fallbench.report.single_push import write_single_push_plots
+    written, failed = write_reports(RunView(folder), "run")
+    for line in failed:
+        err.print(f"error: {line}", markup=False)
+    return written, len(failed)
+
+
+def cmd_run(args) -> int:
+    from fallbench.config.loading import load_scenario
     from fallbench.run.results import ResultsDir
     from fallbench.run.runner import EpisodeRunner
 
     scenario = load_scenario(args.scenario)
     executor = _executor(args, args.workers or os.cpu_count() or 1)
     runner = EpisodeRunner(scenario)
-    results = ResultsDir(args.out or Path("results") / scenario.name, scenario,
-                         runner.robot.urdf_path)
+    results = ResultsDir(args.out or Path("results") / scenario.name, scenario, runner)
     study = len(scenario.timesteps_s) > 1  # keys "mujoco" or, in a study, "mujoco@0.001s"
     reports = {f"{name}@{dt:g}s" if study else name: runner.simulator(name, dt).report()
                for name in scenario.simulators for dt in scenario.timesteps_s}
     robot = runner.robot
     results.write_run_json(reports, {"name": robot.name, "urdf": str(robot.urdf_path),
                                      "mass_kg": runner.kin.mass_kg,
-                                     "standing_base_height_m": runner.base_height_m})
+                                     "standing_base_height_m": runner.base_height_m,
+                                     "standing_com_height_m": runner.standing_com_m})
     episodes = scenario.episodes()
     todo = [e for e in episodes if args.force or not results.is_done(e)]
     if len(todo) < len(episodes):
@@ -131,7 +146,7 @@ def cmd_run(args) -> int:
                               markup=False)
                     progress.advance(task)
                     continue
-                results.write_episode(result, urdf_path=robot.urdf_path, mcap=scenario.mcap)
+                results.write_episode(result)
                 results.write_summary()
                 if result.status == "error":
                     failures += 1
@@ -146,34 +161,23 @@ def cmd_run(args) -> int:
                   "rerun to continue")
         return 130
     summary = results.write_summary()
-    if len(scenario.push.magnitudes_N) == 1 and len(scenario.push.angles_deg) == 1:
-        for path in write_single_push_plots(results, scenario):
-            out.print(f"plot: {path}")
-    from fallbench.report.compare import compare_report
-    from fallbench.report.table1 import paper_reports
-    from fallbench.report.trunk import trunk_reports
-
-    for path in (compare_report(results.root) + paper_reports(results.root)
-                 + trunk_reports(results, scenario)):
+    written, failed = write_reports(results.root)
+    for path in written:
         out.print(f"report: {path}")
     out.print(f"summary: {summary}")
     cmd_show(argparse.Namespace(results=results.root))
-    return EXIT_FAILURE if failures else EXIT_OK
+    return EXIT_FAILURE if failures or failed else EXIT_OK
 
 
 def cmd_compare(args) -> int:
-    from fallbench.report.compare import compare_report
-
     path = Path(args.results)
-    if not (path / "summary.csv").is_file():
-        raise InputError.at(str(path), "-", "no summary.csv here (run `fallbench run`)")
-    from fallbench.report.table1 import paper_reports
-
-    written = compare_report(path) + paper_reports(path)
+    written, failed = write_reports(path)
+    if failed:
+        return EXIT_FAILURE
     if not written:
         raise InputError.at(str(path), "simulators", (
-            "one engine and one time step: nothing to compare (list several simulators "
-            "or time steps in the scenario)"))
+            "no report applies to this folder (compare needs several engines or time "
+            "steps, or a baseline and other controllers)"))
     for p in written:
         out.print(f"wrote {p}")
     return EXIT_OK
@@ -183,6 +187,8 @@ def _executor(args, workers: int):
     """The executor named on the command line (``local`` by default)."""
     from fallbench.core.plugins import get_plugin_manager
 
+    if workers < 1:
+        raise InputError.at("command line", "--workers", f"must be at least 1 (got {workers})")
     try:
         cls = get_plugin_manager().registry("executor").load(args.executor)
     except FallbenchError as exc:
@@ -199,27 +205,30 @@ def _add_executor_options(p) -> None:
 
 
 def _parse_sets(items: list[str]) -> dict:
-    import yaml
+    from fallbench.config.loading import parse_yaml
 
     out = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise InputError.at("command line", "--set", f"'{item}' is not KEY=VALUE")
-        out[key] = yaml.safe_load(value)
+        out[key] = parse_yaml(value, f"command line: --set {key}")
     return out
 
 
 def cmd_learn(args) -> int:
-    import os
     import shutil
     import time
 
-    from fallbench.config.scenario import format_validation_error, load_scenario
+    from fallbench.config.errors import format_validation_error
+    from fallbench.config.learning import LearningSpec
+    from fallbench.config.loading import load_scenario
+    from fallbench.config.validate import check_learning
     from fallbench.core.plugins import get_plugin_manager
-    from fallbench.learn.jobs import Job, LearningSpec, run_jobs, store_from_results
-    from fallbench.learn.store import default_store_path
-    from fallbench.report.learning import learning_report
+    from fallbench.core.store import store_path
+    from fallbench.learn.jobs import Job, run_jobs, store_from_results
+    from fallbench.report.learning import LearnView
+    from fallbench.report.view import write_reports as run_reports
 
     scenario = load_scenario(args.scenario)
     spec = scenario.learning or LearningSpec()
@@ -235,22 +244,11 @@ def cmd_learn(args) -> int:
     except ValidationError as exc:
         raise format_validation_error("command line", exc) from None
     pm = get_plugin_manager()
-    try:
-        learner_cls = pm.registry("learner").load(spec.learner)
-        controller_cls = pm.registry("controller").load(spec.controller)
-    except FallbenchError as exc:
-        raise InputError.at(args.scenario, "learning.learner / --learner", str(exc)) from None
-    try:
-        learner_cls.Params.model_validate(spec.learner_params)
-    except ValidationError as exc:
-        raise format_validation_error(args.scenario, exc, "learning.learner_params / --set"
-                                      ) from None
-    try:
-        controller_cls.Params.model_validate(spec.controller_params)
-    except ValidationError as exc:
-        raise format_validation_error(args.scenario, exc, "learning.controller_params"
-                                      ) from None
     robot = pm.robot(scenario.robot)()
+    spec = check_learning(scenario, args.scenario, pm, robot, spec)
+    if spec is None:
+        raise InputError.at(args.scenario, "learning.controller", (
+            "no controller of this scenario declares learnable parameters"))
     workers = args.workers or os.cpu_count() or 1
     tag = "".join(f"_{k}-{v}" for k, v in sorted(_parse_sets(args.set or []).items()))
     folder = Path(args.out or Path("results") / scenario.name) / f"learn_{spec.learner}{tag}"
@@ -278,7 +276,7 @@ def cmd_learn(args) -> int:
                 progress.update(tasks[job.key], completed=k,
                                 cost=f"cost {cost:7.0f} N  best {best:7.0f} N")
 
-            results = run_jobs(scenario, spec, jobs, folder, executor, report)
+            results = run_jobs(scenario, spec, jobs, folder, executor, report, manager=pm)
     except KeyboardInterrupt:
         err.print(f"interrupted: every finished trial is kept in {folder}; rerun to resume")
         return 130
@@ -288,27 +286,33 @@ def cmd_learn(args) -> int:
     if (folder / "learn.json").is_file():
         try:
             runs = json.loads((folder / "learn.json").read_text()).get("runs", [])
-        except json.JSONDecodeError:
+        except (ValueError, AttributeError):
             runs = []
     runs.append({"executor": args.executor, "workers": workers, "cpu_count": os.cpu_count(),
                  "trials_run": trials_on_disk() - before, "wall_s": round(wall_s, 1)})
     info = {"scenario": str(args.scenario), "learner": spec.learner, "trials": spec.trials,
             "pushes": len(jobs), "learning": spec.model_dump(mode="json"), "runs": runs}
-    (folder / "learn.json").write_text(json.dumps(info, indent=1) + "\n")
+    from fallbench.fileio import atomic_write_text
+
+    atomic_write_text(folder / "learn.json", json.dumps(info, indent=1) + "\n")
     for sim in scenario.simulators:
-        store = store_from_results(robot.name, sim, spec,
-                                   [r for r in results if r.job.engine == sim])
-        path = folder / f"tripod_store_{sim}.json"
-        store.save(path)
-        out.print(f"store: {path}")
+        store = store_from_results(robot, sim, spec,
+                                   [r for r in results if r.job.engine == sim], manager=pm)
+        name = store_path(folder, spec.controller, robot.name, sim).name
+        store.save(folder / name)
+        out.print(f"store: {folder / name}")
         if args.install:
-            target = default_store_path(robot.root, sim)
+            target = store_path(robot.root, spec.controller, robot.name, sim)
             if args.merge:
                 store = _merged(store, target, scenario.name)
             store.save(target)
             out.print(f"installed: {target}")
-    for path in learning_report(folder, results, spec, robot):
+    view = LearnView(folder, results, spec, scenario, robot, pm)
+    written, failed = run_reports(view, "learn")
+    for path in written:
         out.print(f"report: {path}")
+    for line in failed:
+        err.print(f"error: {line}", markup=False)
     out.print(f"learned {len(jobs)} push(es) x {spec.trials} trials with {spec.learner} in "
               f"{wall_s:.0f} s ({workers} worker(s))")
     return EXIT_OK
@@ -317,10 +321,11 @@ def cmd_learn(args) -> int:
 def _merged(store, target: Path, scenario_name: str):
     """``store``'s entries, tagged with the scenario, added to the store at ``target``
     in place of that scenario's earlier entries (``learn --merge``)."""
-    from fallbench.learn.store import ParameterStore
+    from fallbench.core.store import ParameterStore
 
     for entry in store.entries:
         entry["scenario"] = scenario_name
+        entry["id"] = f"{scenario_name}:{entry['id'].split(':')[-1]}"
     if not target.is_file():
         return store
     old = ParameterStore.load(target)
@@ -330,9 +335,11 @@ def _merged(store, target: Path, scenario_name: str):
         raise InputError.at(str(target), "controller_params", (
             f"its other entries were learned with other fixed settings ({fixed_old}, now "
             f"{fixed_new}); relearn them too, or install without --merge"))
-    return ParameterStore(store.robot, store.engine, kept + store.entries, k=old.k,
-                          radius_m=old.radius_m, eps_m=old.eps_m,
-                          controller_params=fixed_new or fixed_old)
+    merged = ParameterStore.from_json(store.to_json(), str(target))
+    merged.entries = kept + store.entries
+    merged.k, merged.radius, merged.eps = old.k, old.radius, old.eps
+    merged.controller_params = fixed_new or fixed_old
+    return merged
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -344,7 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="rerun finished episodes")
     _add_executor_options(p)
     p.set_defaults(func=cmd_run)
-    p = sub.add_parser("learn", help="learn the tripod parameters of every push")
+    p = sub.add_parser("learn", help="learn a controller's parameters for every push")
     p.add_argument("scenario")
     p.add_argument("--learner", help="a registered learner (default: the scenario's, or pg)")
     p.add_argument("--trials", type=int, help="trials per push (default: the scenario's)")
@@ -362,14 +369,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("validate", help="check a scenario file without running it")
     p.add_argument("scenario")
     p.set_defaults(func=cmd_validate)
-    p = sub.add_parser("plugins", help="list simulators, robots, controllers and learners")
+    p = sub.add_parser("plugins", help="list everything registered, and what is usable here")
     p.set_defaults(func=cmd_plugins)
     p = sub.add_parser("show", help="print the summary of a results folder")
     p.add_argument("results")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
     p.set_defaults(func=cmd_show)
     p = sub.add_parser("compare", aliases=["report"],
-                       help="compare engines / time steps in a results folder")
+                       help="write every report that applies to a results folder")
     p.add_argument("results")
     p.set_defaults(func=cmd_compare)
     p = sub.add_parser("schema", help="print the scenario JSON schema")

@@ -19,3 +19,16 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
 
 def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
+
+
+def save_figure(fig, path: str | Path, **savefig_kwargs) -> Path:
+    """Save a matplotlib figure atomically (rendered in memory, then written)."""
+    import io
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
+    fmt = path.suffix.lstrip(".") or "png"
+    fig.savefig(buffer, format=fmt, **savefig_kwargs)
+    atomic_write_bytes(path, buffer.getvalue())
+    return path

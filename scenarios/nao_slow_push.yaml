@@ -14,7 +14,7 @@ simulators: [mujoco, pybullet, dart]
 controllers:
   - none
   - knee
-  - tripod                # learned parameters (robots/nao/tripod_store_<engine>.json)
+  - tripod                # learned parameters (robots/nao/stores/tripod-nao-<engine>.json)
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 4.5           # the lean reaches 15 deg about 2.6 s after the push starts
@@ -46,3 +46,5 @@ learning:
     left_shoulder_roll_deg: 10.0
     right_shoulder_pitch_deg: 10.0
     right_shoulder_roll_deg: 10.0
+report:
+  write: [trunk]          # <robot>.md: the trunk IMU's peak per controller (Fig. 13)

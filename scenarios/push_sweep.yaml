@@ -10,7 +10,7 @@ controllers:
   - limp
   - knee
   - {name: tripod, label: tripod_initial, params: {parameters: initial}}
-  - tripod                 # learned parameters (robots/fullsize/tripod_store_mujoco.json)
+  - tripod                 # learned parameters (robots/fullsize/stores/tripod-fullsize-mujoco.json)
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0
@@ -24,4 +24,8 @@ push:
 learning:                # the same settings as scenarios/learn_tripod.yaml
   learner: cma
   trials: 60
-  cost: {ke_weight_N_per_J: 30.0}
+  cost: {ke_weight_N_per_J: 30.0, com_threshold_m: 0.35}
+report:                  # the paper's numbers beside ours; its Figs. 9-10 push
+  compare_with_paper: true
+  focus_push_N: 280
+  focus_angle_deg: 0

@@ -13,3 +13,4 @@ push:
   duration_s: 0.1
   magnitudes_N: [280]
   angles_deg: [0]
+report: {compare_with_paper: true}   # the paper's numbers for this push beside ours

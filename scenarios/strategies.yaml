@@ -19,3 +19,4 @@ push:
   duration_s: 0.1
   magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
   angles_deg: [0, 20, 30]
+report: {focus_push_N: 280, focus_angle_deg: 0}   # the KE column's push (Figs. 9-10)

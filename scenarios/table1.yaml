@@ -1,5 +1,5 @@
 # The paper's Table I on every engine: no control, the tripod at its initial parameters
-# and at the parameters learned on that engine (robots/fullsize/tripod_store_<engine>.json,
+# and at the parameters learned on that engine (robots/fullsize/stores/tripod-fullsize-<engine>.json,
 # from `fallbench learn scenarios/learn_tripod.yaml`), over the 21 training pushes.
 #   fallbench run scenarios/table1.yaml   # writes table1_<engine>.md/.csv
 name: table1
@@ -20,3 +20,7 @@ push:
   duration_s: 0.1
   magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
   angles_deg: [0, 20, 30]
+report:                  # the paper's numbers beside ours; its Figs. 9-10 push
+  compare_with_paper: true
+  focus_push_N: 280
+  focus_angle_deg: 0

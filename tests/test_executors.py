@@ -37,7 +37,7 @@ def sweep_and_learn(tmp_path, name, *extra):
     out = tmp_path / name
     assert main(["run", str(scenario), "--out", str(out), *extra]) == 0
     assert main(["learn", str(scenario), "--out", str(out), "--no-install", *extra]) == 0
-    store = json.loads((out / "learn_cma" / "tripod_store_mujoco.json").read_text())
+    store = json.loads((out / "learn_cma" / "tripod-fullsize-mujoco.json").read_text())
     return rows(out), store
 
 

@@ -11,25 +11,13 @@ import pytest
 
 from fallbench.physics.gfpe import capture_point_distance, fpe_angle_rad, fpe_distance, gfpe
 
-REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "fpe_cases.csv"
-ROWS = [
-    {"mass_kg": 55, "com_height_m": 0.8, "inertia_kgm2": 0.0, "v_horizontal_mps": 1.0,
-     "v_vertical_mps": 0.0, "omega_radps": 0.0, "phi_deg": 18.9055, "d_m": 0.27399},
-    {"mass_kg": 55, "com_height_m": 0.8, "inertia_kgm2": 8.0, "v_horizontal_mps": 0.5,
-     "v_vertical_mps": 0.0, "omega_radps": 0.0, "phi_deg": 9.0881, "d_m": 0.12797},
-    {"mass_kg": 55, "com_height_m": 0.8, "inertia_kgm2": 8.0, "v_horizontal_mps": 0.5,
-     "v_vertical_mps": 0.3, "omega_radps": 0.0, "phi_deg": 10.0175, "d_m": 0.14131},
-    {"mass_kg": 55, "com_height_m": 0.8, "inertia_kgm2": 8.0, "v_horizontal_mps": 0.5,
-     "v_vertical_mps": 0.0, "omega_radps": 0.5, "phi_deg": 10.6765, "d_m": 0.15082},
-]
+REFERENCE = Path(__file__).resolve().parent / "data" / "fpe_cases.csv"
 INPUTS = ("mass_kg", "com_height_m", "inertia_kgm2", "v_horizontal_mps", "v_vertical_mps",
           "omega_radps")
 
 
 def reference_rows() -> list[dict]:
-    """The shared reference file when present (it is beside the repo), else its copy."""
-    if not REFERENCE.is_file():
-        return ROWS
+    """The reference rows (tests/data/fpe_cases.csv)."""
     with REFERENCE.open() as f:
         lines = [line for line in f if not line.startswith("#")]
     return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(lines)]

@@ -13,10 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fallbench.config.learning import CostSpec, LearningSpec
 from fallbench.core.plugins import PluginManager
-from fallbench.learn.jobs import CostSpec, trial_cost
-from fallbench.learn.store import SIX, ParameterStore
-from fallbench.metrics.episode import LinkImpact
+from fallbench.core.store import ParameterStore
+from fallbench.learn.cost import trial_cost
+from fallbench.metrics.impacts import LinkImpact
+
+SIX = ("step_x_m", "step_y_m", "left_shoulder_pitch_deg", "left_shoulder_roll_deg",
+       "right_shoulder_pitch_deg", "right_shoulder_roll_deg")
 
 MANAGER = PluginManager()
 ROBOT = MANAGER.robot("fullsize")()
@@ -33,28 +37,30 @@ def test_cost_adds_foot_hand_other_links_and_the_penalty():
                     com_threshold_m=0.35)
     per_link = [impact("r_foot", 1500.0), impact("l_hand", 3000.0), impact("r_hand", 2000.0)]
     row = {"status": "ok", "final_com_height_m": 0.40}
-    cost, parts = trial_cost(row, per_link, ROBOT, spec)
+    cost, parts = trial_cost(row, per_link, ROBOT, spec, 0.7)
     assert cost == pytest.approx(1500.0 + 2 * 3000.0)
     # Landing on the forearm and ending low is not a tripod: it costs what it hits + Gamma.
     per_link.append(impact("l_forearm", 5000.0))
-    cost, parts = trial_cost({"status": "ok", "final_com_height_m": 0.2}, per_link, ROBOT, spec)
+    cost, parts = trial_cost({"status": "ok", "final_com_height_m": 0.2}, per_link, ROBOT, spec,
+                              0.7)
     assert parts["other_links"] == "l_forearm" and parts["penalty_N"] == 1000.0
     assert cost == pytest.approx(1500.0 + 6000.0 + 5000.0 + 1000.0)
-    raw = trial_cost(row, per_link[:1], ROBOT, spec.model_copy(update={"peak": "raw"}))[0]
+    raw = trial_cost(row, per_link[:1], ROBOT, spec.model_copy(update={"peak": "raw"}),
+                     0.7)[0]
     assert raw == pytest.approx(3000.0)
-    assert trial_cost({"status": "diverged"}, [], ROBOT, spec)[0] == spec.diverged_cost_N
+    assert trial_cost({"status": "diverged"}, [], ROBOT, spec, 0.7)[0] == spec.diverged_cost_N
 
 
 def test_body_contact_penalty_adds_gamma_for_a_head_landing_above_the_threshold():
     spec = CostSpec(penalty_N=500.0, com_threshold_m=0.13)
     per_link = [impact("r_foot", 200.0), impact("l_hand", 150.0), impact("head", 40.0)]
     row = {"status": "ok", "final_com_height_m": 0.15}  # high enough, but the head hit
-    assert trial_cost(row, per_link, ROBOT, spec)[1]["penalty_N"] == 0.0  # off by default
+    assert trial_cost(row, per_link, ROBOT, spec, 0.7)[1]["penalty_N"] == 0.0  # off by default
     on = spec.model_copy(update={"body_contact_penalty": True})
-    cost, parts = trial_cost(row, per_link, ROBOT, on)
+    cost, parts = trial_cost(row, per_link, ROBOT, on, 0.27)
     assert parts["penalty_N"] == 500.0 and cost == pytest.approx(200 + 150 + 40 + 500)
     knee = [impact("r_foot", 200.0), impact("l_knee", 90.0)]  # not trunk, pelvis, head
-    assert trial_cost(row, knee, ROBOT, on)[1]["penalty_N"] == 0.0
+    assert trial_cost(row, knee, ROBOT, on, 0.27)[1]["penalty_N"] == 0.0
 
 
 # Learners ------------------------------------------------------------------------------
@@ -134,10 +140,17 @@ def params(step_x, step_y, angle):
     return dict(zip(SIX, [step_x, step_y, angle, 20.0, angle, 20.0]))
 
 
+def tripod_store() -> ParameterStore:
+    contract = MANAGER.controller("tripod").learnable
+    return ParameterStore("tripod", "fullsize", "mujoco", key_fields=list(contract.key),
+                          params=list(contract.names), offsets=contract.offsets)
+
+
 def test_store_lookup_exact_between_and_far(tmp_path):
-    store = ParameterStore("fullsize", "mujoco")
-    store.add((0.10, 0.0), params(0.05, -0.10, 0.0))
-    store.add((0.20, 0.0), params(0.12, -0.12, 10.0))
+    pytest.importorskip("placo")
+    store = tripod_store()
+    store.add("a", (0.10, 0.0), params(0.05, -0.10, 0.0))
+    store.add("b", (0.20, 0.0), params(0.12, -0.12, 10.0))
     path = tmp_path / "store.json"
     store.save(path)
     store = ParameterStore.load(path)
@@ -171,17 +184,18 @@ def test_tripod_looks_up_a_push_between_two_trained_ones(tmp_path):
         info = json.loads(runner.run(spec).row["controller_info"])
         return info["gfpe_x_m"], info["gfpe_y_m"]
 
-    store = ParameterStore("fullsize", "mujoco")
+    store = tripod_store()
     g260, g300 = gfpe_of(260.0), gfpe_of(300.0)
-    store.add(g260, params(g260[0] - 0.08, -0.10, 0.0))
-    store.add(g300, params(g300[0] - 0.08, -0.10, 8.0))
+    store.add("260N_0deg", g260, params(g260[0] - 0.08, -0.10, 0.0))
+    store.add("300N_0deg", g300, params(g300[0] - 0.08, -0.10, 8.0))
     path = tmp_path / "store.json"
     store.save(path)
     spec = EpisodeSpec("mujoco", ControllerSpec(name="tripod", params={"store": str(path)}),
                        280.0, 0.0, 0.001)
     result = runner.run(spec)
     info = json.loads(result.row["controller_info"])
-    assert info["parameter_source"] == "store store.json"
+    assert result.row["params_source"] == ("store:store.json#260N_0deg,300N_0deg"
+                                           "@mujoco/fullsize")
     assert sorted(i for i, _ in info["store_entries"]) == [0, 1]  # both neighbours blend
     assert g260[0] < info["gfpe_x_m"] < g300[0]
     assert 0.0 < info["params"]["left_shoulder_pitch_deg"] < 8.0
@@ -249,8 +263,8 @@ def test_learning_result_does_not_depend_on_the_worker_count(tmp_path):
     pytest.importorskip("mujoco")
     one = learn(tmp_path, "one", pushes="[260, 300]", learner="pg", trials=4, workers=1)
     two = learn(tmp_path, "two", pushes="[260, 300]", learner="pg", trials=4, workers=2)
-    a = json.loads((one / "tripod_store_mujoco.json").read_text())
-    b = json.loads((two / "tripod_store_mujoco.json").read_text())
+    a = json.loads((one / "tripod-fullsize-mujoco.json").read_text())
+    b = json.loads((two / "tripod-fullsize-mujoco.json").read_text())
     assert a == b
     assert len(a["entries"]) == 2
     for entry in a["entries"]:
@@ -281,39 +295,32 @@ def test_learn_bad_input_is_one_line(tmp_path, capsys, argv, field):
     assert not list((tmp_path / "out").glob("learn_*/*.jsonl"))
 
 
+def job_state(sc, spec: LearningSpec, path: Path):
+    from fallbench.config.scenario import ControllerSpec, EpisodeSpec
+    from fallbench.learn.jobs import Job, JobState
+    from fallbench.run.cache import episode_config
+
+    spec = spec.model_copy(update={"controller": "tripod", "scales": dict.fromkeys(SIX, 1.0)})
+    ep = EpisodeSpec("mujoco", ControllerSpec(name="tripod", params={"parameters": "initial"}),
+                     280.0, 0.0, sc.timesteps_s[0])
+    return JobState(sc, spec, MANAGER.controller("tripod").learnable, Job("mujoco", 280.0, 0.0),
+                    path, episode_config(sc, ep, MANAGER, ROBOT), MANAGER)
+
+
 def test_a_checkpoint_from_other_settings_is_refused(tmp_path):
     from fallbench.config.scenario import Scenario
-    from fallbench.learn.jobs import Job, JobState, LearningSpec
-
-    sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
-    path = tmp_path / "ck.jsonl"
-    JobState(sc, LearningSpec(learner="pg"), Job("mujoco", 280.0, 0.0), path).close()
     from fallbench.errors import InputError
 
-    with pytest.raises(InputError, match="other learning settings"):
-        JobState(sc, LearningSpec(learner="cma"), Job("mujoco", 280.0, 0.0), path)
-
-
-def test_a_checkpoint_from_before_a_new_setting_still_resumes(tmp_path):
-    """A header written without a setting that has since been added (at its default)
-    is the same settings; the same setting changed is not."""
-    import json
-
-    from fallbench.config.scenario import Scenario
-    from fallbench.errors import InputError
-    from fallbench.learn.jobs import Job, JobState, LearningSpec
-
+    pytest.importorskip("placo")
     sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
     path = tmp_path / "ck.jsonl"
-    JobState(sc, LearningSpec(learner="pg"), Job("mujoco", 280.0, 0.0), path).close()
-    lines = path.read_text().splitlines()
-    header = json.loads(lines[0])
-    del header["header"]["learning"]["cost"]["body_contact_penalty"]  # an older checkpoint
-    path.write_text("\n".join([json.dumps(header), *lines[1:]]) + "\n")
-    JobState(sc, LearningSpec(learner="pg"), Job("mujoco", 280.0, 0.0), path).close()
-    changed = LearningSpec(learner="pg", cost={"body_contact_penalty": True})
-    with pytest.raises(InputError, match="other learning settings"):
-        JobState(sc, changed, Job("mujoco", 280.0, 0.0), path)
+    job_state(sc, LearningSpec(learner="pg"), path).close()
+    job_state(sc, LearningSpec(learner="pg"), path).close()  # the same settings: resumes
+    with pytest.raises(InputError, match=r"other settings \(learning\)"):
+        job_state(sc, LearningSpec(learner="cma"), path)
+    longer = sc.model_copy(update={"settle_s": 0.3})
+    with pytest.raises(InputError, match=r"other settings \(settle_s\)"):
+        job_state(longer, LearningSpec(learner="pg"), path)
 
 
 def yaml_of(text: str) -> dict:
@@ -326,24 +333,34 @@ def yaml_of(text: str) -> dict:
 def test_table1_ratios_paper_columns_and_tripod_check(tmp_path):
     import csv
 
-    from fallbench.report.table1 import paper_reports
-    from fallbench.run.runner import SUMMARY_COLUMNS
+    from fallbench.cli import main
 
-    def row(ctrl, peak, raw, order, com, ke):
-        return {"simulator": "mujoco", "controller": ctrl, "push_N": "280", "angle_deg": "0",
-                "status": "ok", "peak_force_10ms_N": peak, "peak_force_N": raw,
-                "contact_order": order, "final_com_height_m": com,
-                "max_kinetic_energy_J": ke}
+    pytest.importorskip("placo")
+    learned = "store:tripod-fullsize-mujoco.json#280N_0deg@mujoco/fullsize"
 
-    rows = [row("none", 12000, 40000, "l_thigh;torso", 0.1, 270),
+    def row(ctrl, peak, raw, order, com, ke, source="initial", landing="yes"):
+        return {"episode_id": f"mujoco__{ctrl}__280N_0deg", "simulator": "mujoco",
+                "robot": "fullsize", "controller": ctrl, "controller_name": "tripod",
+                "push_N": "280", "angle_deg": "0", "status": "ok", "timestep_s": "0.001",
+                "peak_force_10ms_N": peak, "peak_force_N": raw, "contact_order": order,
+                "final_com_height_m": com, "initial_com_height_m": 0.7,
+                "max_kinetic_energy_J": ke, "params_source": source,
+                "landing_as_intended": landing}
+
+    rows = [row("none", 12000, 40000, "l_thigh;torso", 0.1, 270, landing="unchecked"),
             row("tripod_initial", 4000, 9000, "r_foot;l_hand;r_hand", 0.38, 140),
-            row("tripod", 3000, 8000, "r_foot;l_hand;r_hand;torso", 0.30, 120)]
+            row("tripod", 3000, 8000, "r_foot;l_hand;r_hand;torso", 0.30, 120, learned, "no")]
+    rows[0]["controller_name"] = "none"
     with (tmp_path / "summary.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    written = paper_reports(tmp_path)
-    assert tmp_path / "table1_mujoco.md" in written
+    scenario = {"name": "t", "robot": "fullsize", "simulators": ["mujoco"],
+                "controllers": ["none", "tripod"], "timestep_s": 0.001, "settle_s": 0.5,
+                "duration_s": 3.0, "report": {"compare_with_paper": True},
+                "push": {"duration_s": 0.1, "magnitudes_N": [280], "angles_deg": [0]}}
+    (tmp_path / "run.json").write_text(json.dumps({"scenario": scenario}))
+    assert main(["compare", str(tmp_path)]) == 0
     with (tmp_path / "table1_mujoco.csv").open() as f:
         (rec,) = list(csv.DictReader(f))
     assert float(rec["learned_10ms_ratio"]) == pytest.approx(0.25)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+from fallbench.core.recording import EpisodeRecord
 from fallbench.run.mcap_io import read_mcap, write_episode_mcap
-from fallbench.run.recording import EpisodeRecord
 from fallbench_robots import fullsize
 
 DT_S = 0.001

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import folders
 import numpy as np
 import pytest
 import yaml
@@ -98,7 +99,7 @@ def test_bad_robot_controller_defaults_name_robot_yaml(tmp_path, capsys):
     meta["controllers"]["tripod"]["max_step"] = 0.2
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(meta))
     robot = Robot.from_yaml(tmp_path / "robot.yaml")
-    from fallbench.config.scenario import check_scenario_plugins
+    from fallbench.config.validate import check_scenario_plugins
     from fallbench.errors import InputError
 
     class Pm:  # the real registries, with this robot in place of nao
@@ -198,7 +199,6 @@ def test_imu_of_a_standing_robot_reads_g_up_and_no_acceleration(engine):
 # The NAO tripod --------------------------------------------------------------------------
 @needs_mujoco
 def test_nao_tripod_lands_feet_then_hands_with_equal_hip_yaw_pitch(monkeypatch):
-    from fallbench.report.strategies import tripod_order_ok
     from fallbench_controllers.tripod import Tripod
 
     commands = []
@@ -222,7 +222,8 @@ def test_nao_tripod_lands_feet_then_hands_with_equal_hip_yaw_pitch(monkeypatch):
         rows[spec.controller.display], records[spec.controller.display] = (
             result.row, result.record)
     tripod = rows["tripod"]
-    assert tripod_order_ok(tripod["contact_order"]), tripod["contact_order"]
+    assert tripod["landing_as_intended"] == "yes", (tripod["landing_detail"],
+                                                    tripod["contact_order"])
     assert tripod["trigger_s"] == rows["none"]["trigger_s"]
     info = json.loads(tripod["controller_info"])
     assert info["params"]  # the robot.yaml defaults reached the controller
@@ -253,48 +254,41 @@ def test_scenarios_validate():
 
 
 # Reports ---------------------------------------------------------------------------------
-def _summary(tmp_path: Path, rows: list[dict]) -> None:
-    import csv
-
-    from fallbench.run.runner import SUMMARY_COLUMNS
-
-    with (tmp_path / "summary.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
-
-
-def _row(ctrl, imu, peak, push="30", order="r_foot;l_hand;r_hand", com=0.16):
-    return {"simulator": "mujoco", "controller": ctrl, "push_N": push, "angle_deg": "0",
-            "status": "ok", "peak_imu_accel_mps2": imu, "peak_force_10ms_N": peak,
-            "peak_force_N": 2 * peak, "contact_order": order, "final_com_height_m": com,
-            "initial_com_height_m": 0.266, "max_kinetic_energy_J": 3.0}
+def _row(ctrl, imu, peak, push=30.0, order="r_foot;l_hand;r_hand", com=0.16, **extra):
+    return folders.row(ctrl, push, peak, robot="nao", peak_imu_accel_mps2=imu,
+                       contact_order=order, final_com_height_m=com,
+                       initial_com_height_m=0.266, max_kinetic_energy_J=3.0, **extra)
 
 
 def test_trunk_report_gives_the_ratios_and_the_verdict(tmp_path):
-    from fallbench.report.trunk import trunk_reports
-    from fallbench.run.results import ResultsDir
-
-    sc = scenario(controllers=["none", "knee", "tripod"])
-    _summary(tmp_path, [_row("none", 150.0, 500.0, order="head;torso", com=0.07),
-                        _row("knee", 140.0, 250.0), _row("tripod", 60.0, 200.0)])
-    written = trunk_reports(ResultsDir(tmp_path, sc), sc)
-    assert tmp_path / "nao.md" in written
+    learned = "store:tripod-nao-mujoco.json#30N_0deg@mujoco/nao"
+    rows = [_row("none", 150.0, 500.0, order="head;torso", com=0.07),
+            _row("knee", 140.0, 250.0), _row("tripod", 60.0, 200.0, params_source=learned)]
+    sc = scenario(controllers=["none", "knee", "tripod"]).model_dump(mode="json")
+    folder = folders.write_folder(tmp_path, rows, {**sc, "report": {"write": ["trunk"]}})
+    assert main(["compare", str(folder)]) == 0
     md = (tmp_path / "nao.md").read_text()
-    assert "peak IMU acceleration 0.40, 10 ms peak impact force 0.40" in md
+    assert "tripod/none, peak IMU acceleration 0.40, 10 ms peak impact force 0.40" in md
     assert "both lower on 1 of 1 push(es) - **yes**" in md
+    folders.write_folder(tmp_path / "off", rows, sc)  # off by default
+    assert main(["compare", str(tmp_path / "off")]) == 0
+    assert not (tmp_path / "off" / "nao.md").exists()
 
 
 def test_table1_without_paper_numbers_shows_the_imu_and_a_robot_sized_tripod(tmp_path):
-    from fallbench.report.table1 import paper_reports
-
-    _summary(tmp_path, [_row("none", 150.0, 500.0, push="22.67", order="head", com=0.07),
-                        _row("tripod_initial", 100.0, 300.0, push="22.67"),
-                        _row("tripod", 50.0, 200.0, push="22.67"),
-                        _row("none", 17.0, 0.0, push="24.56", order="", com=0.266),
-                        _row("tripod_initial", 100.0, 300.0, push="24.56"),
-                        _row("tripod", 50.0, 200.0, push="24.56")])
-    paper_reports(tmp_path)
+    learned = "store:tripod-nao-mujoco.json#x@mujoco/nao"
+    rows = []
+    for push in (22.67, 24.56):
+        rows += [_row("tripod_initial", 100.0, 300.0, push=push),
+                 _row("tripod", 50.0, 200.0, push=push, params_source=learned)]
+    rows += [_row("none", 150.0, 500.0, push=22.67, order="head", com=0.07,
+                  landing_as_intended="unchecked"),
+             _row("none", 17.0, 0.0, push=24.56, order="", com=0.266,
+                  landing_as_intended="unchecked")]
+    sc = scenario(controllers=["none", "tripod"]).model_dump(mode="json")
+    sc["push"] = {"duration_s": 0.1, "magnitudes_N": [22.67, 24.56], "angles_deg": [0]}
+    folders.write_folder(tmp_path, rows, sc)
+    assert main(["compare", str(tmp_path)]) == 0
     md = (tmp_path / "table1_mujoco.md").read_text()
     assert "paper none" not in md and "IMU learned/none" in md
     assert "| 22.67 | 0 | 500 | 300 | 200 | 0.60 | 0.40 |" in md
@@ -304,8 +298,8 @@ def test_table1_without_paper_numbers_shows_the_imu_and_a_robot_sized_tripod(tmp
 
 @needs_mujoco
 def test_the_imu_series_are_saved_and_in_the_mcap(tmp_path):
+    from fallbench.core.recording import EpisodeRecord
     from fallbench.run.mcap_io import read_mcap, write_episode_mcap
-    from fallbench.run.recording import EpisodeRecord
 
     result = run_one(scenario(duration_s=0.3))
     rec = result.record

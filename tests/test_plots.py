@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fallbench.core.recording import EpisodeRecord
 from fallbench.report.plots import plot_energies, plot_forces, plot_pe_ke
-from fallbench.run.recording import EpisodeRecord
 from fallbench_robots import fullsize
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -16,7 +16,9 @@ from fallbench.core import hookspecs
 from fallbench.core.controller import Controller, ControllerParams
 from fallbench.core.executor import Executor
 from fallbench.core.learner import Learner
+from fallbench.core.metric import Metric
 from fallbench.core.plugins import ENV_VAR, PluginManager, reset_plugin_manager
+from fallbench.core.report import Report
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import JointCommand
 from fallbench.errors import MissingDependencyError, PluginError
@@ -86,8 +88,31 @@ class Inline(Executor):
         return len(self.done)
 
 
+def final_tilt(episode) -> dict:
+    return {"final_tilt_deg": float(episode.record["imu_tilt_deg"][-1])}
+
+
+class Notes(Report):
+    name = "test_notes"
+
+    def applies(self, view):
+        return True
+
+    def write(self, view):
+        return [view.write_text("notes.md", "notes\n")]
+
+
 class ThirdParty:
     """A plugin object with one hook implementation per hook."""
+
+    @fallbench.hookimpl
+    def register_metrics(self, register):
+        register("test_final_tilt", final_tilt, columns=[
+            Metric("final_tilt_deg", "deg", "the IMU's tilt at the end", show="tilt deg")])
+
+    @fallbench.hookimpl
+    def register_reports(self, register):
+        register("test_notes", Notes, description="a note")
 
     @fallbench.hookimpl
     def register_executors(self, register):
@@ -165,6 +190,25 @@ def test_third_party_plugin_registers_every_kind():
     with pm.executor("test_inline")() as executor:
         out = sorted(map_tasks(executor, abs, [("a", -2), ("b", 3)]))
     assert out == [("a", True, 2), ("b", True, 3)]
+
+    assert "final_tilt_deg" in [m.column for m in pm.metrics()]
+    assert [r.name for r in pm.reports("run") if r.name == "test_notes"] == ["test_notes"]
+
+
+def test_metric_columns_are_checked_when_registered():
+    def metric_plugin(*columns):
+        class Plugin:
+            @fallbench.hookimpl
+            def register_metrics(self, register):
+                register("m", final_tilt, columns=list(columns))
+        return Plugin()
+
+    with pytest.raises(PluginError, match="already filled by metric 'impacts'"):
+        PluginManager(plugins=[metric_plugin(Metric("peak_force_N", "N", "again"))])
+    with pytest.raises(PluginError, match="list of fallbench.core.metric.Metric"):
+        PluginManager(plugins=[metric_plugin("final_tilt_deg")])
+    with pytest.raises(ValueError, match="ends with its unit"):
+        Metric("final_tilt", "deg", "no unit in the name")
 
 
 def test_plugin_controller_params_are_validated():
@@ -298,7 +342,8 @@ def hook_names() -> list[str]:
 def test_every_hook_is_tested_and_documented():
     names = hook_names()
     assert set(names) == {"register_simulators", "register_robots", "register_controllers",
-                          "register_learners", "register_executors"}
+                          "register_learners", "register_executors", "register_metrics",
+                          "register_reports"}
     docs = (ROOT / "docs" / "plugins.md").read_text()
     source = Path(__file__).read_text()
     for name in names:

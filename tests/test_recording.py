@@ -7,7 +7,7 @@ import zipfile
 
 import numpy as np
 
-from fallbench.run.recording import EpisodeRecord
+from fallbench.core.recording import EpisodeRecord
 
 
 def record(n: int = 3000, nl: int = 23) -> EpisodeRecord:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fallbench.config.scenario import Scenario
+from fallbench.core.intent import check_landing
 from fallbench.core.plugins import PluginManager
-from fallbench.report.strategies import tripod_order_ok
 from fallbench.run.runner import EpisodeRunner
 
 pytest.importorskip("placo")
@@ -32,7 +32,9 @@ def test_tripod_lands_on_foot_then_hands_and_halves_the_impact(engine):
     rows = run(engine, ["none", "tripod"])
     none, tripod = rows["none"], rows["tripod"]
     assert tripod["status"] == "ok"
-    assert tripod_order_ok(tripod["contact_order"]), tripod["contact_order"]
+    assert tripod["landing_as_intended"] == "yes", (tripod["landing_detail"],
+                                                    tripod["contact_order"])
+    assert tripod["swing_foot"] == "r_foot"
     assert tripod["peak_force_10ms_N"] <= 0.75 * none["peak_force_10ms_N"]
     assert tripod["max_kinetic_energy_J"] <= 0.7 * none["max_kinetic_energy_J"]
     assert tripod["final_com_height_m"] > none["final_com_height_m"]
@@ -42,13 +44,21 @@ def test_tripod_lands_on_foot_then_hands_and_halves_the_impact(engine):
 def test_knee_fall_lands_on_the_knees_first(engine, robot):
     row = run(engine, ["knee"])["knee"]
     assert row["first_contact_body"] in (robot.link("left_knee"), robot.link("right_knee"))
+    assert row["landing_as_intended"] == "yes", row["landing_detail"]
+    assert row["swing_foot"] == ""  # the knee fall does not step
 
 
-def test_order_check_rejects_a_torso_landing():
-    assert tripod_order_ok("l_foot;r_foot;l_hand;r_hand")
-    assert not tripod_order_ok("r_foot;torso;l_hand;r_hand")
-    assert not tripod_order_ok("l_hand;r_foot;r_hand")
-    assert not tripod_order_ok("l_foot;l_hand;r_hand")
+def test_intent_check_rejects_a_torso_landing():
+    intent = PluginManager().controller("tripod")(PluginManager().robot("fullsize")()).intent()
+    times = [1.0, 1.1, 1.2, 1.3]
+
+    def order(text):
+        return check_landing(intent, dict(zip(text.split(";"), times)))[0]
+
+    assert order("l_foot;r_foot;l_hand;r_hand") == "yes"  # the stance foot may land
+    assert order("r_foot;torso;l_hand;r_hand") == "no"
+    assert order("l_hand;r_foot;r_hand") == "no"
+    assert order("l_foot;l_hand;r_hand") == "no"  # the swing foot never landed
 
 
 def test_tripod_records_gfpe_step_and_clips_an_unreachable_step():
@@ -67,39 +77,40 @@ def test_initial_step_is_the_midpoint_of_right_foot_and_gfpe():
     import json
 
     initial = {"name": "tripod", "params": {"parameters": "initial"}}
-    info = json.loads(run("mujoco", [initial])["tripod"]["controller_info"])
-    assert info["parameter_source"] == "initial"
+    row = run("mujoco", [initial])["tripod"]
+    info = json.loads(row["controller_info"])
+    assert row["params_source"] == "initial"
     assert info["step_clipped"] is False
     assert info["step_x_m"] == pytest.approx(0.5 * (0.0 + info["gfpe_x_m"]), abs=1e-9)
     assert info["step_y_m"] == pytest.approx(0.5 * (-0.085 + info["gfpe_y_m"]), abs=1e-9)
 
 
-def test_contact_checks_use_the_robots_own_link_names(monkeypatch):
+def test_contact_checks_use_the_robots_own_link_names(tmp_path):
     """A third-party robot names its links as it likes; its roles say which is which."""
-    import fallbench.core.plugins as plugins
-    from fallbench.report.strategies import robot_links
-    from fallbench.report.table1 import is_tripod
+    import shutil
 
-    names = {"trunk": "Chest", "pelvis": "Hips", "head": "Skull", "left_foot": "LFoot",
-             "right_foot": "RFoot", "left_hand": "LHand", "right_hand": "RHand",
-             "left_knee": "LShin", "right_knee": "RShin"}
+    import yaml
 
-    class Renamed:
-        def link(self, role):
-            return names[role]
+    from fallbench.core.robot import Robot
 
-    class Manager:
-        def robot(self, name):
-            return Renamed
-
-    monkeypatch.setattr(plugins, "get_plugin_manager", Manager)
-    robot_links.cache_clear()
-    try:
-        assert tripod_order_ok("LFoot;RFoot;LHand;RHand", "renamed")
-        assert not tripod_order_ok("RFoot;LHand;Skull;RHand", "renamed")
-        row = {"robot": "renamed", "contact_order": "RFoot;LHand;RHand;Chest",
-               "final_com_height_m": 0.5, "initial_com_height_m": 0.8}
-        assert not is_tripod(row)
-        assert is_tripod({**row, "contact_order": "RFoot;LHand;RHand"})
-    finally:
-        robot_links.cache_clear()
+    names = {"torso": "Chest", "pelvis": "Hips", "head": "Skull", "l_foot": "LFoot",
+             "r_foot": "RFoot", "l_hand": "LHand", "r_hand": "RHand", "l_shank": "LShin",
+             "r_shank": "RShin", "l_forearm": "LForearm"}
+    src = PluginManager().robot("fullsize")()
+    urdf = src.urdf_path.read_text()
+    for old, new in names.items():
+        urdf = urdf.replace(f'"{old}"', f'"{new}"')
+    (tmp_path / "renamed.urdf").write_text(urdf)
+    meta = yaml.safe_load(src.source.read_text())
+    meta.update(name="renamed", urdf="renamed.urdf",
+                roles={role: names.get(link, link) for role, link in meta["roles"].items()})
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(meta))
+    shutil.copy(src.source, tmp_path / "original.yaml")
+    robot = Robot.from_yaml(tmp_path / "robot.yaml")
+    intent = PluginManager().controller("tripod")(robot).intent()
+    assert check_landing(intent, {"LFoot": 1.0, "RFoot": 1.0, "LHand": 1.2, "RHand": 1.3}
+                         )[0] == "yes"
+    assert check_landing(intent, {"RFoot": 1.0, "LHand": 1.2, "Skull": 1.25, "RHand": 1.3}
+                         )[0] == "no"
+    assert check_landing(intent, {"RFoot": 1.0, "LForearm": 1.1, "LHand": 1.2, "RHand": 1.3}
+                         )[0] == "no"

@@ -1,43 +1,38 @@
-"""Scenario files: strict YAML schemas and their one-line error messages.
+"""Scenario files: the one validated configuration of a run (and of a learning job).
 
 A scenario is data: it names registered parts (robot, simulators, controllers), their
-parameters, and the sweep of pushes. Every problem is reported as one
-``FILE: FIELD: problem`` line.
+parameters, the sweep of pushes, what ``fallbench learn`` learns (``learning:``) and
+what the reports compare against (``report:``). :func:`fallbench.config.loading.load_scenario`
+reads one, and :func:`fallbench.config.validate.check_scenario_plugins` checks every
+name and parameter against the registered plugins and the robot; every problem is
+reported as one ``FILE: FIELD: problem`` line.
 """
 
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    NonNegativeInt,
-    ValidationError,
-    ValidationInfo,
-    field_validator,
-    model_validator,
-)
+from pydantic import Field, NonNegativeInt, ValidationInfo, field_validator, model_validator
 
-from fallbench.errors import InputError, MissingDependencyError, PluginError
-from fallbench.learn.jobs import LearningSpec
+from fallbench.config.learning import IDENTIFIER, LearningSpec, ReportSpec
+from fallbench.core.params import StrictModel
 
-#: A finite number > 0 (pydantic's PositiveFloat lets ``.inf`` through).
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+#: A finite number > 0.
+PositiveFloat = Annotated[float, Field(gt=0)]
+#: Bounds of the times (what fits in memory is checked before anything runs, by
+#: fallbench.config.validate).
+MAX_DURATION_S = 3600.0  # s, simulated time per episode
+MAX_TIMESTEP_S = 0.1  # s
 
 
-class ControllerSpec(BaseModel):
+class ControllerSpec(StrictModel):
     """A controller entry: a registered name and its parameters."""
 
-    model_config = ConfigDict(extra="forbid")
-    name: str
-    label: str | None = Field(None, description="column/label in results; default: name")
+    name: str = Field(pattern=IDENTIFIER)
+    label: str | None = Field(None, pattern=IDENTIFIER,
+                              description="column/label in results; default: name")
     params: dict[str, Any] = Field(default_factory=dict)
 
     @property
@@ -45,7 +40,7 @@ class ControllerSpec(BaseModel):
         return self.label or self.name
 
 
-class PushSpec(BaseModel):
+class PushSpec(StrictModel):
     """Horizontal pushes at the CoM of ``body``, from behind.
 
     ``angles_deg`` are measured from the forward direction, clockwise seen from the top
@@ -61,8 +56,7 @@ class PushSpec(BaseModel):
       from the start.
     """
 
-    model_config = ConfigDict(extra="forbid")
-    body: str = Field("trunk", description="a robot role or link name")
+    body: str = Field("trunk", pattern=IDENTIFIER, description="a robot role or link name")
     kind: Literal["impulse", "steady"] = Field(
         "impulse", description="impulse: a force for duration_s; steady: held (or ramped) "
         "until the trigger fires")
@@ -74,7 +68,7 @@ class PushSpec(BaseModel):
     rate_Nps: PositiveFloat | None = Field(
         None, validate_default=True, description="steady only: ramp the force up from 0 at "
         "this rate (N/s); absent: the full magnitude from the start")
-    angles_deg: list[float] = Field(min_length=1)
+    angles_deg: list[Annotated[float, Field(ge=-360, le=360)]] = Field(min_length=1)
 
     @field_validator("duration_s")
     @classmethod
@@ -90,15 +84,18 @@ class PushSpec(BaseModel):
             raise ValueError("a ramp rate is for a steady push (set `kind: steady`)")
         return value
 
-    @field_validator("angles_deg")
+    @field_validator("magnitudes_N", "angles_deg")
     @classmethod
-    def _finite(cls, angles: list[float]) -> list[float]:
-        if not all(math.isfinite(a) for a in angles):
-            raise ValueError("angles must be finite numbers")
-        return angles
+    def _distinct(cls, values: list[float]) -> list[float]:
+        # Episode files are named with :g; two values that print alike would share one.
+        shown = [f"{v:g}" for v in values]
+        dup = sorted({x for x in shown if shown.count(x) > 1})
+        if dup:
+            raise ValueError(f"values repeat (as episode names print them): {', '.join(dup)}")
+        return values
 
 
-class TriggerSpec(BaseModel):
+class TriggerSpec(StrictModel):
     """When the fall is detected and the controller starts.
 
     - ``push_end`` (default): when the push ends (the paper's full-size experiments);
@@ -109,10 +106,9 @@ class TriggerSpec(BaseModel):
     A bare name is short for ``{kind: <name>}`` (``trigger: push_end``).
     """
 
-    model_config = ConfigDict(extra="forbid")
     kind: Literal["push_end", "lean"] = "push_end"
     lean_deg: float | None = Field(
-        None, gt=0, lt=90, allow_inf_nan=False, validate_default=True,
+        None, gt=0, lt=90, validate_default=True,
         description="lean only: the IMU tilt from vertical (deg) that triggers")
 
     @model_validator(mode="before")
@@ -131,19 +127,22 @@ class TriggerSpec(BaseModel):
         return value
 
 
-class Scenario(BaseModel):
+class Scenario(StrictModel):
     """The contents of a scenario YAML file."""
 
-    model_config = ConfigDict(extra="forbid")
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$", description="results go to results/<name>/")
+    name: str = Field(pattern=IDENTIFIER, description="results go to results/<name>/")
     description: str = ""
-    robot: str
-    simulators: list[str] = Field(min_length=1)
-    controllers: list[str | ControllerSpec] = Field(min_length=1)
-    timestep_s: PositiveFloat | list[PositiveFloat] = Field(
+    robot: str = Field(pattern=IDENTIFIER)
+    simulators: list[Annotated[str, Field(pattern=IDENTIFIER)]] = Field(min_length=1)
+    controllers: list[Annotated[str, Field(pattern=IDENTIFIER)] | ControllerSpec] = Field(
+        min_length=1)
+    timestep_s: Annotated[float, Field(gt=0, le=MAX_TIMESTEP_S)] | list[
+        Annotated[float, Field(gt=0, le=MAX_TIMESTEP_S)]] = Field(
         description="physics time step; a list runs every episode at each step (a study)")
-    settle_s: PositiveFloat = Field(description="standing time before the push")
-    duration_s: PositiveFloat = Field(description="simulated time from the push start")
+    settle_s: Annotated[float, Field(gt=0, le=MAX_DURATION_S)] = Field(
+        description="standing time before the push")
+    duration_s: Annotated[float, Field(gt=0, le=MAX_DURATION_S)] = Field(
+        description="simulated time from the push start")
     seed: NonNegativeInt = 0
     push: PushSpec
     trigger: TriggerSpec = Field(
@@ -155,6 +154,8 @@ class Scenario(BaseModel):
     learning: LearningSpec | None = Field(
         None, description="what `fallbench learn` learns for each push (default settings if "
         "absent)")
+    report: ReportSpec = Field(
+        default_factory=ReportSpec, description="what the reports compare against")
 
     @field_validator("controllers")
     @classmethod
@@ -164,6 +165,14 @@ class Scenario(BaseModel):
         if dup:
             raise ValueError(f"controller labels repeat ({', '.join(dup)}); give each a `label`")
         return entries
+
+    @field_validator("simulators")
+    @classmethod
+    def _simulators_once(cls, names: list[str]) -> list[str]:
+        dup = sorted({x for x in names if names.count(x) > 1})
+        if dup:
+            raise ValueError(f"simulators repeat ({', '.join(dup)})")
+        return names
 
     @field_validator("trigger")
     @classmethod
@@ -177,7 +186,7 @@ class Scenario(BaseModel):
     @field_validator("timestep_s")
     @classmethod
     def _timesteps(cls, value):
-        if isinstance(value, list) and (not value or len(set(value)) != len(value)):
+        if isinstance(value, list) and (not value or len({f"{v:g}" for v in value}) != len(value)):
             raise ValueError("give at least one time step, each once")
         return value
 
@@ -199,6 +208,21 @@ class Scenario(BaseModel):
             out.append(EpisodeSpec(sim, ctrl, float(mag), float(ang), float(dt), study))
         return out
 
+    def steps_per_episode(self, timestep_s: float) -> int:
+        return int(round(self.settle_s / timestep_s)) + int(round(self.duration_s / timestep_s))
+
+    def focus_push(self) -> tuple[float, float]:
+        """The push of interest of the reports (``report.focus_push_N`` / ``_angle_deg``;
+        by default the median magnitude and the angle closest to 0)."""
+        mags = sorted(self.push.magnitudes_N)
+        mag = self.report.focus_push_N
+        if mag is None:
+            mag = mags[(len(mags) - 1) // 2]
+        angle = self.report.focus_angle_deg
+        if angle is None:
+            angle = min(self.push.angles_deg, key=lambda a: (abs(a), a))
+        return float(mag), float(angle)
+
 
 @dataclass(frozen=True)
 class EpisodeSpec:
@@ -215,124 +239,6 @@ class EpisodeSpec:
         return (f"{self.simulator}{dt}__{self.controller.display}__"
                 f"{self.push_N:g}N_{self.angle_deg:g}deg")
 
-
-# Loading and error formatting ----------------------------------------------------------
-def _loc(loc: tuple) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif part in ("str", "ControllerSpec") or "[" in part or part.startswith("constrained"):
-            continue  # union branch names ("str", "list[constrained-float]") add nothing
-        else:
-            out += f".{part}" if out else str(part)
-    return out or "-"
-
-
-def format_validation_error(source: str, exc: ValidationError, prefix: str = "") -> InputError:
-    lines = []
-    errors = exc.errors()
-    fields = [_loc(tuple(e["loc"])) for e in errors]
-    for err, field_name in zip(errors, fields):
-        if err["loc"][-1:] == ("str",) and isinstance(err.get("input"), dict):
-            continue  # a mapping was meant as the model branch of a `str | Model` union
-        others = [e for e, f in zip(errors, fields) if e is not err and (
-            f == field_name or f.startswith(field_name + "[") or f.startswith(field_name + "."))]
-        if err["type"].endswith("_type") and any(not e["type"].endswith("_type")
-                                                 for e in others):
-            continue  # the wrong-type report of the union branch the input was not meant for
-        unset = err["type"] == "value_error" and (
-            err.get("input") is None or isinstance(err.get("input"), BaseModel))
-        if unset and any(e["type"] == "extra_forbidden" and e["loc"][:-1] == err["loc"][:-1]
-                         for e in errors):
-            continue  # an unset key beside a misspelt one: the unknown key says it all
-        loc = _loc(tuple(err["loc"]))
-        field = f"{prefix}.{loc}" if prefix and loc != "-" else (prefix or loc)
-        msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key (check the spelling; `fallbench schema` lists the keys)"
-        elif "input" in err and err["type"] not in ("missing",) and not unset:
-            msg = f"{msg} (got {err['input']!r})"
-        lines.append(f"{source}: {field}: {msg}")
-    # One line per field: a union of str|model reports each branch; keep the first.
-    seen, unique = set(), []
-    for line in lines:
-        key = line.split(": ")[1]
-        if key not in seen:
-            seen.add(key)
-            unique.append(line)
-    return InputError(*unique)
-
-
-def load_scenario(path: str | Path, *, check_plugins: bool = True) -> Scenario:
-    """Read and validate a scenario file; raise :class:`InputError` on any problem."""
-    path = Path(path)
-    source = str(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise InputError.at(source, "-", "file not found") from None
-    except UnicodeDecodeError as exc:
-        raise InputError.at(source, "-", f"not a UTF-8 text file ({exc.reason})") from None
-    except OSError as exc:
-        raise InputError.at(source, "-", f"cannot read file ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "-"
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise InputError.at(source, where, f"YAML syntax error: {problem}") from None
-    if not isinstance(data, dict):
-        raise InputError.at(source, "-", "a scenario must be a YAML mapping of keys to values")
-    try:
-        scenario = Scenario.model_validate(data)
-    except ValidationError as exc:
-        raise format_validation_error(source, exc) from None
-    if check_plugins:
-        check_scenario_plugins(scenario, source)
-    return scenario
-
-
-def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> None:
-    """Check names against the registries and ``params`` against each plugin's model."""
-    from fallbench.core.plugins import get_plugin_manager
-
-    pm = manager or get_plugin_manager()
-
-    def load(kind: str, name: str, field: str):
-        try:
-            return pm.registry(kind).load(name)
-        except (PluginError, MissingDependencyError) as exc:
-            raise InputError.at(source, field, str(exc)) from None
-
-    robot = load("robot", scenario.robot, "robot")()
-    if scenario.push.body not in robot.meta.roles and scenario.push.body not in robot.link_names:
-        raise InputError.at(source, "push.body", (
-            f"'{scenario.push.body}' is neither a role nor a link of robot '{robot.name}' "
-            f"(roles: {', '.join(sorted(robot.meta.roles))})"))
-    sims = {}
-    for i, name in enumerate(scenario.simulators):
-        sims[name] = load("simulator", name, f"simulators[{i}]")
-    for i, spec in enumerate(scenario.controller_specs()):
-        field = f"controllers[{i}]"
-        cls = load("controller", spec.name, field)
-        defaults = robot.controller_defaults(cls.name)
-        try:
-            cls.Params.model_validate(defaults)
-        except ValidationError as exc:
-            raise format_validation_error(str(robot.root / "robot.yaml"), exc,
-                                          f"controllers.{cls.name}") from None
-        try:
-            cls.Params.model_validate({**defaults, **spec.params})
-        except ValidationError as exc:
-            raise format_validation_error(source, exc, f"{field}.params") from None
-    for name, settings in scenario.engine.items():
-        if name not in sims:
-            known = ", ".join(scenario.simulators)
-            raise InputError.at(source, f"engine.{name}", (
-                f"settings for a simulator this scenario does not run (it runs: {known})"))
-        try:
-            sims[name].Settings.model_validate(settings)
-        except ValidationError as exc:
-            raise format_validation_error(source, exc, f"engine.{name}") from None
+    @property
+    def push_key(self) -> str:
+        return f"{self.push_N:g}N_{self.angle_deg:g}deg"

@@ -1,21 +1,36 @@
-"""The fall-controller interface. Controllers talk only to core interfaces."""
+"""The fall-controller interface. Controllers talk only to core interfaces.
+
+A controller
+
+- commands the joints (:meth:`Controller.command`, a :class:`JointCommand` every step);
+- may declare what it means to land on (:meth:`Controller.intent`, a
+  :class:`~fallbench.core.intent.LandingIntent`): every report checks the episode
+  against it, and a controller that declares nothing is reported ``unchecked``;
+- may declare learnable parameters (:attr:`Controller.learnable`, see
+  :mod:`fallbench.core.learnable`): ``fallbench learn`` then learns them per push;
+- says where its parameters came from (:attr:`Controller.params_source`: ``initial``,
+  ``explicit`` or ``store:<file>#<entry ids, comma-separated>@<engine>/<robot>``),
+  written to every row.
+"""
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
+from fallbench.core.intent import LandingIntent
+from fallbench.core.learnable import EXPLICIT, INITIAL, LearnableContract, LearnableParams
+from fallbench.core.params import ControllerParams
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import JointCommand, Simulator
+from fallbench.core.store import ParameterStore, store_path
+from fallbench.errors import InputError
 
-
-class ControllerParams(BaseModel):
-    """Base of every controller's parameter model (unknown keys are rejected)."""
-
-    model_config = ConfigDict(extra="forbid")
+__all__ = ["Controller", "ControllerParams", "JointCommand", "LandingIntent"]
 
 
 class Controller(ABC):
@@ -32,31 +47,47 @@ class Controller(ABC):
     #: True if :meth:`command` always returns None (the command only changes at reset
     #: and trigger): the runner may then step the stretches between events in bulk.
     open_loop: ClassVar[bool] = False
+    #: The learnable parameters and their lookup key (None: nothing to learn).
+    learnable: ClassVar[LearnableContract | None] = None
 
     def __init__(self, robot: Robot, params: ControllerParams | dict | None = None):
         self.robot = robot
         if params is None or isinstance(params, dict):
             #: The parameters the caller (the scenario) set, not the robot's defaults.
             self.given_params = frozenset(params or {})
-            # The robot's defaults (robot.yaml `controllers: {<name>: ...}`), then the
-            # scenario's params on top.
-            params = self.Params.model_validate({**robot.controller_defaults(self.name),
-                                                 **(params or {})})
+            params = self.resolved_params(robot, params)
         else:
             self.given_params = frozenset(params.model_fields_set)
         self.params = params
         self.triggered_at_s: float | None = None
         #: What the controller decided (e.g. its step point), stored with the episode.
         self.info: dict = {}
+        #: Where the parameters came from (see the module docstring).
+        self.params_source = EXPLICIT if self.given_params - LearnableParams.SOURCE_FIELDS \
+            else INITIAL
+        #: The foot the controller steps with, a link name (None: it does not step).
+        self.swing_foot: str | None = None
         joints = robot.joint_names
         self.kp = np.array([robot.gains(j).kp_Nm_per_rad for j in joints])
         self.kd = np.array([robot.gains(j).kd_Nms_per_rad for j in joints])
         posture = robot.standing_posture()
         self.q_stand = np.array([posture[j] for j in joints])
 
+    @classmethod
+    def resolved_params(cls, robot: Robot, params: Mapping | None = None) -> ControllerParams:
+        """The validated parameters: the robot's defaults for this controller (robot.yaml
+        ``controllers: {<name>: ...}``), then ``params`` (the scenario's) on top."""
+        return cls.Params.model_validate({**robot.controller_defaults(cls.name),
+                                          **(params or {})})
+
     def standing_command(self) -> JointCommand:
         """Hold the standing posture with the robot's own PD gains."""
         return JointCommand(self.q_stand.copy(), self.kp.copy(), self.kd.copy())
+
+    def intent(self) -> LandingIntent | None:
+        """What this controller means to land on (None: it declares nothing, and its
+        episodes are reported ``unchecked``)."""
+        return None
 
     def reset(self, sim: Simulator) -> JointCommand | None:
         """Start of an episode (the robot stands). Default: hold the standing posture."""
@@ -78,3 +109,60 @@ class Controller(ABC):
     @abstractmethod
     def command(self, t_s: float, sim: Simulator) -> JointCommand | None:
         """Called every step; ``None`` keeps the previous command."""
+
+    # Learnable parameters ------------------------------------------------------------
+    @classmethod
+    def store_file(cls, robot: Robot, params: ControllerParams, engine: str) -> Path | None:
+        """The store a learnable controller with ``params`` reads on ``engine`` (None for a
+        controller without learnable parameters, or one told to use its initial values)."""
+        if cls.learnable is None or getattr(params, "parameters", "initial") != "learned":
+            return None
+        if params.store:
+            return Path(params.store)
+        return store_path(robot.root, cls.name, robot.name, params.store_engine or engine)
+
+    def resolve_learnable(self, key: Sequence[float], initial: Mapping[str, float],
+                          engine: str) -> dict[str, float]:
+        """The learnable values of this episode, looked up once the key is known: those
+        the scenario set explicitly, then the store's lookup at ``key`` (with
+        ``parameters: learned``; the initial values if the robot has no store for this
+        engine), then ``initial``. Sets :attr:`params_source` and records the key, the
+        values and the fixed settings in :attr:`info` (``fallbench learn`` reads them)."""
+        contract = self.learnable
+        if contract is None:
+            raise TypeError(f"controller {self.name} declares no learnable parameters")
+        p = self.params
+        names = contract.names
+        given = {k: getattr(p, k) for k in names if getattr(p, k) is not None}
+        found: dict[str, float] = {}
+        sources = [EXPLICIT] if given else []
+        path = self.store_file(self.robot, p, engine)
+        if path is not None and len(given) < len(names):
+            if path.is_file() or p.store:  # an explicit store must exist (checked up front)
+                store = ParameterStore.load_cached(path)
+                if store.controller != self.name or set(names) - set(store.params):
+                    raise InputError.at(str(path), "controller", (
+                        f"a store of controller '{store.controller}' with "
+                        f"{', '.join(store.params)}; {self.name} learns {', '.join(names)}"))
+                lookup = store.lookup(key)
+                found = lookup.params
+                sources.append(f"store:{path.name}#{','.join(lookup.ids)}"
+                               f"@{store.engine}/{store.robot}")
+                self.info["store_entries"] = lookup.used
+                # The fixed parameters the store was learned with, unless set explicitly.
+                fixed = {k: v for k, v in store.controller_params.items()
+                         if k in type(p).model_fields and k not in self.given_params}
+                if fixed:
+                    self.params = p.model_copy(update=fixed)
+                    self.info["store_controller_params"] = fixed
+            else:
+                self.info["parameter_note"] = f"no store at {path}: initial values"
+        if len(given) < len(names) and not found:
+            sources.append(INITIAL)
+        values = {k: float(given.get(k, found.get(k, initial[k]))) for k in names}
+        self.params_source = "+".join(sources)
+        self.info["key"] = [float(v) for v in key]
+        self.info["params"] = values
+        self.info["fixed_params"] = self.params.model_dump(
+            mode="json", exclude=set(LearnableParams.SOURCE_FIELDS) | set(names))
+        return values

@@ -12,6 +12,10 @@ Every hook receives a ``register`` callable and calls it once per part it provid
   engine imports out of plugin discovery, so a missing engine never breaks the CLI.
 - ``requires`` lists importable module names the part needs (``("mujoco",)``).
   When one is missing the part is listed as unavailable, with ``install_hint``.
+
+``register_metrics`` takes the columns a metric fills as well
+(``register(name, compute, columns=[Metric(...), ...])``). ``docs/plugins.md`` has a
+tested example of every hook.
 """
 
 from __future__ import annotations
@@ -46,3 +50,15 @@ def register_learners(register) -> None:
 @hookspec
 def register_executors(register) -> None:
     """Register executors (subclasses of :class:`fallbench.core.executor.Executor`)."""
+
+
+@hookspec
+def register_metrics(register) -> None:
+    """Register metric providers: ``register(name, compute, columns=[Metric, ...])``, where
+    ``compute(episode)`` returns the columns' values for one episode
+    (:class:`fallbench.metrics.context.EpisodeData`)."""
+
+
+@hookspec
+def register_reports(register) -> None:
+    """Register reports (subclasses of :class:`fallbench.core.report.Report`)."""

@@ -6,11 +6,10 @@ from abc import ABC, abstractmethod
 from typing import ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
+from fallbench.core.params import LearnerParams
 
-class LearnerParams(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+__all__ = ["Learner", "LearnerParams"]
 
 
 class Learner(ABC):

@@ -27,7 +27,8 @@ from fallbench.core import hookspecs
 from fallbench.errors import MissingDependencyError, PluginError
 
 ENV_VAR = "FALLBENCH_PLUGINS"
-KINDS = ("simulator", "robot", "controller", "learner", "executor")
+KINDS = ("simulator", "robot", "controller", "learner", "executor", "metric", "report")
+HOOKS = {kind: f"register_{kind}s" for kind in KINDS}
 BUILTIN_PLUGINS = {
     "mujoco": "fallbench_mujoco",
     "pybullet": "fallbench_pybullet",
@@ -36,6 +37,8 @@ BUILTIN_PLUGINS = {
     "learners": "fallbench_learners",
     "executors": "fallbench_executors",
     "robots": "fallbench_robots",
+    "metrics": "fallbench.metrics.builtin",
+    "reports": "fallbench.report.builtin",
 }
 
 
@@ -50,6 +53,8 @@ class Entry:
     requires: tuple[str, ...] = ()
     install_hint: str | None = None
     description: str = ""
+    #: metric providers: the columns they fill (:class:`fallbench.core.metric.Metric`)
+    columns: tuple = ()
 
     @property
     def missing(self) -> list[str]:
@@ -93,6 +98,7 @@ class Registry:
         requires: Iterable[str] = (),
         install_hint: str | None = None,
         description: str = "",
+        columns: Iterable[Any] = (),
     ) -> None:
         if not isinstance(name, str) or not name.isidentifier():
             raise PluginError(
@@ -109,9 +115,29 @@ class Registry:
                 f"plugin {self._provider}: {self.kind} '{name}' is already registered by "
                 f"plugin {other}; rename one of them"
             )
+        columns = tuple(columns)
+        if self.kind == "metric":
+            self._check_columns(name, columns)
+        elif columns:
+            raise PluginError(f"plugin {self._provider}: {self.kind} '{name}': only metrics "
+                              "declare columns")
         self.entries[name] = Entry(
-            self.kind, name, factory, self._provider, tuple(requires), install_hint, description
+            self.kind, name, factory, self._provider, tuple(requires), install_hint, description,
+            columns,
         )
+
+    def _check_columns(self, name: str, columns: tuple) -> None:
+        from fallbench.core.metric import Metric
+
+        where = f"plugin {self._provider}: metric '{name}'"
+        if not columns or not all(isinstance(c, Metric) for c in columns):
+            raise PluginError(f"{where}: give the columns it fills as a list of "
+                              "fallbench.core.metric.Metric")
+        taken = {c.column: e for e in self.entries.values() for c in e.columns}
+        for c in columns:
+            if c.column in taken:
+                raise PluginError(f"{where}: column '{c.column}' is already filled by metric "
+                                  f"'{taken[c.column].name}' of plugin {taken[c.column].provider}")
 
     def names(self) -> list[str]:
         return sorted(self.entries)
@@ -137,10 +163,14 @@ class PluginManager:
     def __init__(self, *, load_entry_points: bool = True, plugins: Iterable[object] = ()):
         self.pm = pluggy.PluginManager(PROJECT_NAME)
         self.pm.add_hookspecs(hookspecs)
+        #: plugin name -> "distribution==version" (or "module <name>" when not packaged)
+        self.versions: dict[str, str] = {}
         if load_entry_points:
             self._load_entry_points()
         for plugin in plugins:
             self.pm.register(plugin)
+            name = self.pm.get_name(plugin)
+            self.versions[name] = _module_version(plugin)
         self.pm.check_pending()
         self.registries = {kind: Registry(kind) for kind in KINDS}
         self._collect()
@@ -159,22 +189,19 @@ class PluginManager:
             if self.pm.get_plugin(ep.name) is not None:
                 continue
             self.pm.register(ep.load(), name=ep.name)
+            dist = getattr(ep, "dist", None)
+            self.versions[ep.name] = (f"{dist.name}=={dist.version}" if dist is not None
+                                      else _module_version(self.pm.get_plugin(ep.name)))
         # Running from a source checkout that is not installed: same modules, same hooks.
         for name, module in BUILTIN_PLUGINS.items():
             if allowed is not None and name not in allowed:
                 continue
-            if self.pm.get_plugin(name) is None and importlib.util.find_spec(module):
+            if self.pm.get_plugin(name) is None and _findable(module):
                 self.pm.register(importlib.import_module(module), name=name)
+                self.versions[name] = f"fallbench=={_fallbench_version()} (source tree)"
 
     def _collect(self) -> None:
-        hooks = {
-            "simulator": "register_simulators",
-            "robot": "register_robots",
-            "controller": "register_controllers",
-            "learner": "register_learners",
-            "executor": "register_executors",
-        }
-        for kind, hook_name in hooks.items():
+        for kind, hook_name in HOOKS.items():
             registry = self.registries[kind]
             hook = getattr(self.pm.hook, hook_name)
             for impl in hook.get_hookimpls():
@@ -203,6 +230,44 @@ class PluginManager:
 
     def executor(self, name: str) -> Callable[..., Any]:
         return self.registries["executor"].load(name)
+
+    def metrics(self) -> list[Any]:
+        """Every registered summary column (:class:`~fallbench.core.metric.Metric`), in
+        registration order."""
+        return [c for e in self.registries["metric"].entries.values() for c in e.columns]
+
+    def providers(self) -> list[tuple[Entry, Callable[..., Any]]]:
+        """The usable metric providers and their compute functions."""
+        return [(e, e.load()) for e in self.registries["metric"].entries.values()
+                if e.available]
+
+    def reports(self, kind: str) -> list[Any]:
+        """Instances of the usable reports of ``kind`` ("run" or "learn")."""
+        out = []
+        for entry in self.registries["report"].entries.values():
+            if entry.available:
+                report = entry.load()()
+                if report.kind == kind:
+                    out.append(report)
+        return out
+
+
+def _findable(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def _fallbench_version() -> str:
+    from fallbench import __version__
+
+    return __version__
+
+
+def _module_version(plugin: object) -> str:
+    name = getattr(plugin, "__name__", type(plugin).__name__)
+    return f"module {name} {getattr(plugin, '__version__', '(no version)')}"
 
 
 _default: PluginManager | None = None

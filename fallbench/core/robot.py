@@ -9,6 +9,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, model_validator
 
+from fallbench.core.urdf import UrdfModel, parse_urdf
 from fallbench.errors import InputError
 
 #: Roles every robot must name: the links the core and the controllers need.
@@ -26,6 +27,8 @@ REQUIRED_ROLES = (
 )
 #: The roles a real tripod never lands on (the tripod check, the learning penalty).
 BODY_ROLES = ("trunk", "pelvis", "head")
+#: Roles whose whole kinematic subtree belongs to them (fingers, toes, head cameras).
+EXTREMITY_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot", "head")
 
 
 class Gains(BaseModel):
@@ -80,12 +83,14 @@ class Robot:
     Engine backends load ``urdf_path``; nothing here imports an engine.
     """
 
-    def __init__(self, meta: RobotMeta, root: Path):
+    def __init__(self, meta: RobotMeta, root: Path, source: Path | None = None):
         self.meta = meta
         self.root = Path(root)
+        #: the robot.yaml this robot was read from
+        self.source = Path(source) if source is not None else self.root / "robot.yaml"
         self.urdf_path = (self.root / meta.urdf).resolve()
         if not self.urdf_path.is_file():
-            raise InputError.at(str(self.root / "robot.yaml"), "urdf", f"no file {self.urdf_path}")
+            raise InputError.at(str(self.source), "urdf", f"no file {self.urdf_path}")
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> Robot:
@@ -97,7 +102,7 @@ class Robot:
             raise InputError.at(str(path), "-", "file not found") from None
         except (yaml.YAMLError, ValueError) as exc:
             raise InputError.at(str(path), "-", str(exc).replace("\n", " ")) from None
-        return cls(meta, path.parent)
+        return cls(meta, path.parent, path)
 
     @property
     def name(self) -> str:
@@ -112,18 +117,49 @@ class Robot:
         return self.meta.roles.get(role, role)
 
     @cached_property
+    def urdf(self) -> UrdfModel:
+        return parse_urdf(self.urdf_path)
+
+    @cached_property
     def joint_names(self) -> list[str]:
         """Actuated joints in URDF order: the order of every joint vector in fallbench."""
-        from fallbench.core.urdf import parse_urdf
-
-        return [j.name for j in parse_urdf(self.urdf_path).joints if j.type != "fixed"]
+        return [j.name for j in self.urdf.joints if j.type != "fixed"]
 
     @cached_property
     def link_names(self) -> list[str]:
         """All URDF links in URDF order: the order of every per-link array."""
-        from fallbench.core.urdf import parse_urdf
+        return [link.name for link in self.urdf.links]
 
-        return [link.name for link in parse_urdf(self.urdf_path).links]
+    def description_files(self) -> list[Path]:
+        """The files that describe this robot (what an episode's result depends on)."""
+        return [self.source, self.urdf_path]
+
+    def role_links(self, role: str) -> tuple[str, ...]:
+        """The links that make up ``role``: its link and what is rigidly attached to it
+        (covers, sensors) or, for the hands, feet and head (:data:`EXTREMITY_ROLES`), its
+        whole subtree (fingers, toes, cameras); another role's links are left out."""
+        own = self.link(role)
+        others = frozenset(self.link(r) for r in self.meta.roles) - {own}
+        return tuple(self.urdf.subtree(own, rigid_only=role not in EXTREMITY_ROLES,
+                                       stop=others))
+
+    def chain_links(self, from_role: str, to_role: str) -> tuple[str, ...]:
+        """The links strictly between two roles on the kinematic tree, with what is
+        rigidly attached to them: the arm between the trunk and a hand, say."""
+        start, end = self.link(from_role), self.link(to_role)
+        up_end, up_start = [end, *self.urdf.ancestors(end)], [start, *self.urdf.ancestors(start)]
+        common = next(x for x in up_end if x in up_start)
+        path = up_end[1:up_end.index(common)] + up_start[1:up_start.index(common)]
+        if common not in (start, end):
+            path.append(common)
+        roles = frozenset(self.link(r) for r in self.meta.roles)
+        out: list[str] = []
+        for link in path:
+            if link in roles:
+                continue
+            out += [x for x in self.urdf.subtree(link, rigid_only=True, stop=roles | set(path))
+                    if x not in out]
+        return tuple(out)
 
     def group(self, name: str) -> list[str]:
         return list(self.meta.joint_groups[name])

@@ -1,32 +1,51 @@
 """The engine-agnostic simulator interface. Backends live in plugins.
 
-State convention (see :mod:`fallbench.run.recording` for the full statement): world frame
-z up, x the robot's initial forward direction; base pose = root link origin and
+State convention (see :mod:`fallbench.core.recording` for the full statement): world
+frame z up, x the robot's initial forward direction; base pose = root link origin and
 quaternion (x, y, z, w); base velocities in the world frame; joints in
 ``robot.joint_names`` order; per-link arrays in ``robot.link_names`` order.
+
+The base class owns the work every backend shares: the checks of the inputs (a
+non-finite joint command or force never reaches an engine), the divergence check with
+its limits (:data:`DIVERGENCE`), and the recording of an episode. A backend supplies
+the engine step (:meth:`Simulator._step`) and the reads: :meth:`Simulator.state`,
+:meth:`Simulator.contact_normal_forces`, and, for speed, raw recording
+(:meth:`Simulator._allocate`, :meth:`Simulator._record`, :meth:`Simulator._recorded`:
+copy the engine's own arrays each step, convert once at the end).
 """
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from fallbench.core.params import StrictModel
 from fallbench.core.robot import Robot
 from fallbench.errors import DivergenceError
 
-#: A state whose speeds exceed these is treated as a blow-up.
-MAX_LINEAR_SPEED_MPS = 100.0  # m/s
-MAX_JOINT_SPEED_RADPS = 1000.0  # rad/s
+
+@dataclass(frozen=True)
+class DivergenceLimits:
+    """A state beyond these is a blow-up: the episode is recorded as ``diverged``."""
+
+    max_linear_speed_mps: float = 100.0  # m/s, the base
+    max_joint_speed_radps: float = 1000.0  # rad/s, any joint
 
 
-class SimSettings(BaseModel):
+DIVERGENCE = DivergenceLimits()
+#: The arrays :meth:`Simulator.stop_recording` returns (see :mod:`fallbench.core.recording`).
+RECORDED = ("time_s", "base_pos_W", "base_quat_xyzw", "base_linvel_W", "base_angvel_W",
+            "joint_pos_rad", "joint_vel_radps", "contact_force_N")
+
+
+class SimSettings(StrictModel):
     """Settings every backend understands; a backend extends this with its own."""
 
-    model_config = ConfigDict(extra="forbid")
     gravity_mps2: float = Field(9.81, gt=0, description="magnitude of gravity, along -z")
     friction: float = Field(1.0, gt=0, description="floor-robot Coulomb friction coefficient")
 
@@ -72,8 +91,8 @@ class Simulator(ABC):
     Settings: ClassVar[type[SimSettings]] = SimSettings
 
     def __init__(self, robot: Robot, timestep_s: float, settings: SimSettings | dict | None = None):
-        if timestep_s <= 0:
-            raise ValueError("timestep_s must be > 0")
+        if not (timestep_s > 0 and math.isfinite(timestep_s)):
+            raise ValueError("timestep_s must be a finite number > 0")
         self.robot = robot
         self.timestep_s = float(timestep_s)
         if settings is None or isinstance(settings, dict):
@@ -81,17 +100,30 @@ class Simulator(ABC):
         self.settings = settings
         self.link_names = list(robot.link_names)
         self.joint_names = list(robot.joint_names)
-        self._rec: dict[str, np.ndarray] | None = None
-        self._rec_k = 0
+        self._rec_k = 0  # rows recorded
+        self._rec_n = 0  # rows of the open recording (0: not recording)
+
+    @property
+    def gravity_mps2(self) -> float:
+        """The magnitude of gravity this engine simulates (along -z)."""
+        return float(self.settings.gravity_mps2)
 
     # Lifecycle ---------------------------------------------------------------------
     @abstractmethod
     def reset(self, base_height_m: float) -> None:
         """Put the robot in its standing posture, base at ``base_height_m``, at rest, t = 0."""
 
-    @abstractmethod
     def step(self) -> None:
-        """Advance one time step (recording the step if a recording is open)."""
+        """Advance one time step (recording it if a recording is open)."""
+        self._step()
+        k = self._rec_k
+        if k < self._rec_n:
+            self._record(k)
+            self._rec_k = k + 1
+
+    @abstractmethod
+    def _step(self) -> None:
+        """Advance the engine one time step (the backend's own work)."""
 
     def advance(self, n_steps: int) -> None:
         """Advance ``n_steps`` steps with every input held (joint command, external force).
@@ -108,14 +140,39 @@ class Simulator(ABC):
         """Simulated time since reset."""
 
     # Inputs ------------------------------------------------------------------------
-    @abstractmethod
     def set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
         """Apply ``force_W`` (N, world frame) at the link's centre of mass until changed.
         ``None`` removes it."""
+        if force_W is not None:
+            force_W = np.asarray(force_W, dtype=float).reshape(3)
+            if not np.all(np.isfinite(force_W)):
+                raise DivergenceError(f"{self.name}: non-finite external force {force_W}",
+                                      self.time_s)
+        self._set_external_force(link, force_W)
 
     @abstractmethod
+    def _set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
+        """The backend's part of :meth:`set_external_force` (the force is finite)."""
+
     def apply(self, command: JointCommand) -> None:
-        """Use ``command`` from the next step on."""
+        """Use ``command`` from the next step on. A non-finite command is a divergence:
+        it never reaches the engine (MuJoCo, for one, would run on with zeros)."""
+        nj = len(self.joint_names)
+        for name in ("q_des_rad", "kp_Nm_per_rad", "kd_Nms_per_rad", "tau_ff_Nm"):
+            value = getattr(command, name)
+            if value is None:
+                continue
+            if np.shape(value) != (nj,):
+                raise ValueError(f"{self.name}: JointCommand.{name} has shape "
+                                 f"{np.shape(value)}, expected ({nj},)")
+            if not np.all(np.isfinite(value)):
+                raise DivergenceError(f"{self.name}: non-finite joint command ({name})",
+                                      self.time_s)
+        self._apply(command)
+
+    @abstractmethod
+    def _apply(self, command: JointCommand) -> None:
+        """The backend's part of :meth:`apply` (the command is finite, of the right size)."""
 
     # Outputs -----------------------------------------------------------------------
     @abstractmethod
@@ -142,15 +199,33 @@ class Simulator(ABC):
     def report(self) -> dict[str, Any]:
         """What was used: time step, gravity, friction, contact model, solver, versions."""
 
-    def diverged(self) -> str | None:
-        """A reason if the state is non-finite or exploding, else ``None``. Cheap."""
+    # Divergence --------------------------------------------------------------------
+    def _speeds(self) -> tuple[float, float, float]:
+        """``(max |base linear velocity| m/s, max |joint velocity| rad/s, s)`` where ``s``
+        is any sum over the rest of the state (non-finite if any of it is). Backends
+        override this with a cheap read of their own arrays."""
         st = self.state()
-        if not st.is_finite():
+        rest = float(np.sum(st.base_pos_W) + np.sum(st.base_quat_xyzw)
+                     + np.sum(st.base_angvel_W) + np.sum(st.joint_pos_rad))
+        return (float(np.max(np.abs(st.base_linvel_W))),
+                float(np.max(np.abs(st.joint_vel_radps), initial=0.0)), rest)
+
+    def _engine_warning(self) -> str | None:
+        """A backend's own report of an unstable state (MuJoCo's bad accelerations)."""
+        return None
+
+    def diverged(self) -> str | None:
+        """A reason if the state is non-finite or beyond :data:`DIVERGENCE`, else None."""
+        warning = self._engine_warning()
+        if warning:
+            return warning
+        base, joint, rest = self._speeds()
+        if not math.isfinite(base + joint + rest):
             return "non-finite state"
-        if np.max(np.abs(st.base_linvel_W)) > MAX_LINEAR_SPEED_MPS:
-            return "base speed above 100 m/s"
-        if np.max(np.abs(st.joint_vel_radps), initial=0.0) > MAX_JOINT_SPEED_RADPS:
-            return "joint speed above 1000 rad/s"
+        if base > DIVERGENCE.max_linear_speed_mps:
+            return f"base speed above {DIVERGENCE.max_linear_speed_mps:g} m/s"
+        if joint > DIVERGENCE.max_joint_speed_radps:
+            return f"joint speed above {DIVERGENCE.max_joint_speed_radps:g} rad/s"
         return None
 
     def check(self) -> None:
@@ -160,11 +235,30 @@ class Simulator(ABC):
             raise DivergenceError(f"{self.name}: {reason}", self.time_s)
 
     # Recording -----------------------------------------------------------------------
-    # Backends may override these with faster raw-buffer versions; the result must be the
-    # canonical arrays of :data:`fallbench.run.recording.RAW_FIELDS` (without push_force_W).
     def start_recording(self, n_steps: int) -> None:
+        """Record the next ``n_steps`` steps (the rows :meth:`stop_recording` returns)."""
+        self._allocate(int(n_steps))
+        self._rec_k, self._rec_n = 0, int(n_steps)
+
+    def stop_recording(self) -> dict[str, np.ndarray]:
+        """Close the recording; return its rows as the arrays of :data:`RECORDED`."""
+        n = self._rec_k
+        out = self._recorded(n)
+        self._rec_k = self._rec_n = 0
         nj, nl = len(self.joint_names), len(self.link_names)
-        self._rec = {
+        shapes = {"time_s": (n,), "base_pos_W": (n, 3), "base_quat_xyzw": (n, 4),
+                  "base_linvel_W": (n, 3), "base_angvel_W": (n, 3), "joint_pos_rad": (n, nj),
+                  "joint_vel_radps": (n, nj), "contact_force_N": (n, nl)}
+        wrong = [f"{k} {np.shape(out.get(k))} (expected {s})" for k, s in shapes.items()
+                 if np.shape(out.get(k)) != s]
+        if wrong:
+            raise RuntimeError(f"{self.name}: recording has wrong arrays: {'; '.join(wrong)}")
+        return out
+
+    # The generic, slow recording through state(); backends override all three.
+    def _allocate(self, n_steps: int) -> None:
+        nj, nl = len(self.joint_names), len(self.link_names)
+        self._rows = {
             "time_s": np.full(n_steps, np.nan),
             "base_pos_W": np.full((n_steps, 3), np.nan),
             "base_quat_xyzw": np.full((n_steps, 4), np.nan),
@@ -174,29 +268,22 @@ class Simulator(ABC):
             "joint_vel_radps": np.full((n_steps, nj), np.nan),
             "contact_force_N": np.full((n_steps, nl), np.nan),
         }
-        self._rec_k = 0
 
-    def _record(self) -> None:
-        """Append the current step to the open recording (generic, slow path)."""
-        if self._rec is None or self._rec_k >= len(self._rec["time_s"]):
-            return
-        k, st = self._rec_k, self.state()
-        rec = self._rec
-        rec["time_s"][k] = st.time_s
-        rec["base_pos_W"][k] = st.base_pos_W
-        rec["base_quat_xyzw"][k] = st.base_quat_xyzw
-        rec["base_linvel_W"][k] = st.base_linvel_W
-        rec["base_angvel_W"][k] = st.base_angvel_W
-        rec["joint_pos_rad"][k] = st.joint_pos_rad
-        rec["joint_vel_radps"][k] = st.joint_vel_radps
-        rec["contact_force_N"][k] = self.contact_normal_forces()
-        self._rec_k += 1
+    def _record(self, k: int) -> None:
+        """Copy the step just taken into row ``k`` of the recording."""
+        st, rows = self.state(), self._rows
+        rows["time_s"][k] = st.time_s
+        rows["base_pos_W"][k] = st.base_pos_W
+        rows["base_quat_xyzw"][k] = st.base_quat_xyzw
+        rows["base_linvel_W"][k] = st.base_linvel_W
+        rows["base_angvel_W"][k] = st.base_angvel_W
+        rows["joint_pos_rad"][k] = st.joint_pos_rad
+        rows["joint_vel_radps"][k] = st.joint_vel_radps
+        rows["contact_force_N"][k] = self.contact_normal_forces()
 
-    def stop_recording(self) -> dict[str, np.ndarray]:
-        """Close the recording; return the recorded rows."""
-        rec, n = self._rec or {}, self._rec_k
-        self._rec = None
-        return {key: value[:n] for key, value in rec.items()}
+    def _recorded(self, n: int) -> dict[str, np.ndarray]:
+        """The first ``n`` rows, in fallbench's convention."""
+        return {key: value[:n] for key, value in self._rows.items()}
 
     def close(self) -> None:  # noqa: B027 - optional hook, nothing to release by default
         """Release engine resources."""

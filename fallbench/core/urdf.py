@@ -37,6 +37,8 @@ class UrdfJoint:
     upper_rad: float
     effort_Nm: float
     velocity_radps: float
+    damping_Nms_per_rad: float = 0.0  # <dynamics damping>
+    friction_Nm: float = 0.0  # <dynamics friction>
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,33 @@ class UrdfModel:
     def joint(self, name: str) -> UrdfJoint:
         return next(j for j in self.joints if j.name == name)
 
+    def parent_joint(self, link: str) -> UrdfJoint | None:
+        """The joint whose child is ``link`` (None for the root)."""
+        return next((j for j in self.joints if j.child == link), None)
+
+    def child_joints(self, link: str) -> list[UrdfJoint]:
+        return [j for j in self.joints if j.parent == link]
+
+    def ancestors(self, link: str) -> list[str]:
+        """The links from ``link``'s parent up to the root."""
+        out, joint = [], self.parent_joint(link)
+        while joint is not None:
+            out.append(joint.parent)
+            joint = self.parent_joint(joint.parent)
+        return out
+
+    def subtree(self, link: str, *, rigid_only: bool = False,
+                stop: frozenset[str] = frozenset()) -> list[str]:
+        """``link`` and its descendants (only through fixed joints with ``rigid_only``),
+        not entering the links in ``stop``."""
+        out, todo = [], [link]
+        while todo:
+            name = todo.pop(0)
+            out.append(name)
+            todo += [j.child for j in self.child_joints(name) if j.child not in stop
+                     and (j.type == "fixed" or not rigid_only)]
+        return out
+
 
 @lru_cache(maxsize=16)
 def parse_urdf(path: str | Path) -> UrdfModel:
@@ -72,9 +101,12 @@ def parse_urdf(path: str | Path) -> UrdfModel:
         limit = el.find("limit")
         lim = {key: float(limit.get(key, 0.0)) if limit is not None else 0.0
                for key in ("lower", "upper", "effort", "velocity")}
+        dyn = el.find("dynamics")
+        damping, friction = ((float(dyn.get("damping", 0.0)), float(dyn.get("friction", 0.0)))
+                             if dyn is not None else (0.0, 0.0))
         joints.append(UrdfJoint(el.get("name"), el.get("type"), el.find("parent").get("link"),
                                 el.find("child").get("link"), lim["lower"], lim["upper"],
-                                lim["effort"], lim["velocity"]))
+                                lim["effort"], lim["velocity"], damping, friction))
     return UrdfModel(root.get("name"), tuple(links), tuple(joints))
 
 

@@ -1,7 +1,7 @@
 """The foot placement estimator (FPE) and the generalized FPE (GFPE) of a robot state.
 
 Planar FPE (Wight, Kubica & Wang 2008; the reference rows are in
-``shared/reference/fpe_cases.csv``): a rigid body of mass m and inertia J about its CoM,
+``tests/data/fpe_cases.csv``): a rigid body of mass m and inertia J about its CoM,
 CoM at height h, moving with horizontal speed v_u, vertical speed v_k and pitch rate w,
 steps onto a massless leg. The impact is plastic and conserves the angular momentum
 about the new contact; the step point is the one after which the body just comes to
@@ -24,23 +24,24 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-GRAVITY_MPS2 = 9.81  # m/s^2
+GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity (the default of every engine's settings)
 
 
-def _residual(phi: float, m: float, h: float, J: float, vu: float, vk: float, w: float
-              ) -> float:
+def _residual(phi: float, m: float, h: float, J: float, vu: float, vk: float, w: float,
+              g: float) -> float:
     c, s = math.cos(phi), math.sin(phi)
     momentum = c * c * J * w + c * h * m * (vu * c + vk * s)
-    return momentum * momentum / (J * c * c + m * h * h) - 2 * m * GRAVITY_MPS2 * h * c * (1 - c)
+    return momentum * momentum / (J * c * c + m * h * h) - 2 * m * g * h * c * (1 - c)
 
 
 def fpe_angle_rad(mass_kg: float, com_height_m: float, inertia_kgm2: float,
                   v_horizontal_mps: float, v_vertical_mps: float = 0.0,
-                  omega_radps: float = 0.0) -> float:
+                  omega_radps: float = 0.0, gravity_mps2: float = GRAVITY_MPS2) -> float:
     """The leg angle phi of the FPE (radians)."""
-    if mass_kg <= 0 or com_height_m <= 0 or inertia_kgm2 < 0:
-        raise ValueError("mass and CoM height must be > 0 and inertia >= 0")
-    args = (mass_kg, com_height_m, inertia_kgm2, v_horizontal_mps, v_vertical_mps, omega_radps)
+    if mass_kg <= 0 or com_height_m <= 0 or inertia_kgm2 < 0 or gravity_mps2 <= 0:
+        raise ValueError("mass, CoM height and gravity must be > 0 and inertia >= 0")
+    args = (mass_kg, com_height_m, inertia_kgm2, v_horizontal_mps, v_vertical_mps, omega_radps,
+            gravity_mps2)
     if _residual(1e-12, *args) <= 0.0:
         return 0.0  # at rest (or moving backward): the CoM is already captured
     hi = math.pi / 2 - 1e-9
@@ -52,16 +53,17 @@ def fpe_angle_rad(mass_kg: float, com_height_m: float, inertia_kgm2: float,
 
 def fpe_distance(mass_kg: float, com_height_m: float, inertia_kgm2: float,
                  v_horizontal_mps: float, v_vertical_mps: float = 0.0,
-                 omega_radps: float = 0.0) -> float:
+                 omega_radps: float = 0.0, gravity_mps2: float = GRAVITY_MPS2) -> float:
     """Horizontal distance (m) from the CoM ground projection to the FPE, along the fall."""
     phi = fpe_angle_rad(mass_kg, com_height_m, inertia_kgm2, v_horizontal_mps, v_vertical_mps,
-                        omega_radps)
+                        omega_radps, gravity_mps2)
     return com_height_m * math.tan(phi)
 
 
-def capture_point_distance(com_height_m: float, v_horizontal_mps: float) -> float:
+def capture_point_distance(com_height_m: float, v_horizontal_mps: float,
+                           gravity_mps2: float = GRAVITY_MPS2) -> float:
     """The linear inverted pendulum's capture point offset, v sqrt(h / g)."""
-    return v_horizontal_mps * math.sqrt(com_height_m / GRAVITY_MPS2)
+    return v_horizontal_mps * math.sqrt(com_height_m / gravity_mps2)
 
 
 @dataclass(frozen=True)
@@ -79,7 +81,7 @@ class GFPE:
 
 
 def gfpe(kin, q: np.ndarray, v: np.ndarray, ground_height_m=lambda x, y: 0.0,
-         iterations: int = 5) -> GFPE:
+         iterations: int = 5, gravity_mps2: float = GRAVITY_MPS2) -> GFPE:
     """The GFPE of the state (q, v) of ``kin``'s robot (pinocchio conventions).
 
     - The fall plane is vertical and perpendicular to the horizontal part of the
@@ -112,7 +114,7 @@ def gfpe(kin, q: np.ndarray, v: np.ndarray, ground_height_m=lambda x, y: 0.0,
     h = com[2] - ground_z
     d = 0.0
     for _ in range(iterations):
-        d = fpe_distance(m, h, J, vu, vk, omega)
+        d = fpe_distance(m, h, J, vu, vk, omega, gravity_mps2)
         xy = com[:2] + d * u[:2]
         z = ground_height_m(xy[0], xy[1])
         point = np.array([xy[0], xy[1], z])

@@ -2,7 +2,7 @@
 
 fallbench computes CoM, energies and link motion from the recorded joint state with
 one model, so those numbers mean the same whichever engine produced the motion.
-The state convention is the one in :mod:`fallbench.run.recording`.
+The state convention is the one in :mod:`fallbench.core.recording`.
 """
 
 from __future__ import annotations
@@ -13,11 +13,17 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
+from fallbench.core.recording import frame_indices
 from fallbench.core.robot import Robot
-from fallbench.run.recording import frame_indices
 
-GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity used by every backend
+GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity (the default of every engine's settings)
 POSE_PERIOD_S = 0.01  # s, link poses are derived at this period (recordings, pictures)
+
+
+def tilt_deg(R_W_imu: np.ndarray) -> np.ndarray | float:
+    """Angle (deg) between the z axis of ``R_W_imu`` (3x3, or (n, 3, 3)) and world z."""
+    cos = np.clip(np.asarray(R_W_imu)[..., 2, 2], -1.0, 1.0)
+    return np.degrees(np.arccos(cos))
 
 
 class Kinematics:
@@ -97,13 +103,14 @@ class Kinematics:
         return q
 
     def derive(self, rec, pose_period_s: float = POSE_PERIOD_S, *,
-               link_poses: bool = True) -> None:
-        """Fill the derived arrays of an :class:`~fallbench.run.recording.EpisodeRecord`.
+               link_poses: bool = True, gravity_mps2: float = GRAVITY_MPS2) -> None:
+        """Fill the derived arrays of an :class:`~fallbench.core.recording.EpisodeRecord`.
 
         CoM, energies and the IMU link's velocity and orientation are computed at every
         step; link poses (for recordings and pictures) at the rows
         ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere, and nowhere with
-        ``link_poses=False`` (a quarter of the time; no metric reads them).
+        ``link_poses=False`` (a quarter of the time; no metric reads them). The potential
+        energy is ``m g z_CoM`` with the engine's own ``gravity_mps2``.
         """
         n, nl = rec.n, len(rec.link_names)
         model, data = self.model, self.data
@@ -147,7 +154,7 @@ class Kinematics:
             com_vel_W=com_vel,
             ke_com_J=0.5 * mass * np.sum(com_vel**2, axis=1),
             ke_full_J=ke_full,
-            pe_J=mass * GRAVITY_MPS2 * com[:, 2],
+            pe_J=mass * gravity_mps2 * com[:, 2],
             link_pos_W=link_pos,
             link_quat_xyzw=link_quat,
             link_vel_W=link_vel,

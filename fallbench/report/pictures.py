@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from fallbench.core.recording import EpisodeRecord
 from fallbench.core.urdf import parse_urdf
-from fallbench.run.recording import EpisodeRecord
+from fallbench.fileio import save_figure
 
 
 def _segments(urdf_path) -> list[tuple[str, str]]:
@@ -65,8 +66,7 @@ def plot_filmstrip(recs: Mapping[str, EpisodeRecord], urdf_path, path: str | Pat
                  f"time from the {'trigger' if start == 'trigger' else 'push'})", fontsize=9)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def plot_peak_bars(rows: list[dict], path: str | Path, *, title: str = "") -> Path:
@@ -91,5 +91,4 @@ def plot_peak_bars(rows: list[dict], path: str | Path, *, title: str = "") -> Pa
     ax.grid(axis="y", alpha=0.3)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)

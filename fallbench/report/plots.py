@@ -14,7 +14,8 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from fallbench.run.recording import EpisodeRecord
+from fallbench.core.recording import EpisodeRecord
+from fallbench.fileio import save_figure
 
 DPI = 150
 
@@ -52,10 +53,7 @@ def _title(label: str, rec: EpisodeRecord) -> str:
 
 
 def _save(fig: Figure, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    return path
+    return save_figure(fig, path, dpi=DPI)
 
 
 def _stacked(n: int, height_in: float) -> tuple[Figure, list[Axes]]:

@@ -1,38 +1,45 @@
-"""Figures written after a run."""
+"""Figures of a single-push run, per engine: forces per link (like the paper's Fig. 8),
+energies (Fig. 9), PE vs KE (Fig. 10), a filmstrip (Fig. 4) and the peak forces (Fig. 7)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from fallbench.run.recording import EpisodeRecord
+from fallbench.core.report import Report
+from fallbench.report.view import RunView
 
 
-def write_single_push_plots(results, scenario) -> list[Path]:
-    """Forces (Fig. 8), energies (Fig. 9) and PE vs KE (Fig. 10) per simulator."""
-    from fallbench.report.pictures import plot_filmstrip, plot_peak_bars
-    from fallbench.report.plots import plot_energies, plot_forces, plot_pe_ke
+class SinglePushReport(Report):
+    name = "single_push"
 
-    written = []
-    for sim in scenario.simulators:
-        recs = {}
-        for spec in scenario.episodes():
-            path = results.path(spec, ".npz")
-            if spec.simulator == sim and path.is_file():
-                recs[spec.controller.display] = EpisodeRecord.load(path)
-        if not recs:
-            continue
-        push = scenario.push
-        stem = f"{sim}_{push.magnitudes_N[0]:g}N_{push.angles_deg[0]:g}deg"
-        results.plots_dir.mkdir(parents=True, exist_ok=True)
-        written.append(plot_forces(recs, results.plots_dir / f"{stem}_forces.png"))
-        written.append(plot_energies(recs, results.plots_dir / f"{stem}_energies.png"))
-        written.append(plot_pe_ke(recs, results.plots_dir / f"{stem}_pe_ke.png"))
-        written.append(plot_filmstrip(recs, results.urdf_path, results.plots_dir /
-                                      f"{stem}_filmstrip.png"))
-        rows = [r for r in results.rows() if r["simulator"] == sim and r["status"] == "ok"]
-        if rows:
-            title = (f"Maximum impact force, {sim}, {push.magnitudes_N[0]:g} N at "
-                     f"{push.angles_deg[0]:g} deg")
-            written.append(plot_peak_bars(rows, results.plots_dir / f"{stem}_peak_force.png",
-                                          title=title))
-    return written
+    def applies(self, view: RunView) -> bool:
+        sc = view.scenario
+        return len(sc.push.magnitudes_N) == 1 and len(sc.push.angles_deg) == 1
+
+    def write(self, view: RunView) -> list[Path]:
+        from fallbench.report.pictures import plot_filmstrip, plot_peak_bars
+        from fallbench.report.plots import plot_energies, plot_forces, plot_pe_ke
+
+        written = []
+        push = view.scenario.push
+        for sim in view.scenario.simulators:
+            recs = {}
+            for row in (r for r in view.rows if r["simulator"] == sim):
+                rec = view.record(row)
+                if rec is not None:
+                    recs[row["controller"]] = rec
+            if not recs:
+                continue
+            stem = f"plots/{sim}_{push.magnitudes_N[0]:g}N_{push.angles_deg[0]:g}deg"
+            written.append(plot_forces(recs, view.path(f"{stem}_forces.png")))
+            written.append(plot_energies(recs, view.path(f"{stem}_energies.png")))
+            written.append(plot_pe_ke(recs, view.path(f"{stem}_pe_ke.png")))
+            written.append(plot_filmstrip(recs, view.robot.urdf_path,
+                                          view.path(f"{stem}_filmstrip.png")))
+            rows = view.of(sim)
+            if rows:
+                title = (f"Maximum impact force, {sim}, {push.magnitudes_N[0]:g} N at "
+                         f"{push.angles_deg[0]:g} deg")
+                written.append(plot_peak_bars(rows, view.path(f"{stem}_peak_force.png"),
+                                              title=title))
+        return written

@@ -1,20 +1,19 @@
-"""The paper's Table I per engine, the tripod checks, and the sim-to-sim transfer table.
+"""The paper's Table I per engine, and the sim-to-sim transfer table.
 
-``paper_reports(results_dir)`` reads ``summary.csv`` and writes, when the run has the
-controllers they need (by label):
+:class:`Table1Report` writes ``table1_<engine>.csv`` / ``.md``: per push, the 10 ms
+windowed and the raw peak impact force of the baseline (``none``), of a learnable
+controller at its initial values and with values learned *for this robot on this
+engine* (rows whose ``params_source`` is such a store; nothing else is ever listed as
+learned), their ratios to the baseline (none where the baseline did not fall), the peak
+kinetic energy, and whether the learned landing was a real tripod (as its controller
+intends, final CoM at least ``report.min_final_com_fraction`` of the standing CoM). With
+``report.compare_with_paper`` the paper's numbers (``paper_table1.csv``) sit beside
+them; otherwise the peak trunk IMU acceleration does. It also draws the energies at the
+push of interest (Figs. 9-10).
 
-- ``table1_<engine>.csv`` / ``.md`` (labels ``none``, ``tripod_initial``, ``tripod``):
-  per push, the 10 ms windowed and the raw peak impact force of no control, the initial
-  and the learned tripod, their ratios to ``none``, the paper's numbers
-  (``paper_table1.csv``) beside them, the peak kinetic energy and whether the landing
-  was a real tripod: no trunk, pelvis or head contact and a final CoM height of at
-  least :func:`tripod_com_m` (half the standing CoM height, at most ``TRIPOD_COM_M``);
-  for a robot the paper has no numbers for (NAO) the paper columns give way to the
-  peak trunk IMU acceleration;
-- ``transfer.md`` / ``.csv`` (labels ``tripod_from_<engine>``): parameters learned on
-  each engine evaluated on every engine, as the mean ratio of the 10 ms windowed peak
-  to ``none``;
-- ``table1_<engine>_280N_0deg_energies.png`` and ``..._pe_ke.png`` (Figs. 9-10).
+:class:`TransferReport` writes ``transfer.md`` / ``.csv`` when a run evaluates stores
+learned on other engines: mean (worst) ratio of the 10 ms windowed peak to the baseline,
+learned on (rows) x run on (columns).
 """
 
 from __future__ import annotations
@@ -26,11 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from fallbench.report.strategies import trunk_links
-from fallbench.run.results import ratio_or_nan, row_float
+from fallbench.core.report import Report
+from fallbench.report.view import RunView, num, parse_source, ratio_or_nan
 
-TRIPOD_COM_M = 0.35  # m, half of the full-size robot's standing CoM height
-LEARNED, INITIAL, NONE = "tripod", "tripod_initial", "none"
 PAPER_CSV = "paper_table1.csv"
 
 
@@ -47,65 +44,52 @@ def paper_table() -> dict[tuple[float, float], dict[str, float]]:
     return out
 
 
-_f = row_float  # a summary value as a float, NaN if missing
-
-
-def tripod_com_m(row: dict) -> float:
-    """The final CoM height of a real tripod: half the standing CoM height
-    (``initial_com_height_m``), at most TRIPOD_COM_M (so 0.35 m for the full-size robot,
-    0.13 m for NAO); TRIPOD_COM_M if the row does not say."""
-    half = 0.5 * _f(row, "initial_com_height_m")
-    return min(TRIPOD_COM_M, half) if math.isfinite(half) else TRIPOD_COM_M
-
-
-def is_tripod(row: dict) -> bool:
-    """No trunk, pelvis or head contact, and the CoM ends at least :func:`tripod_com_m`
-    high."""
-    links = set((row.get("contact_order") or "").split(";"))
-    touched = links & trunk_links(row.get("robot"))
-    return not touched and _f(row, "final_com_height_m") >= tripod_com_m(row)
-
-
-def _index(rows: list[dict]) -> dict:
-    return {(r["simulator"], r["controller"], float(r["push_N"]), float(r["angle_deg"])): r
-            for r in rows if r.get("status") == "ok"}
-
-
 def _fmt(x: float, digits: int = 0) -> str:
     return "" if not np.isfinite(x) else f"{x:.{digits}f}"
 
 
-def table1(rows: list[dict], engine: str) -> list[dict]:
-    by, paper = _index(rows), paper_table()
-    pushes = sorted({(k[2], k[3]) for k in by if k[0] == engine and k[1] == NONE})
+def _first(rows: list[dict | None]) -> dict | None:
+    return next((r for r in rows if r is not None), None)
+
+
+def table1(view: RunView, engine: str, labels: list[str]) -> list[dict]:
+    """One record per push of ``engine``: baseline, initial and learned rows of the
+    controller behind ``labels``."""
+    paper = paper_table() if view.scenario.report.compare_with_paper else {}
+    base_label = view.baseline_label
     out = []
-    for push in pushes:
-        none, init, learned = (by.get((engine, c, *push)) for c in (NONE, INITIAL, LEARNED))
+    for push in view.pushes:
+        none = view.get(engine, base_label, push)
+        if none is None:
+            continue
+        rows = [view.get(engine, label, push) for label in labels]
+        init = _first([r for r in rows if r is not None and view.source_kind(r) == "initial"])
+        learned = _first([r for r in rows if view.learned_here(r)])
         p = paper.get(push, {})
         rec = {"push_N": push[0], "angle_deg": push[1]}
         for key, tag in (("peak_force_10ms_N", "10ms"), ("peak_force_N", "raw")):
-            base = _f(none, key)
+            base = num(none, key)
             for label, row in (("none", none), ("initial", init), ("learned", learned)):
-                rec[f"{label}_{tag}_N"] = _f(row, key)
+                rec[f"{label}_{tag}_N"] = num(row, key)
                 if label != "none":
-                    rec[f"{label}_{tag}_ratio"] = ratio_or_nan(_f(row, key), base)
+                    rec[f"{label}_{tag}_ratio"] = ratio_or_nan(num(row, key), base)
         rec["paper_none_N"] = p.get("no_control_N", math.nan)
         rec["paper_initial_N"] = p.get("start_of_learning_N", math.nan)
         rec["paper_learned_N"] = p.get("end_of_learning_N", math.nan)
         rec["paper_initial_ratio"] = rec["paper_initial_N"] / rec["paper_none_N"]
         rec["paper_learned_ratio"] = rec["paper_learned_N"] / rec["paper_none_N"]
         for label, row in (("none", none), ("initial", init), ("learned", learned)):
-            rec[f"{label}_max_ke_J"] = _f(row, "max_kinetic_energy_J")
-        # No ratio where `none` does not fall (no impact): its IMU peak is only the push.
-        base = _f(none, "peak_imu_accel_mps2") if _f(none, "peak_force_10ms_N") > 0 \
-            else math.nan
+            rec[f"{label}_max_ke_J"] = num(row, "max_kinetic_energy_J")
+        # No ratio where the baseline does not fall (no impact): its IMU peak is the push.
+        base = num(none, "peak_imu_accel_mps2") if view.fell(none) else math.nan
         for label, row in (("none", none), ("initial", init), ("learned", learned)):
-            rec[f"{label}_imu_mps2"] = _f(row, "peak_imu_accel_mps2")
+            rec[f"{label}_imu_mps2"] = num(row, "peak_imu_accel_mps2")
             if label != "none":
                 rec[f"{label}_imu_ratio"] = ratio_or_nan(rec[f"{label}_imu_mps2"], base)
-        rec["learned_final_com_m"] = _f(learned, "final_com_height_m")
-        rec["learned_is_tripod"] = bool(learned) and is_tripod(learned)
+        rec["learned_final_com_m"] = num(learned, "final_com_height_m")
+        rec["learned_is_tripod"] = view.real_tripod(learned)
         rec["learned_contacts"] = (learned or {}).get("contact_order", "")
+        rec["learned_landing"] = (learned or {}).get("landing_detail", "")
         out.append(rec)
     return out
 
@@ -114,7 +98,14 @@ def _has_paper(recs: list[dict]) -> bool:
     return any(np.isfinite(r["paper_none_N"]) for r in recs)
 
 
-def _table1_md_no_paper(engine: str, recs: list[dict]) -> str:
+def _tripod_note(view: RunView) -> str:
+    return (f"*tripod*: landed as the controller intends (its declared contact sequence, "
+            f"no forbidden contact) with a final CoM at least "
+            f"{view.scenario.report.min_final_com_fraction:g} of the CoM height at the push "
+            f"start (standing: {view.standing_com_m:.3f} m).")
+
+
+def _table1_md_no_paper(view: RunView, engine: str, recs: list[dict]) -> str:
     """Table I for a robot the paper gives no numbers for (NAO): the trunk IMU's peak
     acceleration beside the impact forces."""
     head = ("| push N | deg | none 10ms | initial 10ms | learned 10ms | initial/none | "
@@ -122,12 +113,12 @@ def _table1_md_no_paper(engine: str, recs: list[dict]) -> str:
             "IMU initial | IMU learned | IMU learned/none | KE none J | KE learned J | "
             "final CoM m | tripod |")
     lines = [f"# Table I on {engine}", "",
-             "Peak impact force (N) over the impact links (see `fallbench.metrics.episode`): "
+             "Peak impact force (N) over the impact links (see `fallbench.metrics`): "
              "10 ms windowed and raw (per step); the peak trunk IMU acceleration (the "
              "accelerometer's norm |a - g|, 10 ms average). The paper gives no numbers for "
-             "this robot. *tripod*: no trunk, pelvis or head contact and a final CoM at "
-             "least half the standing CoM height.", "", head,
-             "|" + "---|" * (head.count("|") - 1)]
+             f"this robot. *none* is the baseline `{view.baseline_label}`; *learned* holds "
+             "only parameters learned for this robot on this engine. " + _tripod_note(view),
+             "", head, "|" + "---|" * (head.count("|") - 1)]
     for r in recs:
         cells = [f"{r['push_N']:g}", f"{r['angle_deg']:g}", _fmt(r["none_10ms_N"]),
                  _fmt(r["initial_10ms_N"]), _fmt(r["learned_10ms_N"]),
@@ -139,22 +130,23 @@ def _table1_md_no_paper(engine: str, recs: list[dict]) -> str:
                  _fmt(r["learned_max_ke_J"], 2), _fmt(r["learned_final_com_m"], 3),
                  "yes" if r["learned_is_tripod"] else "NO"]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", *summary_lines(engine, recs)]
+    lines += ["", *summary_lines(view, engine, recs)]
     return "\n".join(lines) + "\n"
 
 
-def _table1_md(engine: str, recs: list[dict]) -> str:
+def _table1_md(view: RunView, engine: str, recs: list[dict]) -> str:
     if not _has_paper(recs):
-        return _table1_md_no_paper(engine, recs)
+        return _table1_md_no_paper(view, engine, recs)
     head = ("| push N | deg | none 10ms | initial 10ms | learned 10ms | initial/none | "
             "learned/none | none raw | initial raw | learned raw | learned/none raw | "
             "paper none | paper initial | paper learned | paper initial/none | "
             "paper learned/none | KE none J | KE learned J | final CoM m | tripod |")
     lines = [f"# Table I on {engine}", "",
-             "Peak impact force (N) over the impact links (see `fallbench.metrics.episode`): "
+             "Peak impact force (N) over the impact links (see `fallbench.metrics`): "
              "10 ms windowed and raw (per step). Paper: Table I (Webots, raw peaks, rounded "
-             "to 100 N). *tripod*: no trunk, pelvis or head contact and final CoM >= "
-             f"{TRIPOD_COM_M} m.", "", head, "|" + "---|" * (head.count("|") - 1)]
+             f"to 100 N). *none* is the baseline `{view.baseline_label}`; *learned* holds "
+             "only parameters learned for this robot on this engine. " + _tripod_note(view),
+             "", head, "|" + "---|" * (head.count("|") - 1)]
     for r in recs:
         cells = [f"{r['push_N']:g}", f"{r['angle_deg']:g}", _fmt(r["none_10ms_N"]),
                  _fmt(r["initial_10ms_N"]), _fmt(r["learned_10ms_N"]),
@@ -166,11 +158,11 @@ def _table1_md(engine: str, recs: list[dict]) -> str:
                  _fmt(r["none_max_ke_J"]), _fmt(r["learned_max_ke_J"]),
                  _fmt(r["learned_final_com_m"], 3), "yes" if r["learned_is_tripod"] else "NO"]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", *summary_lines(engine, recs)]
+    lines += ["", *summary_lines(view, engine, recs)]
     return "\n".join(lines) + "\n"
 
 
-def summary_lines(engine: str, recs: list[dict]) -> list[str]:
+def summary_lines(view: RunView, engine: str, recs: list[dict]) -> list[str]:
     def stats(key):
         x = np.array([r[key] for r in recs], float)
         x = x[np.isfinite(x)]
@@ -197,107 +189,126 @@ def summary_lines(engine: str, recs: list[dict]) -> list[str]:
                    f"push(es): {'; '.join(still)} (no ratio there)")
     beats = [r for r in recs if r["learned_10ms_N"] < r["initial_10ms_N"]]
     out.append(f"- learned below initial (10 ms peak) on {len(beats)} of {len(recs)} pushes")
+    missing = [f"{r['push_N']:g} N {r['angle_deg']:g} deg" for r in recs
+               if not np.isfinite(r["learned_10ms_N"])]
+    if missing:
+        out.append(f"- no parameters learned for this robot on {engine} at: "
+                   f"{'; '.join(missing)}")
     bad = [f"{r['push_N']:g} N {r['angle_deg']:g} deg ({r['learned_contacts']}, final CoM "
-           f"{r['learned_final_com_m']:.2f} m)" for r in recs if not r["learned_is_tripod"]]
-    out.append(f"- real tripods: {len(recs) - len(bad)} of {len(recs)}"
+           f"{r['learned_final_com_m']:.2f} m" + (f"; {r['learned_landing']}"
+                                                   if r["learned_landing"] else "") + ")"
+           for r in recs if np.isfinite(r["learned_10ms_N"]) and not r["learned_is_tripod"]]
+    have = len(recs) - len(missing)
+    out.append(f"- real tripods: {have - len(bad)} of {have}"
                + (f"; not: {'; '.join(bad)}" if bad else ""))
-    ke = next((r for r in recs if (r["push_N"], r["angle_deg"]) == (280.0, 0.0)), None)
+    focus = view.focus()
+    ke = next((r for r in recs if (r["push_N"], r["angle_deg"]) == focus), None)
     if ke:
-        out.append(f"- peak KE at 280 N, 0 deg: none {ke['none_max_ke_J']:.0f} J, initial "
-                   f"{ke['initial_max_ke_J']:.0f} J, learned {ke['learned_max_ke_J']:.0f} J "
-                   f"(learned/none {ke['learned_max_ke_J'] / ke['none_max_ke_J']:.2f}; paper "
-                   "40/147 = 0.27)")
+        paper = "; paper 40/147 = 0.27" if _has_paper(recs) else ""
+        def joules(x: float) -> str:
+            return f"{x:.0f} J" if np.isfinite(x) else "-"
+
+        out.append(f"- peak KE at {focus[0]:g} N, {focus[1]:g} deg: none "
+                   f"{joules(ke['none_max_ke_J'])}, initial {joules(ke['initial_max_ke_J'])}, "
+                   f"learned {joules(ke['learned_max_ke_J'])} (learned/none "
+                   f"{ke['learned_max_ke_J'] / ke['none_max_ke_J']:.2f}{paper})")
     return out
 
 
-def _write_csv(path: Path, recs: list[dict]) -> Path:
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(recs[0]))
-        writer.writeheader()
-        for r in recs:
-            writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v)
-                             for k, v in r.items()})
-    return path
+def _csv_rows(recs: list[dict]) -> list[dict]:
+    return [{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
+            for r in recs]
 
 
-def transfer(rows: list[dict]) -> tuple[list[str], list[str], dict]:
-    """Mean 10 ms peak ratio to none: {(learned on, evaluated on): ratio}."""
-    by = _index(rows)
-    sources = sorted({k[1][len("tripod_from_"):] for k in by
-                      if k[1].startswith("tripod_from_")})
-    targets = sorted({k[0] for k in by})
-    table = {}
-    for src in sources:
-        for dst in targets:
-            ratios = []
-            for (sim, ctrl, *push), row in by.items():
-                if sim == dst and ctrl == f"tripod_from_{src}":
-                    base = _f(by.get((dst, NONE, *push)), "peak_force_10ms_N")
-                    ratios.append(_f(row, "peak_force_10ms_N") / base)
-            if ratios:
-                table[src, dst] = (float(np.nanmean(ratios)), float(np.nanmax(ratios)),
-                                   len(ratios))
+class Table1Report(Report):
+    name = "table1"
+
+    def applies(self, view: RunView) -> bool:
+        return view.has_baseline() and any(view.learned_here(r) for r in view.ok)
+
+    def write(self, view: RunView) -> list[Path]:
+        written = []
+        groups: dict[str, list[str]] = {}
+        for label in view.learnable_names():
+            name = next(r for r in view.ok if r["controller"] == label).get(
+                "controller_name") or label
+            groups.setdefault(name, []).append(label)
+        for name, labels in groups.items():
+            suffix = "" if len(groups) == 1 else f"_{name}"
+            for engine in view.engines:
+                recs = table1(view, engine, labels)
+                if not recs or all(not np.isfinite(r["learned_10ms_N"]) for r in recs):
+                    continue
+                written.append(view.write_dicts(f"table1_{engine}{suffix}.csv",
+                                                _csv_rows(recs)))
+                written.append(view.write_text(f"table1_{engine}{suffix}.md",
+                                               _table1_md(view, engine, recs)))
+                written += self._energy_plots(view, engine, labels, suffix)
+        return written
+
+    @staticmethod
+    def _energy_plots(view: RunView, engine: str, labels: list[str], suffix: str
+                      ) -> list[Path]:
+        from fallbench.report.plots import plot_energies, plot_pe_ke
+
+        focus = view.focus()
+        rows = [view.get(engine, label, focus) for label in labels]
+        chosen = [view.get(engine, view.baseline_label, focus),
+                  _first([r for r in rows if r is not None and view.source_kind(r) == "initial"]),
+                  _first([r for r in rows if view.learned_here(r)])]
+        recs = {}
+        for row in chosen:
+            rec = view.record(row)
+            if rec is not None:
+                recs[row["controller"]] = rec
+        if len(recs) < 2:
+            return []
+        stem = f"plots/table1_{engine}{suffix}_{focus[0]:g}N_{focus[1]:g}deg"
+        return [plot_energies(recs, view.path(f"{stem}_energies.png")),
+                plot_pe_ke(recs, view.path(f"{stem}_pe_ke.png"))]
+
+
+def transfer(view: RunView) -> tuple[list[str], list[str], dict]:
+    """Mean 10 ms peak ratio to the baseline: {(learned on, run on): (mean, worst, n)}."""
+    ratios: dict[tuple[str, str], list[float]] = {}
+    for row in view.ok:
+        src = parse_source(row.get("params_source", ""))
+        if src.get("kind") != "store" or src.get("robot") != view.robot.name:
+            continue
+        ratios.setdefault((src["engine"], row["simulator"]), []).append(
+            view.ratio(row, "peak_force_10ms_N", require_fall=False))
+    sources = sorted({s for s, _ in ratios})
+    targets = sorted(view.engines)
+    table = {key: (float(np.nanmean(v)), float(np.nanmax(v)), len(v))
+             for key, v in ratios.items()}
     return sources, targets, table
 
 
-def _write_transfer(root: Path, rows: list[dict]) -> list[Path]:
-    sources, targets, table = transfer(rows)
-    if not table:
-        return []
-    lines = ["# Sim-to-sim transfer", "",
-             "Tripod parameters learned on one engine (rows) evaluated on each engine "
-             "(columns): mean (worst) ratio of the 10 ms windowed peak impact force to "
-             "`none` on the same engine and push.", "",
-             "| learned on \\ run on | " + " | ".join(targets) + " |",
-             "|---|" + "---|" * len(targets)]
-    csv_rows = []
-    for src in sources:
-        cells = []
-        for dst in targets:
-            mean, worst, n = table.get((src, dst), (math.nan, math.nan, 0))
-            cells.append(f"{mean:.3f} ({worst:.2f})" if n else "")
-            csv_rows.append({"learned_on": src, "run_on": dst, "mean_ratio": mean,
-                             "worst_ratio": worst, "pushes": n})
-        lines.append(f"| {src} | " + " | ".join(cells) + " |")
-    md = root / "transfer.md"
-    md.write_text("\n".join(lines) + "\n")
-    return [md, _write_csv(root / "transfer.csv", csv_rows)]
+class TransferReport(Report):
+    name = "transfer"
 
+    def applies(self, view: RunView) -> bool:
+        if not view.has_baseline():
+            return False
+        sources, _, table = transfer(view)
+        return any(src != dst for src, dst in table)
 
-def _energy_plots(root: Path, engine: str) -> list[Path]:
-    from fallbench.report.plots import plot_energies, plot_pe_ke
-    from fallbench.run.recording import EpisodeRecord
-
-    recs = {}
-    for label in (NONE, INITIAL, LEARNED):
-        path = root / "episodes" / f"{engine}__{label}__280N_0deg.npz"
-        if path.is_file():
-            recs[label] = EpisodeRecord.load(path)
-    if len(recs) < 2:
-        return []
-    plots = root / "plots"
-    plots.mkdir(parents=True, exist_ok=True)
-    stem = f"table1_{engine}_280N_0deg"
-    return [plot_energies(recs, plots / f"{stem}_energies.png"),
-            plot_pe_ke(recs, plots / f"{stem}_pe_ke.png")]
-
-
-def paper_reports(results_dir: str | Path) -> list[Path]:
-    from fallbench.run.results import read_summary
-
-    root = Path(results_dir)
-    rows = read_summary(root / "summary.csv")
-    written = []
-    controllers = {r["controller"] for r in rows}
-    if {NONE, LEARNED} <= controllers:
-        for engine in dict.fromkeys(r["simulator"] for r in rows):
-            recs = table1(rows, engine)
-            if not recs:
-                continue
-            md = root / f"table1_{engine}.md"
-            md.write_text(_table1_md(engine, recs))
-            written += [_write_csv(root / f"table1_{engine}.csv", recs), md]
-            written += _energy_plots(root, engine)
-    if NONE in controllers:
-        written += _write_transfer(root, rows)
-    return written
+    def write(self, view: RunView) -> list[Path]:
+        sources, targets, table = transfer(view)
+        lines = ["# Sim-to-sim transfer", "",
+                 "Parameters learned on one engine (rows) evaluated on each engine "
+                 "(columns): mean (worst) ratio of the 10 ms windowed peak impact force to "
+                 f"`{view.baseline_label}` on the same engine and push.", "",
+                 "| learned on \\ run on | " + " | ".join(targets) + " |",
+                 "|---|" + "---|" * len(targets)]
+        csv_rows = []
+        for src in sources:
+            cells = []
+            for dst in targets:
+                mean, worst, n = table.get((src, dst), (math.nan, math.nan, 0))
+                cells.append(f"{mean:.3f} ({worst:.2f})" if n else "")
+                csv_rows.append({"learned_on": src, "run_on": dst, "mean_ratio": mean,
+                                 "worst_ratio": worst, "pushes": n})
+            lines.append(f"| {src} | " + " | ".join(cells) + " |")
+        md = view.write_text("transfer.md", "\n".join(lines) + "\n")
+        return [md, view.write_dicts("transfer.csv", _csv_rows(csv_rows))]

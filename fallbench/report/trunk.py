@@ -1,30 +1,32 @@
 """The paper's NAO experiment report (section IV, Figs. 12-13): the trunk IMU's peak
-acceleration and the peak impact force of each controller against ``none``, per engine.
+acceleration and the peak impact force of each controller against the baseline, per
+engine.
 
-:func:`trunk_reports` writes, when a run has controllers labelled ``none`` and
-``tripod``:
+:class:`TrunkReport` (off by default: a scenario asks for it with ``report: {write:
+[trunk]}``) writes:
 
 - ``<robot>.md`` and ``<robot>_trunk.csv``: per engine and push, each controller's peak
   IMU acceleration (the accelerometer's norm, ``peak_imu_accel_mps2``), the peak
   gravity-free trunk acceleration (``peak_trunk_accel_mps2``), the 10 ms windowed and raw
   peak impact forces, the trigger time and the lean at the trigger, the contact order,
-  and the ratios to ``none``; then one line per engine saying whether the tripod lowers
-  both the peak IMU acceleration and the 10 ms peak impact force;
+  and the ratios to the baseline; then one line per engine and controller saying
+  whether it lowers both the peak IMU acceleration and the 10 ms peak impact force;
 - for a single push, ``plots/fig13_<engine>_trunk_accel.png`` (the trunk acceleration vs
-  time of ``none`` and ``tripod``, Fig. 13) and ``plots/fig12_<engine>_filmstrip.png``
-  (the fall without and with the tripod, Fig. 12).
+  time of the baseline and the controller of interest, Fig. 13) and
+  ``plots/fig12_<engine>_filmstrip.png`` (the fall without and with it, Fig. 12). The
+  controller of interest is the one whose parameters were learned for this robot and
+  engine, else the last one listed.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
-from fallbench.run.results import ratio_or_nan, row_float
+from fallbench.core.report import Report
+from fallbench.report.view import RunView, num
 
-NONE, TRIPOD = "none", "tripod"
-#: (summary column, Markdown title, digits); the first two get ratios to `none`.
+#: (summary column, Markdown title, digits); the first two get ratios to the baseline.
 RATIO_KEYS = ("peak_imu_accel_mps2", "peak_force_10ms_N", "peak_trunk_accel_mps2",
               "peak_force_N")
 COLUMNS = (
@@ -42,51 +44,45 @@ COLUMNS = (
 )
 
 
-_f = row_float  # a summary value as a float, NaN if missing
-
-
 def _cell(row: dict, key: str, digits: int | None) -> str:
     if digits is None:
         return str(row.get(key, ""))
-    x = _f(row, key)
+    x = num(row, key)
     return "" if not math.isfinite(x) else f"{x:.{digits}f}"
 
 
-def trunk_table(rows: list[dict]) -> list[dict]:
-    """One record per (engine, push, controller) with its ratios to ``none``."""
-    ok = [r for r in rows if r.get("status") == "ok"]
-    base = {(r["simulator"], float(r["push_N"]), float(r["angle_deg"])): r
-            for r in ok if r["controller"] == NONE}
+def trunk_table(view: RunView) -> list[dict]:
+    """One record per (engine, push, controller) with its ratios to the baseline."""
     out = []
-    for r in ok:
-        key = (r["simulator"], float(r["push_N"]), float(r["angle_deg"]))
-        none = base.get(key)
+    for r in view.ok:
         rec = dict(r)
-        fell = _f(none, "peak_force_10ms_N") > 0  # no ratio where `none` does not fall
         for k in RATIO_KEYS:
-            b = _f(none, k) if fell else math.nan
-            rec[f"{k}_ratio"] = ratio_or_nan(_f(r, k), b)
+            rec[f"{k}_ratio"] = view.ratio(r, k)
         out.append(rec)
     return out
 
 
-def verdicts(recs: list[dict]) -> list[str]:
-    """Per engine: does the tripod lower the peak IMU acceleration and the 10 ms peak?"""
+def verdicts(recs: list[dict], baseline: str) -> list[str]:
+    """Per engine and controller: does it lower the peak IMU acceleration and the 10 ms
+    peak?"""
     lines = []
     for engine in dict.fromkeys(r["simulator"] for r in recs):
-        tri = [r for r in recs if r["simulator"] == engine and r["controller"] == TRIPOD]
-        if not tri:
-            continue
-        imu = [r["peak_imu_accel_mps2_ratio"] for r in tri]
-        win = [r["peak_force_10ms_N_ratio"] for r in tri]
-        fell = [(a, b) for a, b in zip(imu, win) if math.isfinite(a) and math.isfinite(b)]
-        both = sum(1 for a, b in fell if a < 1.0 and b < 1.0)
-        still = len(tri) - len(fell)
-        lines.append(
-            f"- {engine}: tripod/none, peak IMU acceleration {_span(imu)}, 10 ms peak impact "
-            f"force {_span(win)}; both lower on {both} of {len(fell)} push(es)"
-            + (f" ({still} more where `none` does not fall)" if still else "")
-            + (" - **yes**" if fell and both == len(fell) else " - **no**"))
+        for label in dict.fromkeys(r["controller"] for r in recs):
+            if label == baseline:
+                continue
+            tri = [r for r in recs if r["simulator"] == engine and r["controller"] == label]
+            if not tri:
+                continue
+            imu = [r["peak_imu_accel_mps2_ratio"] for r in tri]
+            win = [r["peak_force_10ms_N_ratio"] for r in tri]
+            fell = [(a, b) for a, b in zip(imu, win) if math.isfinite(a) and math.isfinite(b)]
+            both = sum(1 for a, b in fell if a < 1.0 and b < 1.0)
+            still = len(tri) - len(fell)
+            lines.append(
+                f"- {engine}: {label}/{baseline}, peak IMU acceleration {_span(imu)}, 10 ms "
+                f"peak impact force {_span(win)}; both lower on {both} of {len(fell)} push(es)"
+                + (f" ({still} more where `{baseline}` does not fall)" if still else "")
+                + (" - **yes**" if fell and both == len(fell) else " - **no**"))
     return lines
 
 
@@ -99,7 +95,8 @@ def _span(values: list[float]) -> str:
     return f"mean {sum(finite) / len(finite):.2f} (worst {max(finite):.2f})"
 
 
-def _markdown(robot: str, scenario, recs: list[dict]) -> str:
+def _markdown(view: RunView, recs: list[dict]) -> str:
+    scenario, robot, base = view.scenario, view.robot.name, view.baseline_label
     push = scenario.push
     how = (f"{push.kind} push" + (f" ramping at {push.rate_Nps:g} N/s" if push.rate_Nps else "")
            + (f" for {push.duration_s:g} s" if push.duration_s else ""))
@@ -111,74 +108,64 @@ def _markdown(robot: str, scenario, recs: list[dict]) -> str:
         f"{how}; the controller starts when {when}. *IMU peak*: the largest 10 ms average "
         "of the accelerometer's norm |a - g| at the IMU link (g at rest); *trunk peak*: "
         "the same without gravity, |a|; both from the recorded joint state with one "
-        "pinocchio model (`fallbench.metrics.episode.derive_imu`). *10 ms peak*: the largest 10 ms "
-        "windowed impact force on any impact link; *raw*: per step (engine-specific). "
-        "Trigger time from the push start. Ratios are to `none` on the same engine and "
+        "pinocchio model (`fallbench.metrics.imu.derive_imu`). *10 ms peak*: the largest "
+        "10 ms windowed impact force on any impact link; *raw*: per step (engine-specific). "
+        f"Trigger time from the push start. Ratios are to `{base}` on the same engine and "
         "push.", "",
     ]
     head = (["engine", "push N", "deg", "controller"] + [t for _, t, _ in COLUMNS]
-            + ["IMU / none", "10 ms / none", "trunk / none", "raw / none"])
+            + [f"IMU / {base}", f"10 ms / {base}", f"trunk / {base}", f"raw / {base}"])
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in recs:
         cells = [r["simulator"], f"{float(r['push_N']):g}", f"{float(r['angle_deg']):g}",
                  r["controller"]] + [_cell(r, k, d) for k, _, d in COLUMNS]
-        cells += [_cell(r, f"{k}_ratio", 2) if r["controller"] != NONE else ""
+        cells += [_cell(r, f"{k}_ratio", 2) if r["controller"] != base else ""
                   for k in RATIO_KEYS]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "Does the tripod lower the peak trunk (IMU) acceleration and the 10 ms "
-              "peak impact force against `none`?", "", *verdicts(recs)]
+    lines += ["", "Does each controller lower the peak trunk (IMU) acceleration and the "
+              f"10 ms peak impact force against `{base}`?", "", *verdicts(recs, base)]
     return "\n".join(lines) + "\n"
 
 
-def trunk_reports(results, scenario) -> list[Path]:
-    """Write the report and, for a single push, Figs. 12-13 (see the module docstring)."""
-    from fallbench.report.pictures import plot_filmstrip
-    from fallbench.report.plots import plot_trunk_accel
-    from fallbench.run.recording import EpisodeRecord
-    from fallbench.run.results import read_summary
+class TrunkReport(Report):
+    name = "trunk"
+    default = False  # the NAO experiment's report: asked for with `report: {write: [trunk]}`
 
-    root = Path(results.root)
-    rows = read_summary(root / "summary.csv")
-    labels = {r["controller"] for r in rows}
-    if not {NONE, TRIPOD} <= labels:
-        return []
-    recs = trunk_table(rows)
-    if not recs:
-        return []
-    robot = scenario.robot
-    md = root / f"{robot}.md"
-    md.write_text(_markdown(robot, scenario, recs))
-    path = root / f"{robot}_trunk.csv"
-    keys = list(dict.fromkeys(["simulator", "push_N", "angle_deg", "controller"]
-                              + [k for k, _, _ in COLUMNS]
-                              + [f"{k}_ratio" for k in RATIO_KEYS]))
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
-        writer.writeheader()
-        for r in recs:
-            writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v)
-                             for k, v in r.items() if k in keys})
-    written = [md, path]
-    if len(scenario.push.magnitudes_N) != 1 or len(scenario.push.angles_deg) != 1:
+    def applies(self, view: RunView) -> bool:
+        return view.has_baseline() and len(view.labels) > 1
+
+    def write(self, view: RunView) -> list[Path]:
+        from fallbench.report.pictures import plot_filmstrip
+        from fallbench.report.plots import plot_trunk_accel
+
+        recs = trunk_table(view)
+        robot = view.robot.name
+        keys = list(dict.fromkeys(["simulator", "push_N", "angle_deg", "controller"]
+                                  + [k for k, _, _ in COLUMNS]
+                                  + [f"{k}_ratio" for k in RATIO_KEYS]))
+        written = [view.write_text(f"{robot}.md", _markdown(view, recs)),
+                   view.write_dicts(f"{robot}_trunk.csv", [
+                       {k: (f"{v:.6g}" if isinstance(v, float) else v)
+                        for k, v in r.items() if k in keys} for r in recs], keys)]
+        if len(view.pushes) != 1:
+            return written
+        push, base = view.pushes[0], view.baseline_label
+        for sim in view.engines:
+            others = [view.get(sim, label, push) for label in view.labels if label != base]
+            others = [r for r in others if r is not None]
+            chosen = next((r for r in others if view.learned_here(r)), others[-1] if others
+                          else None)
+            pair = {base: view.record(view.get(sim, base, push)), "?": view.record(chosen)}
+            if any(rec is None or "imu_specific_force_B" not in rec for rec in pair.values()):
+                continue
+            label = chosen["controller"]
+            episodes = {base: pair[base], label: pair["?"]}
+            written.append(plot_trunk_accel(
+                episodes, view.path(f"plots/fig13_{sim}_trunk_accel.png"),
+                title=f"Trunk IMU acceleration, {robot} on {sim} (thin: along the IMU z axis)"))
+            written.append(plot_filmstrip(
+                episodes, view.robot.urdf_path, view.path(f"plots/fig12_{sim}_filmstrip.png"),
+                start="trigger", span_s=1.05, n_frames=8,
+                title=f"{robot} on {sim}: without (top) and with (bottom) the {label} "
+                      "controller; side view, time from the trigger, red: on the ground"))
         return written
-    for sim in scenario.simulators:
-        episodes = {}
-        for spec in scenario.episodes():
-            npz = results.path(spec, ".npz")
-            if spec.simulator == sim and spec.controller.display in (NONE, TRIPOD) \
-                    and npz.is_file():
-                episodes[spec.controller.display] = EpisodeRecord.load(npz)
-        if set(episodes) != {NONE, TRIPOD} or any(
-                "imu_specific_force_B" not in rec for rec in episodes.values()):
-            continue
-        episodes = {label: episodes[label] for label in (NONE, TRIPOD)}
-        plots = root / "plots"
-        written.append(plot_trunk_accel(episodes, plots / f"fig13_{sim}_trunk_accel.png",
-                                        title=f"Trunk IMU acceleration, {robot} on {sim} "
-                                        "(thin: along the IMU z axis)"))
-        written.append(plot_filmstrip(
-            episodes, results.urdf_path, plots / f"fig12_{sim}_filmstrip.png",
-            start="trigger", span_s=1.05, n_frames=8,
-            title=f"{robot} on {sim}: without (top) and with (bottom) the tripod "
-                  "controller; side view, time from the trigger, red: on the ground"))
-    return written

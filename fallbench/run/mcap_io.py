@@ -41,8 +41,8 @@ import orjson
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
+from fallbench.core.recording import EpisodeRecord, frame_indices
 from fallbench.fileio import atomic_write_bytes
-from fallbench.run.recording import EpisodeRecord, frame_indices
 
 _SEP = (",", ":")
 _TIME = {

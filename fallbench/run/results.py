@@ -4,35 +4,36 @@ Layout of ``results/<scenario>/``::
 
     run.json                  versions, engine settings, the scenario, the git commit
     summary.csv               one row per finished episode, in scenario order
-    episodes/<id>.json        the episode's summary row, its per-link impacts, a config hash
-    episodes/<id>.npz         its time series (see fallbench.run.recording)
+    episodes/<id>.json        the episode's row, its per-link impacts, the controller's
+                              declared intent, its files, its key (fallbench.run.cache)
+    episodes/<id>.npz         its time series (see fallbench.core.recording)
     episodes/<id>.mcap        its recording (open in Foxglove)
     plots/                    figures
 
 Each episode is written as soon as it finishes (the ``.json`` last, atomically), so an
-interrupted sweep keeps what it finished and a rerun skips it.
+interrupted sweep keeps what it finished and a rerun skips it, unless its settings
+changed (its key differs), it failed, or one of its files is missing or cut off.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
-import hashlib
 import io
 import json
 import os
 import platform
 import subprocess
+import zipfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from fallbench.config.scenario import EpisodeSpec, Scenario
 from fallbench.fileio import atomic_write_bytes, atomic_write_text
-from fallbench.run.runner import SUMMARY_COLUMNS, EpisodeResult
+from fallbench.run.cache import episode_key
+from fallbench.run.runner import EpisodeResult
 
-#: Bump when the metrics or the episode files change meaning: old episodes then rerun.
-RESULTS_FORMAT = 2
 PACKAGES = ("fallbench", "numpy", "pin", "pydantic", "mujoco", "pybullet", "dartpy", "placo",
             "mcap")
 
@@ -73,72 +74,55 @@ def git_commit() -> dict[str, Any]:
     return {"commit": sha or None, "dirty": bool(dirty.strip()) if sha else None}
 
 
-def robot_files_hash(root: Path | None) -> str:
-    """A hash of a robot folder's description files (URDF, metadata, parameter stores)."""
-    if root is None or not Path(root).is_dir():
-        return ""
-    digest = hashlib.sha256()
-    for path in sorted(Path(root).glob("*")):
-        if path.suffix in (".urdf", ".yaml", ".json") and path.is_file():
-            digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-def episode_config_hash(scenario: Scenario, spec: EpisodeSpec,
-                        robot_root: Path | None = None) -> str:
-    """What determines an episode's result; a rerun reuses an episode only if it matches.
-
-    The robot's files count too: a new URDF, gains or learned store reruns its episodes.
-    """
-    relevant = {
-        "robot_files": robot_files_hash(robot_root),
-        "robot": scenario.robot, "timestep_s": spec.timestep_s,
-        "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
-        "seed": scenario.seed, "push_body": scenario.push.body,
-        "push_duration_s": scenario.push.duration_s,
-        "engine": scenario.engine.get(spec.simulator, {}),
-        "simulator": spec.simulator, "controller": spec.controller.model_dump(),
-        "push_N": spec.push_N, "angle_deg": spec.angle_deg,
-        "results_format": RESULTS_FORMAT,
-    }
-    # A steady push and a lean trigger change the result; the defaults add nothing, so
-    # the hashes of impulse / push_end episodes stay as they were.
-    if scenario.push.kind != "impulse":
-        relevant["push"] = scenario.push.model_dump(include={"kind", "rate_Nps"})
-    if scenario.trigger.kind != "push_end":
-        relevant["trigger"] = scenario.trigger.model_dump()
-    blob = json.dumps(relevant, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
 class ResultsDir:
-    def __init__(self, root: str | Path, scenario: Scenario, urdf_path: Path | None = None):
+    """One scenario's results folder; ``runner`` gives the robot and the plugins that
+    the episode keys (:func:`fallbench.run.cache.episode_key`) depend on."""
+
+    def __init__(self, root: str | Path, scenario: Scenario, runner):
         self.root = Path(root)
-        self.urdf_path = urdf_path
         self.scenario = scenario
-        self.robot_root = Path(urdf_path).parent if urdf_path is not None else None
+        self.robot = runner.robot
+        self.manager = runner.pm
+        self.columns = runner.columns()
+        self.urdf_path = self.robot.urdf_path
         self.episodes_dir = self.root / "episodes"
         self.plots_dir = self.root / "plots"
+        self._keys: dict[str, str] = {}
         self.episodes_dir.mkdir(parents=True, exist_ok=True)
 
     def path(self, spec: EpisodeSpec, suffix: str) -> Path:
         return self.episodes_dir / f"{spec.episode_id}{suffix}"
 
-    def is_done(self, spec: EpisodeSpec) -> bool:
-        path = self.path(spec, ".json")
-        if not path.is_file():
-            return False
+    def key(self, spec: EpisodeSpec) -> str:
+        if spec.episode_id not in self._keys:
+            self._keys[spec.episode_id] = episode_key(self.scenario, spec, self.manager,
+                                                      self.robot)
+        return self._keys[spec.episode_id]
+
+    def saved(self, spec: EpisodeSpec) -> dict | None:
+        """The episode's saved ``.json`` if it is of these settings, else None."""
         try:
-            saved = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
+            saved = json.loads(self.path(spec, ".json").read_text())
+        except (OSError, ValueError, RecursionError):
+            return None
+        if not isinstance(saved, dict) or not isinstance(saved.get("row"), dict):
+            return None
+        return saved if saved.get("config_hash") == self.key(spec) else None
+
+    def is_done(self, spec: EpisodeSpec) -> bool:
+        """Finished with these settings: its ``.json`` matches, it did not fail (an
+        ``error`` reruns), and its ``.npz`` is readable."""
+        saved = self.saved(spec)
+        if saved is None or saved["row"].get("status") not in ("ok", "diverged"):
             return False
-        expected = episode_config_hash(self.scenario, spec, self.robot_root)
-        return saved.get("config_hash") == expected
+        return saved.get("files") is not None and all(
+            _readable(self.path(spec, suffix)) for suffix in saved["files"])
 
     def write_run_json(self, simulator_reports: dict[str, dict], robot_info: dict) -> None:
         info = {
             "scenario": self.scenario.model_dump(mode="json"),
             "versions": package_versions(),
+            "plugins": dict(self.manager.versions),
             "git": git_commit(),
             "robot": robot_info,
             "simulators": simulator_reports,
@@ -147,40 +131,55 @@ class ResultsDir:
         }
         atomic_write_text(self.root / "run.json", json.dumps(info, indent=2, default=str))
 
-    def write_episode(self, result: EpisodeResult, *, urdf_path: Path | None,
-                      mcap: bool = True) -> None:
+    def write_episode(self, result: EpisodeResult) -> None:
         """Write an episode's files (serialised by the worker when ``result.files`` is
         set, else here), then its ``.json``: an episode is done once that exists."""
         spec = result.spec
         files = result.files if result.files is not None else episode_files(
-            result, urdf_path, mcap)
+            result, self.urdf_path, self.scenario.mcap)
         for suffix, data in files.items():
             atomic_write_bytes(self.path(spec, suffix), data)
         payload = {
             "row": result.row,
             "per_link": [dataclasses.asdict(x) for x in result.per_link],
-            "config_hash": episode_config_hash(self.scenario, spec, self.robot_root),
+            "intent": result.intent,
+            "files": sorted(files),
+            "config_hash": self.key(spec),
         }
         atomic_write_text(self.path(spec, ".json"), json.dumps(payload, indent=1))
 
     def rows(self) -> list[dict]:
-        """Summary rows of every finished episode of this scenario, in scenario order."""
+        """Summary rows of every episode of this scenario saved with these settings, in
+        scenario order (rows of other settings are left out)."""
         out = []
         for spec in self.scenario.episodes():
-            path = self.path(spec, ".json")
-            if path.is_file():
-                out.append(json.loads(path.read_text())["row"])
+            saved = self.saved(spec)
+            if saved is not None:
+                out.append(saved["row"])
         return out
 
     def write_summary(self) -> Path:
         path = self.root / "summary.csv"
         text = io.StringIO(newline="")
-        writer = csv.DictWriter(text, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
+        writer = csv.DictWriter(text, fieldnames=self.columns, extrasaction="ignore")
         writer.writeheader()
         for row in self.rows():
-            writer.writerow({k: _fmt(row.get(k, "")) for k in SUMMARY_COLUMNS})
+            writer.writerow({k: _fmt(row.get(k, "")) for k in self.columns})
         atomic_write_text(path, text.getvalue())
         return path
+
+
+def _readable(path: Path) -> bool:
+    """The file exists and, for a ``.npz`` or ``.mcap``, is whole (not cut off)."""
+    if not path.is_file():
+        return False
+    if path.suffix == ".npz":
+        try:
+            with zipfile.ZipFile(path) as archive:
+                return "time_s.npy" in archive.namelist()
+        except (zipfile.BadZipFile, OSError):
+            return False
+    return path.stat().st_size > 0
 
 
 def _fmt(value: Any) -> Any:

@@ -12,6 +12,7 @@ lean at the trigger (``trigger_lean_deg``).
 from __future__ import annotations
 
 import json
+import os
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -20,29 +21,32 @@ import numpy as np
 
 from fallbench.config.scenario import EpisodeSpec, Scenario
 from fallbench.core.controller import Controller
+from fallbench.core.intent import check_landing
+from fallbench.core.recording import EpisodeRecord
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import Simulator
 from fallbench.errors import DivergenceError
-from fallbench.metrics.episode import derive_imu, episode_metrics
+from fallbench.metrics.context import EpisodeData
+from fallbench.metrics.imu import derive_imu
 from fallbench.physics.kinematics import Kinematics
 from fallbench.run.push import PushProfile
-from fallbench.run.recording import EpisodeRecord
 from fallbench.run.triggers import make_trigger
 
 DIVERGENCE_CHECK_STEPS = 20  # check for a blow-up every this many steps
 BULK_STEPS = 500  # longest stretch stepped in one call (then a divergence check)
+DEBUG_ENV = "FALLBENCH_DEBUG"  # set: an episode that fails prints its traceback
 
-SUMMARY_COLUMNS = [
-    "episode_id", "simulator", "robot", "controller", "push_N", "angle_deg", "status",
-    "peak_force_N", "peak_force_body", "peak_force_10ms_N", "impulse_Ns", "impulse_non_foot_Ns",
-    "max_impact_velocity_mps", "first_contact_body", "first_contact_time_s", "contact_order",
-    "peak_hand_force_N", "peak_hand_force_10ms_N", "peak_swing_foot_force_N",
-    "peak_swing_foot_force_10ms_N", "max_kinetic_energy_J", "max_kinetic_energy_full_J",
-    "initial_com_height_m", "min_com_height_m", "final_com_height_m", "min_potential_energy_J",
-    "peak_trunk_accel_mps2", "peak_imu_accel_mps2", "peak_imu_accel_time_s", "trigger_s",
-    "trigger_lean_deg", "push_duration_s", "push_impulse_Ns", "push_peak_N", "timestep_s",
-    "wall_s", "error", "controller_info",
-]
+#: The columns of every row before the metrics, and after them.
+IDENTITY_COLUMNS = ("episode_id", "simulator", "robot", "controller", "controller_name",
+                    "push_N", "angle_deg", "status")
+OUTCOME_COLUMNS = ("landing_as_intended", "landing_detail", "params_source", "swing_foot")
+BOOKKEEPING_COLUMNS = ("timestep_s", "wall_s", "error", "controller_info")
+
+
+def summary_columns(manager) -> list[str]:
+    """Every column of ``summary.csv``: identity, the registered metrics, outcome."""
+    return [*IDENTITY_COLUMNS, *(m.column for m in manager.metrics()), *OUTCOME_COLUMNS,
+            *BOOKKEEPING_COLUMNS]
 
 
 @dataclass
@@ -55,6 +59,8 @@ class EpisodeResult:
     #: the episode's data files as bytes (suffix -> bytes), when a worker serialised
     #: them (:func:`fallbench.run.tasks.run_episode_files`); the record is then dropped
     files: dict[str, bytes] | None = None
+    #: the controller's declared landing intent (JSON), None if it declares none
+    intent: dict | None = None
 
 
 class EpisodeRunner:
@@ -68,6 +74,8 @@ class EpisodeRunner:
         self.robot: Robot = self.pm.robot(scenario.robot)()
         self.kin = Kinematics(self.robot)
         self.base_height_m = self.kin.standing_base_height()
+        #: the standing CoM height (m), the robot's yardstick for its thresholds
+        self.standing_com_m = float(self.kin.com(self.kin.standing_q())[2])
         self._sims: dict[tuple[str, float], Simulator] = {}
 
     def simulator(self, name: str, timestep_s: float | None = None) -> Simulator:
@@ -81,39 +89,69 @@ class EpisodeRunner:
     def controller(self, spec) -> Controller:
         return self.pm.controller(spec.name)(self.robot, spec.params)
 
+    def columns(self) -> list[str]:
+        return summary_columns(self.pm)
+
     def run(self, spec: EpisodeSpec, *, link_poses: bool = True) -> EpisodeResult:
         """Simulate one episode and compute its metrics. ``link_poses=False`` skips the
         100 Hz link poses (for recordings and pictures; no metric uses them), which a
-        learning trial does not need."""
+        learning trial does not need.
+
+        Every episode gets a row, whatever happens: a diverged or failed episode has its
+        reason in ``error`` and its metrics blank (the finite part of a diverged episode
+        is kept in its record, not in the row)."""
         wall0 = time.perf_counter()
         row = {
             "episode_id": spec.episode_id, "simulator": spec.simulator, "robot": self.robot.name,
-            "controller": spec.controller.display, "push_N": spec.push_N,
-            "angle_deg": spec.angle_deg, "timestep_s": spec.timestep_s, "error": "",
+            "controller": spec.controller.display, "controller_name": spec.controller.name,
+            "push_N": spec.push_N, "angle_deg": spec.angle_deg, "timestep_s": spec.timestep_s,
+            "error": "",
         }
-        record = None
+        record, controller, per_link, intent = None, None, [], None
         try:
             sim = self.simulator(spec.simulator, spec.timestep_s)
             controller = self.controller(spec.controller)
+            intent = controller.intent()
             record, status, error = self._simulate(sim, controller, spec)
+            push_start_s = record.meta["push_start_s"]
+            if status == "ok" and record.n > 1 and record.time_s[-1] > push_start_s:
+                per_link = self._measure(record, sim, controller, intent, row, link_poses)
         except Exception as exc:  # noqa: BLE001 - one broken episode must not stop a sweep
             status, error = "error", f"{type(exc).__name__}: {exc}"
-            traceback.print_exc()
-        per_link = []
-        push_start_s = record.meta["push_start_s"] if record is not None else 0.0
-        if record is not None and record.n > 1 and record.time_s[-1] > push_start_s:
-            self.kin.derive(record, link_poses=link_poses)
-            derive_imu(record, self.robot)
-            metrics = episode_metrics(record, self.robot, self.kin)
-            per_link = metrics.pop("per_link")
-            row.update(metrics)
+            per_link = []
+            if os.environ.get(DEBUG_ENV):
+                traceback.print_exc()
         row["status"] = status
         row["error"] = error
-        if record is not None and record.meta.get("controller_info"):
-            row["controller_info"] = json.dumps(record.meta["controller_info"], sort_keys=True)
+        if controller is not None:
+            row["params_source"] = controller.params_source
+            row["swing_foot"] = controller.swing_foot or ""
+            if controller.info:
+                row["controller_info"] = json.dumps(_jsonable(controller.info), sort_keys=True)
         row["wall_s"] = round(time.perf_counter() - wall0, 3)
-        return EpisodeResult(spec, status, {c: row.get(c, "") for c in SUMMARY_COLUMNS},
-                             record, per_link)
+        return EpisodeResult(spec, status, {c: row.get(c, "") for c in self.columns()},
+                             record, per_link, intent=intent.to_json() if intent else None)
+
+    def _measure(self, record, sim, controller, intent, row: dict, link_poses: bool) -> list:
+        """Derive the record, fill ``row`` with every registered metric and the landing
+        verdict; return the per-link impacts."""
+        gravity = sim.gravity_mps2
+        self.kin.derive(record, link_poses=link_poses, gravity_mps2=gravity)
+        derive_imu(record, self.robot, gravity)
+        episode = EpisodeData(record, self.robot, self.kin, gravity, controller.swing_foot)
+        values: dict = {}
+        for entry, compute in self.pm.providers():
+            out = compute(episode)
+            declared = {c.column for c in entry.columns}
+            extra = set(out) - declared
+            if extra:
+                raise RuntimeError(f"metric '{entry.name}' returned undeclared columns "
+                                   f"{sorted(extra)}")
+            values.update(out)
+        verdict, detail = check_landing(intent, episode.first_contact_s)
+        row.update(values)
+        row.update(landing_as_intended=verdict, landing_detail=detail)
+        return episode.impacts
 
     @staticmethod
     def _held_steps(k: int, n_settle: int, n_total: int, trigger, profile, pushing: bool,
@@ -211,15 +249,31 @@ class EpisodeRunner:
             status, error = "diverged", str(exc)
         meta["push_end_s"] = (k_end if k_end is not None else n_total) * dt
         meta.update({key: value for key, value in trigger.info.items() if key != "trigger"})
-        meta["controller_info"] = dict(getattr(controller, "info", {}) or {})
+        meta["controller_info"] = _jsonable(dict(getattr(controller, "info", {}) or {}))
+        meta["params_source"] = controller.params_source
+        meta["swing_foot"] = controller.swing_foot
+        meta["gravity_mps2"] = sim.gravity_mps2
         raw = sim.stop_recording()
         n = len(raw.get("time_s", ()))
         raw["push_force_W"] = push[:n]
         record = EpisodeRecord(self.robot.link_names, self.robot.joint_names, dt,
                                self.kin.mass_kg, meta, raw, n)
         if status == "diverged":
-            # Keep only the finite prefix of the data for the metrics.
+            # Keep only the finite prefix of the data (for a look at how it went wrong).
             finite = np.all(np.isfinite(record["joint_vel_radps"]), axis=1)
             record.n = int(np.argmin(finite)) if not finite.all() else n
         record.truncate()
         return record, status, error
+
+
+def _jsonable(value):
+    """``value`` with numpy scalars and arrays as plain numbers and lists."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

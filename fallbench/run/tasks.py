@@ -7,7 +7,6 @@ simulation. Arguments and results are plain picklable objects.
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 _RUNNERS: dict[str, Any] = {}
@@ -47,23 +46,3 @@ def run_episode_files(args):
         result.row["error"] = "; ".join(x for x in (result.row.get("error"), note) if x)
     result.record = None
     return result
-
-
-def run_trial(args) -> dict:
-    """``(scenario, learning spec, job, params)`` -> the trial's cost, its parts, metrics."""
-    from fallbench.config.scenario import ControllerSpec, EpisodeSpec
-    from fallbench.learn.jobs import trial_cost
-
-    scenario, spec, job, params = args
-    runner = runner_for(scenario)
-    ctrl = ControllerSpec(name=spec.controller, params={
-        **spec.controller_params, "parameters": "initial", **params})
-    ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg, scenario.timesteps_s[0])
-    result = runner.run(ep, link_poses=False)  # no recording: no link poses
-    cost, parts = trial_cost(result.row, result.per_link, runner.robot, spec.cost)
-    info = json.loads(result.row["controller_info"] or "{}")
-    keep = ("status", "peak_force_N", "peak_force_10ms_N", "impulse_Ns",
-            "max_impact_velocity_mps", "max_kinetic_energy_J", "min_com_height_m",
-            "final_com_height_m", "contact_order", "error")
-    return {"cost": cost, "parts": parts, "info": info,
-            "metrics": {k: result.row.get(k) for k in keep}}

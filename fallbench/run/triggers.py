@@ -16,14 +16,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pinocchio as pin
 
-
-def tilt_deg(R_W_imu: np.ndarray) -> np.ndarray | float:
-    """Angle (deg) between the z axis of ``R_W_imu`` (3x3, or (n, 3, 3)) and world z."""
-    cos = np.clip(np.asarray(R_W_imu)[..., 2, 2], -1.0, 1.0)
-    return np.degrees(np.arccos(cos))
+from fallbench.physics.kinematics import tilt_deg
 
 
 class IMUTilt:

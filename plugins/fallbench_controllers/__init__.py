@@ -16,3 +16,9 @@ def register_controllers(register) -> None:
     register("tripod", "fallbench_controllers.tripod:Tripod", requires=("placo",),
              install_hint="pip install placo==0.10.2 pin==3.8.0",
              description="step, stretch both arms, land on two hands (Yun & Goswami)")
+
+
+@fallbench.hookimpl
+def register_reports(register) -> None:
+    register("tripod_steps", "fallbench_controllers.tripod_report:TripodStepsReport",
+             description="the tripod's steps tried and learned, and its shoulder angles")

@@ -6,6 +6,7 @@ import numpy as np
 from pydantic import Field
 
 from fallbench.core.controller import Controller, ControllerParams
+from fallbench.core.intent import LandingIntent, Stage
 from fallbench.core.simulator import JointCommand
 
 
@@ -50,6 +51,15 @@ class KneeFall(Controller):
     name = "knee"
     Params = KneeParams
     open_loop = True
+
+    def intent(self) -> LandingIntent:
+        """A knee first: nothing but the feet touches before a knee does."""
+        r = self.robot
+        return LandingIntent(
+            "a knee first (nothing but the feet before it)",
+            sequence=(Stage({"left_knee": r.role_links("left_knee"),
+                             "right_knee": r.role_links("right_knee")}, require="any"),),
+            allowed=frozenset(r.role_links("left_foot") + r.role_links("right_foot")))
 
     def trigger(self, t_s, sim):
         super().trigger(t_s, sim)

@@ -30,15 +30,14 @@ point is clipped to the leg's reach, and the clipping is recorded.
 from __future__ import annotations
 
 import math
-from pathlib import Path
-from typing import Literal
 
 import numpy as np
 from pydantic import Field
 
-from fallbench.core.controller import Controller, ControllerParams
+from fallbench.core.controller import Controller
+from fallbench.core.intent import LandingIntent, Stage
+from fallbench.core.learnable import Learnable, LearnableContract, LearnableParams
 from fallbench.core.simulator import JointCommand
-from fallbench.learn.store import SIX, ParameterStore, default_store_path
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
 
@@ -48,19 +47,26 @@ ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock
 
 INITIAL_SHOULDER_DEG = {"left_shoulder_pitch_deg": 0.0, "left_shoulder_roll_deg": 20.0,
                         "right_shoulder_pitch_deg": 0.0, "right_shoulder_roll_deg": 20.0}
+#: The paper's six parameters; the step point is looked up as an offset from the GFPE.
+SIX = LearnableContract(
+    params=(
+        Learnable("step_x_m", "m", 0.05, "step point x, initial stance frame",
+                  offset_from="gfpe_x_m"),
+        Learnable("step_y_m", "m", 0.05, "step point y, initial stance frame",
+                  offset_from="gfpe_y_m"),
+        Learnable("left_shoulder_pitch_deg", "deg", 10.0, "paper convention"),
+        Learnable("left_shoulder_roll_deg", "deg", 10.0, "paper convention"),
+        Learnable("right_shoulder_pitch_deg", "deg", 10.0, "paper convention"),
+        Learnable("right_shoulder_roll_deg", "deg", 10.0, "paper convention"),
+    ),
+    key=("gfpe_x_m", "gfpe_y_m"), key_unit="m",
+    key_description="the push's GFPE when the fall is detected: world frame of the initial "
+    "stance (origin between the feet, x forward, z up)")
 
 
-class TripodParams(ControllerParams):
+class TripodParams(LearnableParams):
     """The six parameters (unset ones come from the store or the paper's initial values)."""
 
-    parameters: Literal["learned", "initial"] = Field(
-        "learned", description="where unset parameters come from: the learned store for this "
-        "robot and engine (the initial values if there is none), or the paper's initial values")
-    store: str | None = Field(
-        None, description="parameter store file; default robots/<robot>/tripod_store_<engine>.json")
-    store_engine: str | None = Field(
-        None, description="use the robot's store learned on this engine (sim-to-sim transfer); "
-        "default: the engine the episode runs on")
     step_x_m: float | None = Field(
         None, description="step point x (m, initial stance frame); initial: paper's midpoint")
     step_y_m: float | None = Field(
@@ -107,6 +113,7 @@ class Tripod(Controller):
 
     name = "tripod"
     Params = TripodParams
+    learnable = SIX
 
     def __init__(self, robot, params=None):
         super().__init__(robot, params)
@@ -119,7 +126,7 @@ class Tripod(Controller):
         self.leg_idx = np.array([self.idx[j] for j in self.legs])
         self.arm_idx = np.array([self.idx[j] for j in self.arms])
         self.stance_foot = robot.link("left_foot")
-        self.swing_foot = robot.link("right_foot")
+        self.swing_foot = robot.link("right_foot")  # the paper steps with the right foot
         self.swing_link = robot.link_names.index(self.swing_foot)
         # Joints that are one motor on the real robot (robot.yaml `equal_joints`) and that
         # the IK solves: it keeps them equal, and the leg lock holds them equal.
@@ -127,6 +134,22 @@ class Tripod(Controller):
                            for group in robot.meta.equal_joints]
         self.equal_legs = [group for group in self.equal_legs if len(group) > 1]
         self.equal_idx = [np.array([self.idx[j] for j in group]) for group in self.equal_legs]
+
+    def intent(self) -> LandingIntent:
+        """The swing foot, then both hands; never the trunk, pelvis, head, knees or the
+        arm links above the hands (the feet may touch at any time)."""
+        r = self.robot
+        feet = r.role_links("left_foot") + r.role_links("right_foot")
+        forbidden = {role: r.role_links(role) for role in
+                     ("trunk", "pelvis", "head", "left_knee", "right_knee")}
+        for side in ("left", "right"):
+            forbidden[f"{side}_arm"] = r.chain_links("trunk", f"{side}_hand")
+        return LandingIntent(
+            "swing foot, then both hands; no trunk, pelvis, head, knee or arm contact",
+            sequence=(Stage({"swing_foot": r.role_links("right_foot")}),
+                      Stage({"left_hand": r.role_links("left_hand"),
+                             "right_hand": r.role_links("right_hand")})),
+            forbidden=forbidden, allowed=frozenset(feet))
 
     # Episode phases ------------------------------------------------------------------
     def reset(self, sim):
@@ -144,8 +167,10 @@ class Tripod(Controller):
 
         st = sim.state()
         q, v = self.kin.q_v_of(st)
-        est = gfpe(self.kin, q, v)
-        self.six = self._resolve(est.point_W, sim.name)
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        mid = 0.5 * (self.right_foot_stand_W[:2] + est.point_W[:2])
+        initial = {"step_x_m": float(mid[0]), "step_y_m": float(mid[1]), **INITIAL_SHOULDER_DEG}
+        self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
         step = self._step_target(est.point_W)
         model = self.ik_robot.model
         q_ik = q.copy()  # the measured state, nudged inside the joint limits for the QP
@@ -247,37 +272,6 @@ class Tripod(Controller):
         return JointCommand(self.q_des.copy(), self.kp_now.copy(), self.kd_now.copy())
 
     # Helpers -------------------------------------------------------------------------
-    def _resolve(self, gfpe_W: np.ndarray, engine: str) -> dict[str, float]:
-        """The six parameters: explicit ones, else the store's lookup, else the initial."""
-        p = self.params
-        given = {key: getattr(p, key) for key in SIX if getattr(p, key) is not None}
-        mid = 0.5 * (self.right_foot_stand_W[:2] + gfpe_W[:2])
-        initial = {"step_x_m": float(mid[0]), "step_y_m": float(mid[1]), **INITIAL_SHOULDER_DEG}
-        source = "initial"
-        found = {}
-        if p.parameters == "learned" and len(given) < len(SIX):
-            path = Path(p.store) if p.store else default_store_path(
-                self.robot.root, p.store_engine or engine)
-            if path.is_file():
-                store = ParameterStore.load_cached(path)
-                lookup = store.lookup(gfpe_W[:2])
-                found, source = lookup.params, f"store {path.name}"
-                self.info["store_entries"] = lookup.used
-                # The fixed parameters the store was learned with, unless set explicitly.
-                fixed = {k: v for k, v in store.controller_params.items()
-                         if k in TripodParams.model_fields and k not in self.given_params}
-                if fixed:
-                    self.params = p.model_copy(update=fixed)
-                    self.info["store_controller_params"] = fixed
-            else:
-                source = f"initial (no store at {path})"
-        six = {key: given.get(key, found.get(key, initial[key])) for key in SIX}
-        self.info["parameter_source"] = source if not given else f"{source} + explicit"
-        self.info["params"] = six
-        self.info["fixed_params"] = self.params.model_dump(
-            mode="json", exclude={"parameters", "store", "store_engine", *SIX})
-        return six
-
     def _step_target(self, gfpe_W: np.ndarray) -> np.ndarray:
         """The step point from the parameters, clipped to what the leg can reach."""
         p = self.params

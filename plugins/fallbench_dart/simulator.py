@@ -22,7 +22,7 @@ These are set on purpose, because DART's defaults differ from the other engines:
   the product), so equal values give the same pair coefficient in all three. Restitution
   is 0 everywhere (DART combines restitution as a product);
 - collision detector: Bullet by default. The FCL and DART detectors gave asymmetric
-  left/right impulses on a symmetric fall (ENGINE_NOTES); Bullet and ODE did not.
+  left/right impulses on a symmetric fall (docs/engines.md); Bullet and ODE did not.
 
 Joint PD (the ``JointCommand``): tau = kp (q_des - q) - kd qd + tau_ff, clipped to the
 URDF effort, is computed with numpy each step and set with ``Skeleton.setForces``.
@@ -70,7 +70,7 @@ Engine facts measured with dartpy 6.20 (pip wheel) that this backend relies on:
   therefore about impulse/dt, and raw peaks are much higher than MuJoCo's soft contacts.
   Rigid impacts also make light distal links jump: when the forearm hits the floor, the
   wrist reaches 70 rad/s for about 10 ms (MuJoCo: 3 rad/s). Compare engines on impulse,
-  windowed peaks or energies (see ENGINE_NOTES).
+  windowed peaks or energies (see docs/engines.md).
 - Only the Dantzig LCP solver is usable. As the primary solver, PGS fails on the
   standing robot and DART then zeroes the impulses. dartpy binds no constructors for
   the LCP solvers.
@@ -81,7 +81,6 @@ Engine facts measured with dartpy 6.20 (pip wheel) that this backend relies on:
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from typing import Any, Literal
 
 import dartpy as dart
@@ -90,15 +89,7 @@ from pydantic import Field
 from scipy.spatial.transform import Rotation
 
 from fallbench.core.robot import Robot
-from fallbench.core.simulator import (
-    MAX_JOINT_SPEED_RADPS,
-    MAX_LINEAR_SPEED_MPS,
-    JointCommand,
-    SimSettings,
-    Simulator,
-    State,
-)
-from fallbench.core.urdf import parse_urdf
+from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
 
 _DETECTORS = {
     "bullet": dart.collision.BulletCollisionDetector,
@@ -117,7 +108,7 @@ class DartSettings(SimSettings):
     collision_detector: Literal["bullet", "ode", "fcl", "dart"] = Field(
         "bullet", description="DART collision detector. 'bullet' (default) and 'ode' gave "
         "left/right-symmetric impulses on a symmetric fall; 'fcl' (DART's own default) and "
-        "'dart' did not (ENGINE_NOTES)")
+        "'dart' did not (docs/engines.md)")
     lcp_solver: Literal["dantzig"] = Field(
         "dantzig", description="boxed-LCP solver of the contact and joint-limit constraints: "
         "Dantzig, with DART's PGS as fallback (DART's default; Dantzig never failed here). "
@@ -140,15 +131,6 @@ class DartSettings(SimSettings):
     enforce_velocity_limits: bool = Field(
         False, description="let DART's joint-limit constraint also clamp joint speeds to "
         "the URDF velocity limits (MuJoCo and PyBullet do not; off by default)")
-
-
-def _urdf_damping(urdf_path) -> dict[str, float]:
-    """``<dynamics damping>`` of every joint (N m s / rad); 0 where absent."""
-    out = {}
-    for el in ET.parse(urdf_path).getroot().findall("joint"):
-        dyn = el.find("dynamics")
-        out[el.get("name")] = float(dyn.get("damping", 0.0)) if dyn is not None else 0.0
-    return out
 
 
 def rotvec_to_quat_xyzw(rotvec: np.ndarray) -> np.ndarray:
@@ -223,8 +205,7 @@ class DartSimulator(Simulator):
             self._link_of_shape[shape.getName()] = -1
         self._dofs = np.array([skel.getDof(j).getIndexInSkeleton() for j in self.joint_names])
         self._j = _index(self._dofs)
-        urdf = parse_urdf(robot.urdf_path)
-        self._effort = np.array([urdf.joint(j).effort_Nm for j in self.joint_names])
+        self._effort = np.array([robot.urdf.joint(j).effort_Nm for j in self.joint_names])
         self._ndof = skel.getNumDofs()
         posture = robot.standing_posture()
         self._q_stand = np.array([posture[j] for j in self.joint_names])
@@ -241,13 +222,13 @@ class DartSimulator(Simulator):
         self._dv = np.zeros(self._ndof)  # constraint velocity change of the last step
         self._forces = np.zeros(len(self.link_names))
         self._forces_stale = False
-        self._rec_n = 0
 
     # Setup ---------------------------------------------------------------------------
     def _configure_robot(self, skel, s: DartSettings) -> None:
-        damping = _urdf_damping(self.robot.urdf_path)
+        urdf = self.robot.urdf
         self._joints = [skel.getJoint(joint) for joint in self.joint_names]
-        self._damping_urdf = np.array([damping.get(joint, 0.0) for joint in self.joint_names])
+        self._damping_urdf = np.array([urdf.joint(j).damping_Nms_per_rad
+                                       for j in self.joint_names])
         self._kd_in_joint = np.zeros(len(self.joint_names))  # PD kd held in DART's damping
         for joint, j, d in zip(self.joint_names, self._joints, self._damping_urdf, strict=True):
             if j is None or j.getNumDofs() != 1:
@@ -294,14 +275,14 @@ class DartSimulator(Simulator):
         self._set_collision_detector()
         self._push = None
         zeros = np.zeros(len(self.joint_names))
-        self.apply(JointCommand(self._q_stand.copy(), zeros, zeros.copy()))
+        self._apply(JointCommand(self._q_stand.copy(), zeros, zeros.copy()))
         self._pos = skel.getPositions()
         self._vel = skel.getVelocities()
         self._dv = np.zeros(self._ndof)
         self._forces[:] = 0.0
         self._forces_stale = False
 
-    def step(self) -> None:
+    def _step(self) -> None:
         skel, j = self.skeleton, self._j
         q, qd = self._pos[j], self._vel[j]
         kd_qd = self._kd * qd
@@ -332,27 +313,26 @@ class DartSimulator(Simulator):
         if self._correct_damping:
             self._dv = skel.getVelocityChanges()
         self._forces_stale = True
-        k = self._rec_k
-        if k < self._rec_n:  # recording: raw engine arrays, converted once at the end
-            self._raw_t[k] = self.world.getTime()
-            self._raw_q[k] = self._pos
-            self._raw_v[k] = self._vel
-            self._contact_forces_into(self._raw_f[k])
-            self._rec_k = k + 1
+
+    def _record(self, k: int) -> None:  # raw engine arrays, converted once at the end
+        self._raw_t[k] = self.world.getTime()
+        self._raw_q[k] = self._pos
+        self._raw_v[k] = self._vel
+        self._contact_forces_into(self._raw_f[k])
 
     @property
     def time_s(self) -> float:
         return float(self.world.getTime())
 
     # Inputs --------------------------------------------------------------------------
-    def set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
+    def _set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
         if force_W is None:
             self._push = None
             return
         body = self._body_of[link]
         self._push = (body, np.array(force_W, dtype=float), body.getLocalCOM())
 
-    def apply(self, command: JointCommand) -> None:
+    def _apply(self, command: JointCommand) -> None:
         kp = np.array(command.kp_Nm_per_rad, dtype=float)
         kd = np.array(command.kd_Nms_per_rad, dtype=float)
         self._kp, self._kd = kp, kd
@@ -432,17 +412,10 @@ class DartSimulator(Simulator):
         return (np.array(T.translation()),
                 Rotation.from_matrix(np.array(T.rotation())).as_quat())
 
-    def diverged(self) -> str | None:
+    def _speeds(self) -> tuple[float, float, float]:
         q, v = self._pos, self._vel
-        base_speed = np.abs(v[_POS]).max()
-        joint_speed = np.abs(v[self._j]).max(initial=0.0)
-        if not np.isfinite(base_speed + joint_speed + q.sum() + v.sum()):
-            return "non-finite state"
-        if base_speed > MAX_LINEAR_SPEED_MPS:
-            return "base speed above 100 m/s"
-        if joint_speed > MAX_JOINT_SPEED_RADPS:
-            return "joint speed above 1000 rad/s"
-        return None
+        return (float(np.abs(v[_POS]).max()), float(np.abs(v[self._j]).max(initial=0.0)),
+                float(q.sum() + v.sum()))
 
     def report(self) -> dict[str, Any]:
         s, solver = self.settings, self.world.getConstraintSolver()
@@ -478,16 +451,13 @@ class DartSimulator(Simulator):
         }
 
     # Recording: raw engine arrays per step, converted once at the end. ---------------
-    def start_recording(self, n_steps: int) -> None:
+    def _allocate(self, n_steps: int) -> None:
         self._raw_t = np.full(n_steps, np.nan)
         self._raw_q = np.full((n_steps, self._ndof), np.nan)
         self._raw_v = np.full((n_steps, self._ndof), np.nan)
         self._raw_f = np.full((n_steps, len(self.link_names)), np.nan)
-        self._rec_k, self._rec_n = 0, n_steps
 
-    def stop_recording(self) -> dict[str, np.ndarray]:
-        n = self._rec_k
-        self._rec_k = self._rec_n = 0
+    def _recorded(self, n: int) -> dict[str, np.ndarray]:
         q, v = self._raw_q[:n], self._raw_v[:n]
         return {
             "time_s": self._raw_t[:n].copy(),

@@ -103,7 +103,10 @@ class LocalExecutor(Executor):
     def _send(self, worker: _Worker) -> None:
         task = self._queue.popleft()
         worker.tickets.append(task)
-        worker.conn.send(task)
+        try:
+            worker.conn.send(task)
+        except OSError:  # the worker just died: wait() finds it dead and requeues its tasks
+            pass
 
     def _feed(self) -> None:
         while self._queue:  # idle workers first, starting new ones up to the limit

@@ -27,14 +27,7 @@ from pydantic import Field
 from scipy.spatial.transform import Rotation
 
 from fallbench.core.robot import Robot
-from fallbench.core.simulator import (
-    MAX_JOINT_SPEED_RADPS,
-    MAX_LINEAR_SPEED_MPS,
-    JointCommand,
-    SimSettings,
-    Simulator,
-    State,
-)
+from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
 
 
 class MujocoSettings(SimSettings):
@@ -140,7 +133,6 @@ class MujocoSimulator(Simulator):
         assert np.array_equal(self._touch_adr, np.arange(len(touch))), "touch sensors first"
         self._nstate = mujoco.mj_stateSize(m, FULL)
         self._ninputs = mujoco.mj_stateSize(m, INPUTS)
-        self._rec_n = 0  # rows of the open recording (0: not recording)
 
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
@@ -151,18 +143,16 @@ class MujocoSimulator(Simulator):
         d.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
         d.qpos[self._qadr] = [posture[j] for j in self.joint_names]
         d.xfrc_applied[:] = 0.0
-        self.apply(JointCommand(d.qpos[self._qadr].copy(), np.zeros(m.nu), np.zeros(m.nu)))
+        self._apply(JointCommand(d.qpos[self._qadr].copy(), np.zeros(m.nu), np.zeros(m.nu)))
         mujoco.mj_forward(m, d)
         d.sensordata[:] = 0.0  # no step yet: no contact force of a step
 
-    def step(self) -> None:
-        m, d = self.model, self.data
-        mujoco.mj_step(m, d)
-        k = self._rec_k
-        if k < self._rec_n:  # recording: the engine's state vector and sensors, raw
-            mujoco.mj_getState(m, d, self._raw_state[k], FULL)
-            self._raw_f[k] = d.sensordata
-            self._rec_k = k + 1
+    def _step(self) -> None:
+        mujoco.mj_step(self.model, self.data)
+
+    def _record(self, k: int) -> None:  # the engine's state vector and sensors, raw
+        mujoco.mj_getState(self.model, self.data, self._raw_state[k], FULL)
+        self._raw_f[k] = self.data.sensordata
 
     def advance(self, n_steps: int) -> None:
         """``n_steps`` steps with the current inputs held, in one ``rollout`` call."""
@@ -195,12 +185,12 @@ class MujocoSimulator(Simulator):
         return float(self.data.time)
 
     # Inputs ------------------------------------------------------------------------
-    def set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
+    def _set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
         body = self.model.body(link).id
         self.data.xfrc_applied[body, :3] = 0.0 if force_W is None else force_W
         self.data.xfrc_applied[body, 3:] = 0.0
 
-    def apply(self, command: JointCommand) -> None:
+    def _apply(self, command: JointCommand) -> None:
         m, d = self.model, self.data
         m.actuator_gainprm[:, 0] = command.kp_Nm_per_rad
         m.actuator_biasprm[:, 1] = -np.asarray(command.kp_Nm_per_rad)
@@ -244,19 +234,15 @@ class MujocoSimulator(Simulator):
         q = self.data.xquat[body]
         return self.data.xpos[body].copy(), np.r_[q[1:], q[0]]
 
-    def diverged(self) -> str | None:
-        d = self.data
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+    def _engine_warning(self) -> str | None:
+        if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
             return "MuJoCo reported bad accelerations (mjWARN_BADQACC) and reset the state"
-        base_speed = np.abs(d.qvel[:3]).max()
-        joint_speed = np.abs(d.qvel[6:]).max(initial=0.0)
-        if not np.isfinite(base_speed + joint_speed):
-            return "non-finite state"
-        if base_speed > MAX_LINEAR_SPEED_MPS:
-            return "base speed above 100 m/s"
-        if joint_speed > MAX_JOINT_SPEED_RADPS:
-            return "joint speed above 1000 rad/s"
         return None
+
+    def _speeds(self) -> tuple[float, float, float]:
+        d = self.data
+        return (float(np.abs(d.qvel[:3]).max()), float(np.abs(d.qvel[6:]).max(initial=0.0)),
+                float(d.qpos.sum() + d.qvel[3:6].sum()))
 
     def report(self) -> dict[str, Any]:
         s = self.settings
@@ -279,14 +265,12 @@ class MujocoSimulator(Simulator):
         }
 
     # Recording: raw engine arrays per step, converted once at the end. -------------
-    def start_recording(self, n_steps: int) -> None:
+    def _allocate(self, n_steps: int) -> None:
         self._raw_state = np.full((n_steps, self._nstate), np.nan)
         self._raw_f = np.full((n_steps, self.model.nsensordata), np.nan)
-        self._rec_k, self._rec_n = 0, n_steps
 
-    def stop_recording(self) -> dict[str, np.ndarray]:
-        n, m = self._rec_k, self.model
-        self._rec_k = self._rec_n = 0
+    def _recorded(self, n: int) -> dict[str, np.ndarray]:
+        m = self.model
         state = self._raw_state[:n]
         qpos, qvel = state[:, 1:1 + m.nq], state[:, 1 + m.nq:1 + m.nq + m.nv]
         quat_wxyz = qpos[:, 3:7]

@@ -53,7 +53,7 @@ Conventions and pitfalls handled here:
 - ``getBasePositionAndOrientation`` / ``getBaseVelocity`` and
   ``resetBasePositionAndOrientation`` use the base's *inertial* (CoM) frame, not the URDF
   link origin (the pelvis CoM sits 3 cm above its origin). They are converted to the
-  link-origin convention of :mod:`fallbench.run.recording`: R = R_com R_l^-1, origin = com -
+  link-origin convention of :mod:`fallbench.core.recording`: R = R_com R_l^-1, origin = com -
   R l, velocity of the origin = v_com + w x (origin - com), with (l, R_l) the inertial
   frame in the link (checked against finite differences: 3.5e-3 m/s vs 0.11 m/s for the
   raw CoM velocity, mid-fall).
@@ -103,14 +103,7 @@ with quiet_stdout():  # pybullet prints its build time on import and on every co
 from pydantic import Field
 
 from fallbench.core.robot import Robot
-from fallbench.core.simulator import (
-    MAX_JOINT_SPEED_RADPS,
-    MAX_LINEAR_SPEED_MPS,
-    JointCommand,
-    SimSettings,
-    Simulator,
-    State,
-)
+from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
 from fallbench.errors import InputError
 
 PLANE_FRICTION = 1.0  # the plane's own coefficient; the pair gets robot x plane = friction
@@ -296,7 +289,6 @@ class PybulletSimulator(Simulator):
         self._k = 0  # fallbench steps since reset
         self._step_c_link: list[int] = []  # contacts of all engine steps of the last step
         self._step_c_force: list[float] = []
-        self._rec_n = 0  # rows of the open recording (0: not recording)
         # BulletClient builds a functools.partial on every attribute access: bind the
         # per-step calls once.
         self._set_motors = c.setJointMotorControlArray
@@ -351,7 +343,7 @@ class PybulletSimulator(Simulator):
         self._step_c_link, self._step_c_force = [], []
         self._read_joints()
         zeros = np.zeros(len(q0))
-        self.apply(JointCommand(q0, zeros, zeros))
+        self._apply(JointCommand(q0, zeros, zeros))
 
     def _read_joints(self) -> None:
         js = self._joint_states(self.body, self._jidx)
@@ -359,7 +351,7 @@ class PybulletSimulator(Simulator):
         self._q = np.fromiter(map(_POS, js), float, nj)
         self._qd = np.fromiter(map(_VEL, js), float, nj)
 
-    def step(self) -> None:
+    def _step(self) -> None:
         b, plane, jidx = self.body, self.plane, self._jidx
         kp, kd, q_des, tau_ff = self._kp, self._kd, self._q_des, self._tau_ff
         hi, lo = self._effort, self._neg_effort
@@ -385,35 +377,35 @@ class PybulletSimulator(Simulator):
                 c_force += map(_NORMAL_FORCE, cps)
         self._k += 1
         self._step_c_link, self._step_c_force = c_link, c_force
-        k = self._rec_k
-        if k < self._rec_n:  # recording: raw engine values, converted once at the end
-            pos, orn = self._base_pose(b)
-            lin, ang = self._base_vel(b)
-            raw = self._raw_base[k]
-            raw[0:3] = pos
-            raw[3:7] = orn
-            raw[7:10] = lin
-            raw[10:13] = ang
-            self._raw_q[k] = self._q
-            self._raw_qd[k] = self._qd
-            self._raw_nc[k] = len(c_link)
-            self._c_link += c_link
-            self._c_force += c_force
-            self._rec_k = k + 1
+
+    def _record(self, k: int) -> None:  # raw engine values, converted once at the end
+        b = self.body
+        pos, orn = self._base_pose(b)
+        lin, ang = self._base_vel(b)
+        raw = self._raw_base[k]
+        raw[0:3] = pos
+        raw[3:7] = orn
+        raw[7:10] = lin
+        raw[10:13] = ang
+        self._raw_q[k] = self._q
+        self._raw_qd[k] = self._qd
+        self._raw_nc[k] = len(self._step_c_link)
+        self._c_link += self._step_c_link
+        self._c_force += self._step_c_force
 
     @property
     def time_s(self) -> float:
         return self._k * self.timestep_s
 
     # Inputs ------------------------------------------------------------------------
-    def set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
+    def _set_external_force(self, link: str, force_W: np.ndarray | None) -> None:
         if force_W is None:
             self._push_link, self._push_force = None, None
             return
         self._push_link = self._link_index[link]
         self._push_force = [float(f) for f in np.asarray(force_W, float).reshape(3)]
 
-    def apply(self, command: JointCommand) -> None:
+    def _apply(self, command: JointCommand) -> None:
         nj = len(self._jidx)
         self._q_des = np.array(command.q_des_rad, float).reshape(nj)
         self._kp = np.array(command.kp_Nm_per_rad, float).reshape(nj)
@@ -481,20 +473,12 @@ class PybulletSimulator(Simulator):
         st = c.getLinkState(b, i, computeForwardKinematics=1)
         return np.array(st[4]), np.array(st[5])  # the link frame, not the CoM frame
 
-    def diverged(self) -> str | None:
+    def _speeds(self) -> tuple[float, float, float]:
+        # The base CoM's speed: the origin's differs by w x 3 cm, far inside the margin.
         lin, ang = self._base_vel(self.body)
         pos = self._base_pose(self.body)[0]
-        base_speed = max(map(abs, lin))
-        joint_speed = float(np.abs(self._qd).max(initial=0.0))
-        if not math.isfinite(base_speed + max(map(abs, ang)) + sum(pos) + joint_speed
-                             + float(self._q.sum())):
-            return "non-finite state"
-        # The base CoM's speed: the origin's differs by w x 3 cm, far inside the margin.
-        if base_speed > MAX_LINEAR_SPEED_MPS:
-            return "base speed above 100 m/s"
-        if joint_speed > MAX_JOINT_SPEED_RADPS:
-            return "joint speed above 1000 rad/s"
-        return None
+        return (max(map(abs, lin)), float(np.abs(self._qd).max(initial=0.0)),
+                max(map(abs, ang)) + sum(pos) + float(self._q.sum()))
 
     def report(self) -> dict[str, Any]:
         s = self.settings
@@ -532,7 +516,7 @@ class PybulletSimulator(Simulator):
         }
 
     # Recording: raw engine values per step, converted once at the end. -------------
-    def start_recording(self, n_steps: int) -> None:
+    def _allocate(self, n_steps: int) -> None:
         nj = len(self._jidx)
         self._raw_k0 = self._k
         self._raw_base = np.full((n_steps, 13), np.nan)  # com pos, com quat, v_com, w
@@ -541,11 +525,8 @@ class PybulletSimulator(Simulator):
         self._raw_nc = np.zeros(n_steps, dtype=np.int64)  # contact points per step
         self._c_link: list[int] = []
         self._c_force: list[float] = []
-        self._rec_k, self._rec_n = 0, n_steps
 
-    def stop_recording(self) -> dict[str, np.ndarray]:
-        n = self._rec_k
-        self._rec_k = self._rec_n = 0
+    def _recorded(self, n: int) -> dict[str, np.ndarray]:
         raw = self._raw_base[:n]
         com, com_quat, lin, ang = raw[:, 0:3], raw[:, 3:7], raw[:, 7:10], raw[:, 10:13]
         pos, quat = self._base_origin(com, com_quat)

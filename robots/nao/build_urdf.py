@@ -3,7 +3,7 @@
 Run ``python robots/nao/build_urdf.py`` after editing the tables below; the URDF is
 committed so that nothing has to be generated at run time.
 
-Sources: the published NAO H25 facts in ``shared/reference/nao_h25.md`` (link offsets,
+Sources: the published NAO H25 facts in ``docs/nao_h25_facts.md`` (link offsets,
 link masses, joint ranges, effort and velocity limits). Geometry is box, cylinder and
 sphere only. The reference gives no inertia tensors or link CoMs: every link's CoM sits
 at the centre of its collision shape and its inertia is that of the solid shape of its

@@ -1,0 +1,80 @@
+"""The ``learning:`` and ``report:`` sections of a scenario (schemas only)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import Field
+
+from fallbench.core.params import StrictModel
+
+#: A plugin name or label: letters, digits, ``_``, ``-``, ``.`` (not ``.`` or ``..`` alone).
+IDENTIFIER = r"^(?!\.{1,2}$)[A-Za-z0-9_.-]+$"
+
+
+class CostSpec(StrictModel):
+    """The trial cost of ``fallbench learn`` (see :mod:`fallbench.learn.cost`); forces in N."""
+
+    alpha: float = Field(1.0, ge=0, description="weight of the foot impact force")
+    beta: float = Field(1.0, ge=0, description="weight of the hand impact force")
+    other_weight: float = Field(1.0, ge=0, description="weight of any other link's impact")
+    peak: Literal["10ms", "raw"] = Field("10ms", description="windowed (10 ms) or raw peak")
+    penalty_N: float = Field(5000.0, ge=0, description="Gamma: added if the CoM drops too low")
+    com_threshold_m: float | None = Field(
+        None, gt=0, description="Z_thresh on the final CoM height, m (default: "
+        "com_threshold_fraction of the robot's standing CoM height)")
+    com_threshold_fraction: float = Field(
+        0.5, gt=0, lt=1, description="Z_thresh as a fraction of the standing CoM height, when "
+        "com_threshold_m is not given")
+    body_contact_penalty: bool = Field(
+        False, description="add Gamma also when the trunk, pelvis or head touches the ground")
+    intent_penalty: bool = Field(
+        False, description="add Gamma also when the landing is not what the controller "
+        "declares it aims for (landing_as_intended = no)")
+    ke_weight_N_per_J: float = Field(
+        0.0, ge=0, description="weight of the peak kinetic energy (0: the paper's cost)")
+    diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
+
+
+class LearningSpec(StrictModel):
+    """The ``learning:`` section of a scenario: what ``fallbench learn`` learns per push."""
+
+    controller: str | None = Field(
+        None, pattern=IDENTIFIER, description="the controller whose learnable parameters are "
+        "learned (default: the scenario's first controller that declares any)")
+    controller_params: dict[str, Any] = Field(
+        default_factory=dict, description="its fixed (not learned) parameters, on top of the "
+        "robot's defaults; saved with the store")
+    learner: str = Field("pg", pattern=IDENTIFIER, description="a registered learner (pg, cma)")
+    learner_params: dict[str, Any] = Field(default_factory=dict)
+    trials: int = Field(60, ge=1, le=100_000, description="learner trials per push (after "
+                        "trial 0)")
+    cost: CostSpec = Field(default_factory=CostSpec)
+    scales: dict[str, float] = Field(
+        default_factory=dict, description="normalisation of a learnable parameter, in its unit "
+        "(default: the controller's own)")
+
+
+class ReportSpec(StrictModel):
+    """The ``report:`` section: what the reports compare against, with robot-relative
+    defaults."""
+
+    baseline: str = Field(
+        "none", pattern=IDENTIFIER, description="the controller label every ratio is taken "
+        "against (no ratio where the baseline did not fall)")
+    focus_push_N: float | None = Field(
+        None, gt=0, description="the push of interest (energies, the KE column): its "
+        "magnitude (default: the median magnitude)")
+    focus_angle_deg: float | None = Field(
+        None, ge=-360, le=360, description="its angle (default: the angle closest to 0)")
+    min_final_com_fraction: float = Field(
+        0.5, gt=0, lt=1, description="a landing stops high (a real tripod) when the final CoM "
+        "is at least this fraction of the robot's standing CoM height")
+    compare_with_paper: bool = Field(
+        False, description="put the Tripod Fall paper's Table I (its 1.3 m, 55 kg robot) "
+        "beside Table I, for the pushes it has numbers for")
+    write: list[Annotated[str, Field(pattern=IDENTIFIER)]] = Field(
+        default_factory=list, description="reports to write that are off by default "
+        "(`fallbench plugins` lists the reports), e.g. [trunk]")
+    skip: list[Annotated[str, Field(pattern=IDENTIFIER)]] = Field(
+        default_factory=list, description="reports not to write")

@@ -1,0 +1,173 @@
+"""Check a scenario against the registered plugins and its robot, before anything runs.
+
+:func:`check_scenario_plugins` checks every name (robot, simulators, controllers, the
+learner), every parameter model merged with the robot's defaults (controller params,
+engine settings, learner params, the learning section's fixed controller params and
+scales), the files a parameter names (an explicit store must exist and be a valid
+store), and that an episode's recording fits in memory.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from fallbench.config.errors import format_validation_error
+from fallbench.config.scenario import Scenario
+from fallbench.errors import InputError, MissingDependencyError, PluginError
+
+#: Memory an episode's recording may take (its raw and derived arrays), bytes.
+EPISODE_MEMORY_LIMIT_BYTES = 4 * 2**30
+#: float64 values recorded per step besides the per-joint and per-link ones
+_PER_STEP = 1 + 13 + 3 + 11 + 7  # time, base state, push, CoM/energy, IMU series
+_PER_JOINT = 2  # position, velocity
+_PER_LINK = 1 + 3 + 4 + 3  # contact force, link position, orientation, velocity
+
+
+def episode_bytes(scenario: Scenario, n_joints: int, n_links: int) -> int:
+    """The memory one episode of the scenario records (at its smallest time step)."""
+    steps = max(scenario.steps_per_episode(dt) for dt in scenario.timesteps_s)
+    return 8 * steps * (_PER_STEP + _PER_JOINT * n_joints + _PER_LINK * n_links)
+
+
+def _gb(n: int) -> str:
+    return f"{n / 1e9:.1f} GB"
+
+
+def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> None:
+    """Check names against the registries and every parameter model (see the module)."""
+    from fallbench.core.plugins import get_plugin_manager
+
+    pm = manager or get_plugin_manager()
+
+    def load(kind: str, name: str, field: str):
+        try:
+            return pm.registry(kind).load(name)
+        except (PluginError, MissingDependencyError) as exc:
+            raise InputError.at(source, field, str(exc)) from None
+
+    robot = load("robot", scenario.robot, "robot")()
+    if scenario.push.body not in robot.meta.roles and scenario.push.body not in robot.link_names:
+        raise InputError.at(source, "push.body", (
+            f"'{scenario.push.body}' is neither a role nor a link of robot '{robot.name}' "
+            f"(roles: {', '.join(sorted(robot.meta.roles))})"))
+    need = episode_bytes(scenario, len(robot.joint_names), len(robot.link_names))
+    if need > EPISODE_MEMORY_LIMIT_BYTES:
+        dt = min(scenario.timesteps_s)
+        raise InputError.at(source, "duration_s", (
+            f"an episode would record {scenario.steps_per_episode(dt)} steps of "
+            f"{dt:g} s, about {_gb(need)} in memory (the limit is "
+            f"{_gb(EPISODE_MEMORY_LIMIT_BYTES)}): shorten settle_s or duration_s, or "
+            "lengthen timestep_s"))
+    sims = {}
+    for i, name in enumerate(scenario.simulators):
+        sims[name] = load("simulator", name, f"simulators[{i}]")
+    for i, spec in enumerate(scenario.controller_specs()):
+        field = f"controllers[{i}]"
+        cls = load("controller", spec.name, field)
+        params = check_controller_params(cls, robot, spec.params, source, f"{field}.params")
+        for sim in scenario.simulators:
+            check_controller_files(cls, robot, params, sim, source, f"{field}.params")
+    for name, settings in scenario.engine.items():
+        if name not in sims:
+            known = ", ".join(scenario.simulators)
+            raise InputError.at(source, f"engine.{name}", (
+                f"settings for a simulator this scenario does not run (it runs: {known})"))
+        try:
+            sims[name].Settings.model_validate(settings)
+        except ValidationError as exc:
+            raise format_validation_error(source, exc, f"engine.{name}") from None
+    check_learning(scenario, source, pm, robot)
+
+
+def check_controller_params(cls, robot, params: dict, source: str, field: str):
+    """The controller's parameters, the robot's defaults merged in, validated."""
+    defaults = robot.controller_defaults(cls.name)
+    try:
+        cls.Params.model_validate(defaults)
+    except ValidationError as exc:
+        raise format_validation_error(str(robot.root / "robot.yaml"), exc,
+                                      f"controllers.{cls.name}") from None
+    try:
+        return cls.resolved_params(robot, params)
+    except ValidationError as exc:
+        raise format_validation_error(source, exc, field) from None
+
+
+def check_controller_files(cls, robot, params, engine: str, source: str, field: str) -> None:
+    """An explicit store must exist and be a store of this controller."""
+    from fallbench.core.store import ParameterStore
+
+    if cls.learnable is None or not getattr(params, "store", None):
+        return
+    path = Path(params.store)
+    if not path.is_file():
+        raise InputError.at(source, f"{field}.store", (
+            f"no store file {path} (a store written by `fallbench learn`, or leave `store` "
+            "unset to use the robot's own)"))
+    store = ParameterStore.load(path)
+    missing = set(cls.learnable.names) - set(store.params)
+    if store.controller != cls.name or missing:
+        raise InputError.at(source, f"{field}.store", (
+            f"{path} holds parameters of controller '{store.controller}' "
+            f"({', '.join(store.params)}), not of {cls.name}"))
+
+
+def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
+    """The ``learning:`` section (or ``spec``, the section with the command line's
+    changes): a learnable controller, its fixed params merged with the robot's defaults,
+    the learner and its params, the scales. Returns the spec with the controller named
+    and every scale given (None if the scenario neither asks nor offers anything to
+    learn)."""
+    from fallbench.config.learning import LearningSpec
+
+    spec = spec or scenario.learning or LearningSpec()
+    names = [c.name for c in scenario.controller_specs()]
+    field = "learning.controller"
+    if spec.controller is None:
+        learnable = []
+        for name in dict.fromkeys(names):
+            try:
+                cls = pm.registry("controller").load(name)
+            except (PluginError, MissingDependencyError):
+                continue
+            if cls.learnable is not None:
+                learnable.append(name)
+        if not learnable:
+            if scenario.learning is None:
+                return None  # nothing to learn here, and nothing asked
+            raise InputError.at(source, field, (
+                "no controller of this scenario declares learnable parameters; name one "
+                "that does"))
+        name = learnable[0]
+    else:
+        name = spec.controller
+    try:
+        cls = pm.registry("controller").load(name)
+    except (PluginError, MissingDependencyError) as exc:
+        raise InputError.at(source, field, str(exc)) from None
+    if cls.learnable is None:
+        raise InputError.at(source, field, (
+            f"controller '{name}' declares no learnable parameters (Controller.learnable)"))
+    check_controller_params(cls, robot, spec.controller_params, source,
+                            "learning.controller_params")
+    unknown = sorted(set(spec.scales) - set(cls.learnable.names))
+    if unknown:
+        raise InputError.at(source, "learning.scales", (
+            f"{', '.join(unknown)}: not learnable parameters of {name} (it learns "
+            f"{', '.join(cls.learnable.names)})"))
+    bad = [k for k, v in spec.scales.items() if not v > 0]
+    if bad:
+        raise InputError.at(source, f"learning.scales.{bad[0]}", "must be a number > 0")
+    try:
+        learner_cls = pm.registry("learner").load(spec.learner)
+    except (PluginError, MissingDependencyError) as exc:
+        raise InputError.at(source, "learning.learner / --learner", str(exc)) from None
+    try:
+        learner_cls.Params.model_validate(spec.learner_params)
+    except ValidationError as exc:
+        raise format_validation_error(source, exc, "learning.learner_params / --set") from None
+
+    return spec.model_copy(update={"controller": name,
+                                   "scales": {**cls.learnable.scales, **spec.scales}})

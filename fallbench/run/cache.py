@@ -1,0 +1,79 @@
+"""What an episode's result depends on: the key a rerun compares before reusing it.
+
+:func:`episode_key` hashes everything that can change an episode's row or files:
+
+- the versions of the plugin distributions that provide its simulator, robot,
+  controller and the metrics (a new release of any of them reruns its episodes);
+- the resolved engine settings (the backend's settings model with every default
+  filled in) and the resolved controller parameters (the robot's defaults, then the
+  scenario's params): a changed default reruns the episodes it affects;
+- the robot's files (``robot.yaml``, the URDF, its meshes) and the files the controller
+  reads (its parameter store), by content;
+- the scenario's push, trigger, settle and episode times, time step, seed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from fallbench.config.scenario import EpisodeSpec, Scenario
+
+#: Bump when the metrics or the episode files change meaning: old episodes then rerun.
+RESULTS_FORMAT = 3
+
+_FILE_HASHES: dict[tuple[str, int, int], str] = {}
+
+
+def file_hash(path: str | Path) -> str:
+    """The content hash of a file (cached by path, size and modification time); "" if
+    there is no such file."""
+    path = Path(path)
+    try:
+        st = path.stat()
+    except OSError:
+        return ""
+    key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
+    if key not in _FILE_HASHES:
+        _FILE_HASHES[key] = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    return _FILE_HASHES[key]
+
+
+def episode_key(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> str:
+    """The cache key of one episode (see the module docstring)."""
+    blob = json.dumps(episode_config(scenario, spec, manager, robot), sort_keys=True,
+                      default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dict:
+    """Everything an episode's result depends on, resolved (see the module docstring)."""
+    sim_entry = manager.registry("simulator").get(spec.simulator)
+    ctrl_entry = manager.registry("controller").get(spec.controller.name)
+    robot_entry = manager.registry("robot").get(scenario.robot)
+    controller = ctrl_entry.load()
+    settings = sim_entry.load().Settings.model_validate(scenario.engine.get(spec.simulator, {}))
+    params = controller.resolved_params(robot, spec.controller.params)
+    store = controller.store_file(robot, params, spec.simulator)
+    providers = {e.provider for e in manager.registry("metric").entries.values()}
+    providers |= {sim_entry.provider, ctrl_entry.provider, robot_entry.provider}
+    relevant = {
+        "results_format": RESULTS_FORMAT,
+        "plugins": {name: manager.versions.get(name, "?") for name in sorted(providers)},
+        "metrics": [m.column for m in manager.metrics()],
+        "robot": scenario.robot,
+        "robot_files": {str(p.name): file_hash(p) for p in robot.description_files()},
+        "simulator": spec.simulator,
+        "engine": settings.model_dump(mode="json"),
+        "timestep_s": spec.timestep_s,
+        "controller": {"name": spec.controller.name, "label": spec.controller.display,
+                       "params": params.model_dump(mode="json")},
+        "controller_files": {str(store): file_hash(store)} if store is not None else {},
+        "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
+        "seed": scenario.seed,
+        "push": scenario.push.model_dump(mode="json", exclude={"magnitudes_N", "angles_deg"}),
+        "trigger": scenario.trigger.model_dump(mode="json"),
+        "push_N": spec.push_N, "angle_deg": spec.angle_deg,
+    }
+    return json.loads(json.dumps(relevant, default=str))
