@@ -2,7 +2,7 @@
 
 - ``episode-per-controller``: one 280 N episode (3.5 s at 1 ms) on MuJoCo per
   controller, including the metrics;
-- ``learning-trial``: one tripod learning trial (:func:`fallbench.run.tasks.run_trial`), with
+- ``learning-trial``: one tripod learning trial (:func:`fallbench.learn.tasks.run_trial`), with
   and without bulk stepping of its holding stretches;
 - ``sweep-workers``: the paper's 21 pushes with ``none`` and the tripod (42 episodes)
   on the local executor with 1 and 2 workers, started and warmed up before timing (so
@@ -25,8 +25,10 @@ import pytest
 
 from fallbench.config.scenario import ControllerSpec, EpisodeSpec, Scenario
 from fallbench.core.executor import map_tasks
-from fallbench.learn.jobs import Job, LearningSpec
-from fallbench.run.tasks import run_episode, run_episode_files, run_trial
+from fallbench.config.learning import LearningSpec
+from fallbench.learn.jobs import Job
+from fallbench.learn.tasks import run_trial
+from fallbench.run.tasks import run_episode, run_episode_files
 
 pytest.importorskip("mujoco")
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,7 +62,7 @@ def test_learning_trial(benchmark, stepping, monkeypatch):
     if stepping == "step_by_step":
         monkeypatch.setattr(runner_mod, "BULK_STEPS", 1)
     sc = scenario(["tripod"])
-    spec = LearningSpec()
+    spec = LearningSpec(controller="tripod")
     job = Job("mujoco", 280.0, 0.0)
     out = benchmark.pedantic(run_trial, args=((sc, spec, job, {"step_x_m": 0.1}),),
                              rounds=5, warmup_rounds=1)
@@ -80,13 +82,13 @@ def test_sweep_workers(benchmark, workers, tmp_path):
     """What `fallbench run` does: workers run the episodes and serialise their .npz and
     .mcap files; the driver writes each episode's files and the summary."""
     from fallbench.run.results import ResultsDir
+    from fallbench.run.runner import EpisodeRunner
     from fallbench_executors.local import LocalExecutor
 
     benchmark.group = "sweep-workers"
     sc = scenario(["none", "tripod"], mcap=True)
     items = _sweep_items(sc)
-    urdf = ROOT / "robots" / "fullsize" / "fullsize.urdf"
-    results = ResultsDir(tmp_path / "sweep", sc, urdf)
+    results = ResultsDir(tmp_path / "sweep", sc, EpisodeRunner(sc))
     with LocalExecutor(workers) as executor:
         t0 = time.perf_counter()
         list(map_tasks(executor, run_episode_files, items[:workers]))  # start, warm workers
@@ -95,7 +97,7 @@ def test_sweep_workers(benchmark, workers, tmp_path):
         def sweep():
             for _, ok, result in map_tasks(executor, run_episode_files, items):
                 assert ok and result.status == "ok"
-                results.write_episode(result, urdf_path=urdf, mcap=True)
+                results.write_episode(result)
                 results.write_summary()
 
         benchmark.pedantic(sweep, rounds=2, warmup_rounds=0)

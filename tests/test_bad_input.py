@@ -222,3 +222,22 @@ def test_console_script_exits_2_without_traceback(tmp_path):
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip().startswith(f"{path}: duration_s: ")
+
+
+# The learning section is part of the scenario: `validate` checks it all ------------------
+@pytest.mark.parametrize("learning, field, words", [
+    ({"learner": "cma", "learner_params": {"sigma0": -1}}, "learning.learner_params",
+     "greater than 0"),
+    ({"learner": "nope"}, "learning.learner", "unknown learner"),
+    ({"controller": "tripod", "controller_params": {"swing_s": "fast"}},
+     "learning.controller_params.swing_s", "valid number"),
+    ({"controller": "tripod", "scales": {"step_z_m": 0.1}}, "learning.scales",
+     "not learnable parameters of tripod"),
+    ({"controller": "knee"}, "learning.controller", "declares no learnable parameters"),
+])
+def test_the_learning_section_is_validated(tmp_path, capsys, learning, field, words):
+    pytest.importorskip("placo")
+    path = write(tmp_path, scenario(learning=learning, controllers=["none", "tripod"]))
+    assert main(["validate", str(path)]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert f": {field}" in line and words in line, line

@@ -60,7 +60,7 @@ def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dic
     providers |= {sim_entry.provider, ctrl_entry.provider, robot_entry.provider}
     relevant = {
         "results_format": RESULTS_FORMAT,
-        "plugins": {name: manager.versions.get(name, "?") for name in sorted(providers)},
+        "plugins": sorted({manager.versions.get(name, "?") for name in providers}),
         "metrics": [m.column for m in manager.metrics()],
         "robot": scenario.robot,
         "robot_files": {str(p.name): file_hash(p) for p in robot.description_files()},
