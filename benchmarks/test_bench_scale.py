@@ -23,9 +23,9 @@ from pathlib import Path
 
 import pytest
 
+from fallbench.config.learning import LearningSpec
 from fallbench.config.scenario import ControllerSpec, EpisodeSpec, Scenario
 from fallbench.core.executor import map_tasks
-from fallbench.config.learning import LearningSpec
 from fallbench.learn.jobs import Job
 from fallbench.learn.tasks import run_trial
 from fallbench.run.tasks import run_episode, run_episode_files
