@@ -78,9 +78,13 @@ def cmd_show(args) -> int:
     path = Path(args.results) / "summary.csv"
     if not path.is_file():
         raise InputError.at(str(args.results), "-", "no summary.csv here (run `fallbench run`)")
-    from fallbench.report.view import read_summary
+    from fallbench.report.view import RunView, read_summary
 
     rows = read_summary(args.results)  # no robot needed
+    try:
+        warn_stale(RunView(args.results))
+    except InputError:
+        pass  # no run.json or no robot plugin here: the rows are still shown
     columns = show_columns()
     if getattr(args, "markdown", False):
         print("| " + " | ".join(title for _, title in columns) + " |")
@@ -101,21 +105,46 @@ def write_reports(folder: Path) -> tuple[list[Path], int]:
     the number of failed reports."""
     from fallbench.report.view import RunView, write_reports
 
-    written, failed = write_reports(RunView(folder), "run")
+    view = RunView(folder)
+    warn_stale(view)
+    written, failed = write_reports(view, "run")
     for line in failed:
         err.print(f"error: {line}", markup=False)
     return written, len(failed)
 
 
+def warn_stale(view) -> None:
+    stale = view.stale()
+    if stale:
+        err.print(f"warning: {view.root}: {len(stale)} episode(s) here were run with other "
+                  f"settings than the scenario's now (e.g. {stale[0]}) and are left out; "
+                  "`fallbench run` reruns them", markup=False)
+
+
+def _folder(path: Path, option: str = "--out") -> Path:
+    """A results folder to write: refused if it is a file (a one-line error)."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError.at("command line", option, f"{path} is a file, not a folder")
+    return path
+
+
 def cmd_run(args) -> int:
     from fallbench.config.loading import load_scenario
+    from fallbench.run.lock import FolderLock
     from fallbench.run.results import ResultsDir
     from fallbench.run.runner import EpisodeRunner
 
     scenario = load_scenario(args.scenario)
-    executor = _executor(args, args.workers or os.cpu_count() or 1)
+    executor = _executor(args, args.workers if args.workers is not None else os.cpu_count() or 1)
+    folder = _folder(args.out or Path("results") / scenario.name)
+    with FolderLock(folder):
+        return _run(args, scenario, executor, folder, EpisodeRunner, ResultsDir)
+
+
+def _run(args, scenario, executor, folder: Path, EpisodeRunner, ResultsDir) -> int:
     runner = EpisodeRunner(scenario)
-    results = ResultsDir(args.out or Path("results") / scenario.name, scenario, runner)
+    results = ResultsDir(folder, scenario, runner)
     study = len(scenario.timesteps_s) > 1  # keys "mujoco" or, in a study, "mujoco@0.001s"
     reports = {f"{name}@{dt:g}s" if study else name: runner.simulator(name, dt).report()
                for name in scenario.simulators for dt in scenario.timesteps_s}
@@ -205,7 +234,7 @@ def _add_executor_options(p) -> None:
 
 
 def _parse_sets(items: list[str]) -> dict:
-    from fallbench.config.loading import parse_yaml
+    from fallbench.yamlio import parse_yaml
 
     out = {}
     for item in items:
@@ -218,17 +247,12 @@ def _parse_sets(items: list[str]) -> dict:
 
 def cmd_learn(args) -> int:
     import shutil
-    import time
 
     from fallbench.config.errors import format_validation_error
     from fallbench.config.learning import LearningSpec
     from fallbench.config.loading import load_scenario
     from fallbench.config.validate import check_learning
     from fallbench.core.plugins import get_plugin_manager
-    from fallbench.core.store import store_path
-    from fallbench.learn.jobs import Job, run_jobs, store_from_results
-    from fallbench.report.learning import LearnView
-    from fallbench.report.view import write_reports as run_reports
 
     scenario = load_scenario(args.scenario)
     spec = scenario.learning or LearningSpec()
@@ -249,12 +273,28 @@ def cmd_learn(args) -> int:
     if spec is None:
         raise InputError.at(args.scenario, "learning.controller", (
             "no controller of this scenario declares learnable parameters"))
-    workers = args.workers or os.cpu_count() or 1
+    workers = args.workers if args.workers is not None else os.cpu_count() or 1
     tag = "".join(f"_{k}-{v}" for k, v in sorted(_parse_sets(args.set or []).items()))
-    folder = Path(args.out or Path("results") / scenario.name) / f"learn_{spec.learner}{tag}"
-    if args.restart and folder.exists():
-        shutil.rmtree(folder)
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = _folder(Path(args.out or Path("results") / scenario.name)) / \
+        f"learn_{spec.learner}{tag}"
+    from fallbench.run.lock import FolderLock
+
+    with FolderLock(folder):
+        if args.restart:
+            for path in folder.iterdir():
+                if path.name != ".fallbench.lock":
+                    shutil.rmtree(path) if path.is_dir() else path.unlink()
+        return _learn(args, scenario, spec, pm, robot, workers, folder)
+
+
+def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
+    import time
+
+    from fallbench.core.store import store_path
+    from fallbench.learn.jobs import Job, run_jobs, store_from_results
+    from fallbench.report.learning import LearnView
+    from fallbench.report.view import write_reports as run_reports
+
     jobs = [Job(sim, float(m), float(a)) for sim in scenario.simulators
             for m in scenario.push.magnitudes_N for a in scenario.push.angles_deg]
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -394,6 +434,12 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except FallbenchError as exc:
         err.print(f"error: {exc}", markup=False)
+        return EXIT_FAILURE
+    except OSError as exc:  # the environment: a folder not writable, a full disk
+        where = exc.filename or "-"
+        err.print(f"error: {where}: {exc.strerror or exc} (files already written are "
+                  "whole: every file is written to a temporary name, then renamed)",
+                  markup=False)
         return EXIT_FAILURE
 
 

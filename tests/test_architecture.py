@@ -14,7 +14,7 @@ import fallbench
 ROOT = Path(fallbench.__file__).resolve().parent
 #: Lower layers first; a module may import its own layer and the layers before it.
 LAYERS = [
-    {"fallbench", "fallbench.errors", "fallbench.fileio"},
+    {"fallbench", "fallbench.errors", "fallbench.fileio", "fallbench.yamlio"},
     {"fallbench.core"},
     {"fallbench.physics"},
     {"fallbench.config"},

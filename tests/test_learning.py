@@ -321,6 +321,14 @@ def test_a_checkpoint_from_other_settings_is_refused(tmp_path):
     longer = sc.model_copy(update={"settle_s": 0.3})
     with pytest.raises(InputError, match=r"other settings \(settle_s\)"):
         job_state(longer, LearningSpec(learner="pg"), path)
+    data = sc.model_dump(mode="json")
+    for change, what in (({"push": {**data["push"], "duration_s": 0.2}}, "push"),
+                         ({"trigger": {"kind": "lean", "lean_deg": 10}}, "trigger"),
+                         ({"engine": {"mujoco": {"friction": 0.7}}}, "engine"),
+                         ({"timestep_s": 0.001}, "timestep_s")):
+        other = Scenario.model_validate({**data, **change})
+        with pytest.raises(InputError, match=rf"other settings \({what}\)"):
+            job_state(other, LearningSpec(learner="pg"), path)
 
 
 def yaml_of(text: str) -> dict:

@@ -9,8 +9,6 @@ store), and that an episode's recording fits in memory.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from pydantic import ValidationError
 
 from fallbench.config.errors import format_validation_error
@@ -96,16 +94,19 @@ def check_controller_params(cls, robot, params: dict, source: str, field: str):
 
 
 def check_controller_files(cls, robot, params, engine: str, source: str, field: str) -> None:
-    """An explicit store must exist and be a store of this controller."""
+    """The store a learnable controller will read on ``engine``: an explicit one must
+    exist; any one must be a valid store (finite numbers) of this controller."""
     from fallbench.core.store import ParameterStore
 
-    if cls.learnable is None or not getattr(params, "store", None):
+    path = cls.store_file(robot, params, engine)
+    if path is None:
         return
-    path = Path(params.store)
     if not path.is_file():
-        raise InputError.at(source, f"{field}.store", (
-            f"no store file {path} (a store written by `fallbench learn`, or leave `store` "
-            "unset to use the robot's own)"))
+        if params.store:
+            raise InputError.at(source, f"{field}.store", (
+                f"no store file {path} (a store written by `fallbench learn`, or leave "
+                "`store` unset to use the robot's own)"))
+        return  # no store learned for this robot and engine: the initial values run
     store = ParameterStore.load(path)
     missing = set(cls.learnable.names) - set(store.params)
     if store.controller != cls.name or missing:

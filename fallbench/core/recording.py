@@ -118,7 +118,8 @@ class EpisodeRecord:
         out = {"header": np.array(json.dumps(header))}
         for key, value in self.arrays.items():
             bulky = value.ndim >= 2 and key not in ("base_pos_W", "base_quat_xyzw")
-            out[key] = value.astype(np.float32) if bulky else value
+            with np.errstate(over="ignore"):  # a diverged episode's huge values: inf
+                out[key] = value.astype(np.float32) if bulky else value
         # An .npz is a zip of .npy files. The state arrays hardly compress (to ~88 %) and
         # deflating them was most of the time, so only the mostly-NaN or zero arrays
         # (contacts, link poses at 100 Hz) are deflated: 11 ms instead of 52 ms for a

@@ -6,11 +6,12 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, model_validator
+from pydantic import Field, PositiveFloat, model_validator
 
+from fallbench.core.params import StrictModel
 from fallbench.core.urdf import UrdfModel, parse_urdf
 from fallbench.errors import InputError
+from fallbench.yamlio import load_yaml
 
 #: Roles every robot must name: the links the core and the controllers need.
 REQUIRED_ROLES = (
@@ -31,16 +32,13 @@ BODY_ROLES = ("trunk", "pelvis", "head")
 EXTREMITY_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot", "head")
 
 
-class Gains(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+class Gains(StrictModel):
     kp_Nm_per_rad: PositiveFloat
     kd_Nms_per_rad: float = Field(ge=0)
 
 
-class RobotMeta(BaseModel):
+class RobotMeta(StrictModel):
     """The contents of a robot's ``robot.yaml``."""
-
-    model_config = ConfigDict(extra="forbid")
 
     name: str
     urdf: str = Field(description="URDF file, relative to robot.yaml")
@@ -95,12 +93,12 @@ class Robot:
     @classmethod
     def from_yaml(cls, path: str | Path) -> Robot:
         path = Path(path)
+        data = load_yaml(path, "robot.yaml")
+        if not isinstance(data, dict):
+            raise InputError.at(str(path), "-", "a robot.yaml is a mapping of keys to values")
         try:
-            data = yaml.safe_load(path.read_text())
             meta = RobotMeta.model_validate(data)
-        except FileNotFoundError:
-            raise InputError.at(str(path), "-", "file not found") from None
-        except (yaml.YAMLError, ValueError) as exc:
+        except ValueError as exc:
             raise InputError.at(str(path), "-", str(exc).replace("\n", " ")) from None
         return cls(meta, path.parent, path)
 

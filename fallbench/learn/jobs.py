@@ -258,17 +258,21 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
                        state.best_cost)
             if not state.done:
                 dispatcher.submit(run_trial, state.next_task(), key)
+        failure = None
         for key, ok, value in dispatcher.results():
             state = states[key]
-            if not ok:
-                raise LearningFailed(
-                    f"{key}, trial {len(state.trials)}: {type(value).__name__}: {value} "
-                    f"(every finished trial is kept in {folder}; rerun to resume)")
+            if not ok:  # the first failure stops new trials; the running ones finish
+                failure = failure or (f"{key}, trial {len(state.trials)}: "
+                                      f"{type(value).__name__}: {value}")
+                continue
             record = state.record(value)
             if report:
                 report(state.job, record["trial"], record["cost"], state.best_cost)
-            if not state.done:
+            if not state.done and failure is None:
                 dispatcher.submit(run_trial, state.next_task(), key)
+        if failure is not None:
+            raise LearningFailed(f"{failure} (every finished trial is kept in {folder}; "
+                                 "rerun to resume)")
     finally:
         for state in states.values():
             state.close()

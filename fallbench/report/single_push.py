@@ -24,9 +24,9 @@ class SinglePushReport(Report):
         push = view.scenario.push
         for sim in view.scenario.simulators:
             recs = {}
-            for row in (r for r in view.rows if r["simulator"] == sim):
+            for row in view.of(sim):  # diverged and failed episodes are left out
                 rec = view.record(row)
-                if rec is not None:
+                if rec is not None and "pe_J" in rec:
                     recs[row["controller"]] = rec
             if not recs:
                 continue

@@ -252,6 +252,27 @@ class RunView:
                 out.append(label)
         return out
 
+    # Staleness -----------------------------------------------------------------------
+    def stale(self) -> list[str]:
+        """Episodes of this folder saved with other settings than the scenario's now
+        (their key differs, :mod:`fallbench.run.cache`): left out of the summary."""
+        from fallbench.run.cache import episode_key
+
+        out = []
+        for spec in self.scenario.episodes():
+            path = self.root / "episodes" / f"{spec.episode_id}.json"
+            try:
+                saved = json.loads(path.read_text()).get("config_hash")
+            except (OSError, ValueError, AttributeError, RecursionError):
+                continue
+            try:
+                current = episode_key(self.scenario, spec, self.manager, self.robot)
+            except PluginError:
+                current = None
+            if saved != current:
+                out.append(spec.episode_id)
+        return out
+
     # Records -------------------------------------------------------------------------
     def record_path(self, row: dict) -> Path:
         return self.root / "episodes" / f"{row['episode_id']}.npz"
