@@ -248,11 +248,11 @@ def _parse_sets(items: list[str]) -> dict:
 def cmd_learn(args) -> int:
     import shutil
 
-    from fallbench.config.errors import format_validation_error
     from fallbench.config.learning import LearningSpec
     from fallbench.config.loading import load_scenario
     from fallbench.config.validate import check_learning
     from fallbench.core.plugins import get_plugin_manager
+    from fallbench.core.validation import format_validation_error
 
     scenario = load_scenario(args.scenario)
     spec = scenario.learning or LearningSpec()

@@ -120,13 +120,19 @@ def test_bad_robot_controller_defaults_name_robot_yaml(tmp_path, capsys):
     assert line.startswith(f"{tmp_path / 'robot.yaml'}: controllers.tripod.max_step: "), line
 
 
-def test_equal_joints_must_be_joints_of_the_groups():
-    from fallbench.core.robot import RobotMeta
+def test_equal_joints_must_be_joints_of_the_groups(tmp_path):
+    import shutil
 
-    meta = yaml.safe_load((MANAGER.robot("nao")().root / "robot.yaml").read_text())
+    from fallbench.core.robot import Robot
+    from fallbench.errors import InputError
+
+    root = MANAGER.robot("nao")().root
+    shutil.copy(root / "nao.urdf", tmp_path / "nao.urdf")
+    meta = yaml.safe_load((root / "robot.yaml").read_text())
     meta["equal_joints"] = [["LHipYawPitch", "RHipYawPitsch"]]
-    with pytest.raises(ValueError, match="RHipYawPitsch"):
-        RobotMeta.model_validate(meta)
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(meta))
+    with pytest.raises(InputError, match="equal_joints.0.*RHipYawPitsch"):
+        Robot.from_yaml(tmp_path / "robot.yaml")
 
 
 # Pushes and triggers ---------------------------------------------------------------------

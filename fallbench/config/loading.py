@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from fallbench.config.errors import format_validation_error
+from fallbench.core.validation import format_validation_error
 from fallbench.errors import InputError
 from fallbench.yamlio import load_yaml
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from pydantic import ValidationError
 
-from fallbench.config.errors import format_validation_error
 from fallbench.config.scenario import Scenario
+from fallbench.core.validation import format_validation_error
 from fallbench.errors import InputError, MissingDependencyError, PluginError
 
 #: Memory an episode's recording may take (its raw and derived arrays), bytes.
@@ -64,6 +64,11 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
     for i, spec in enumerate(scenario.controller_specs()):
         field = f"controllers[{i}]"
         cls = load("controller", spec.name, field)
+        missing = robot.missing(cls.needs)
+        if missing:
+            raise InputError.at(source, field, (
+                f"{spec.name} needs {', '.join(missing)} in {robot.source} (the joint of each "
+                "function, and its sign; see docs/robots.md)"))
         params = check_controller_params(cls, robot, spec.params, source, f"{field}.params")
         for sim in scenario.simulators:
             check_controller_files(cls, robot, params, sim, source, f"{field}.params")

@@ -49,6 +49,9 @@ class Controller(ABC):
     open_loop: ClassVar[bool] = False
     #: The learnable parameters and their lookup key (None: nothing to learn).
     learnable: ClassVar[LearnableContract | None] = None
+    #: The robot joints it needs, as ``(group, function)`` pairs with their signs
+    #: (robot.yaml ``joints`` and ``signs``): checked before anything runs.
+    needs: ClassVar[tuple[tuple[str, str], ...]] = ()
 
     def __init__(self, robot: Robot, params: ControllerParams | dict | None = None):
         self.robot = robot

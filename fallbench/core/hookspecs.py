@@ -10,7 +10,8 @@ Every hook receives a ``register`` callable and calls it once per part it provid
 
 - ``factory`` is a class or a lazy ``"module:attribute"`` string. Lazy strings keep
   engine imports out of plugin discovery, so a missing engine never breaks the CLI.
-- ``requires`` lists importable module names the part needs (``("mujoco",)``).
+- ``requires`` lists importable module names the part needs (``("mujoco",)``), or
+  ``dist:NAME`` for a distribution that ships only data (``"dist:example-robot-data"``).
   When one is missing the part is listed as unavailable, with ``install_hint``.
 
 ``register_metrics`` takes the columns a metric fills as well

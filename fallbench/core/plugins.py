@@ -58,7 +58,9 @@ class Entry:
 
     @property
     def missing(self) -> list[str]:
-        return [mod for mod in self.requires if importlib.util.find_spec(mod) is None]
+        """What ``requires`` names that is not installed: importable modules, or
+        ``dist:NAME`` for a distribution that ships only data (a robot's URDF)."""
+        return [req for req in self.requires if not _installed(req)]
 
     @property
     def available(self) -> bool:
@@ -250,6 +252,16 @@ class PluginManager:
                 if report.kind == kind:
                     out.append(report)
         return out
+
+
+def _installed(requirement: str) -> bool:
+    if requirement.startswith("dist:"):
+        try:
+            importlib.metadata.distribution(requirement[len("dist:"):])
+        except importlib.metadata.PackageNotFoundError:
+            return False
+        return True
+    return importlib.util.find_spec(requirement) is not None
 
 
 def _findable(module: str) -> bool:

@@ -1,15 +1,39 @@
-"""Robots are data: a URDF plus metadata (mass, posture, joint groups, gains, roles)."""
+"""Robots are data: a URDF plus a ``robot.yaml`` that says what its parts mean.
+
+``robot.yaml`` (the full reference, with a worked example, is ``docs/robots.md``):
+
+- ``urdf``: a file (relative to robot.yaml) or ``{package: NAME, path: REL}``, a URDF
+  inside an installed ROS-style package (``package_paths`` adds folders to look in);
+- ``roles``: the links the core and the controllers need (:data:`REQUIRED_ROLES`);
+- ``joints``: a semantic joint map, group -> function -> joint (``left_leg: {hip_pitch:
+  ..., knee: ...}``); the groups' joints are also what gains and controllers address;
+- ``signs``: per function, the sign of the joint angle that makes the motion
+  :data:`FUNCTIONS` names (both sides alike, or ``{left: 1, right: -1}``);
+- ``straight_arms_rad``: the arm joints' angles with the arms hanging straight down
+  (a robot whose elbow is bent at 0, like the G1, says so here);
+- ``standing_posture_rad``, ``gains``, ``equal_joints``, ``controllers`` (a
+  controller's defaults for this robot), ``collision_from_visual``.
+
+Every name is checked against the URDF when the robot is built (a role naming no link,
+a misspelt posture joint, a mass that is not the URDF's: one line, before anything
+runs), and the URDF is prepared once for every engine
+(:mod:`fallbench.core.description`).
+"""
 
 from __future__ import annotations
 
+import difflib
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from pydantic import Field, PositiveFloat, model_validator
+from pydantic import Field, PositiveFloat, ValidationError, model_validator
 
+from fallbench.core.description import PreparedUrdf, prepare_urdf
+from fallbench.core.packages import find_package, package_roots
 from fallbench.core.params import StrictModel
 from fallbench.core.urdf import UrdfModel, parse_urdf
+from fallbench.core.validation import format_validation_error
 from fallbench.errors import InputError
 from fallbench.yamlio import load_yaml
 
@@ -30,6 +54,23 @@ REQUIRED_ROLES = (
 BODY_ROLES = ("trunk", "pelvis", "head")
 #: Roles whose whole kinematic subtree belongs to them (fingers, toes, head cameras).
 EXTREMITY_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot", "head")
+#: The motion a positive sign means, per joint function (``signs`` in robot.yaml).
+FUNCTIONS = {
+    "hip_pitch": "hip flexion: the thigh forward",
+    "hip_roll": "hip abduction: the leg outward",
+    "hip_yaw": "the leg's toes outward",
+    "knee": "knee flexion",
+    "ankle_pitch": "plantar flexion: the toes down",
+    "ankle_roll": "the sole's outer edge up",
+    "shoulder_pitch": "shoulder flexion: the arm raised forward",
+    "shoulder_roll": "shoulder abduction: the arm outward",
+    "shoulder_yaw": "the upper arm turned outward",
+    "elbow": "elbow flexion",
+    "waist_pitch": "the trunk bent forward",
+    "waist_roll": "the trunk bent to the left",
+    "waist_yaw": "the trunk turned to the left",
+}
+SIDES = ("left", "right")
 
 
 class Gains(StrictModel):
@@ -37,21 +78,52 @@ class Gains(StrictModel):
     kd_Nms_per_rad: float = Field(ge=0)
 
 
-class RobotMeta(StrictModel):
-    """The contents of a robot's ``robot.yaml``."""
+class UrdfRef(StrictModel):
+    """Where the URDF is: a file, or a path inside an installed package."""
 
-    name: str
-    urdf: str = Field(description="URDF file, relative to robot.yaml")
-    total_mass_kg: PositiveFloat
-    height_m: PositiveFloat
+    file: str | None = Field(None, description="a file, relative to robot.yaml")
+    package: str | None = Field(None, description="a ROS-style package name, e.g. "
+                                "example-robot-data (see package_paths)")
+    path: str | None = Field(None, description="the URDF's path inside the package")
+
+    @model_validator(mode="after")
+    def _one(self) -> UrdfRef:
+        if (self.file is None) == (self.package is None) or (self.package and not self.path):
+            raise ValueError("give either `file`, or `package` and `path`")
+        return self
+
+
+class RobotMeta(StrictModel):
+    """The contents of a robot's ``robot.yaml`` (see the module docstring)."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_]+$")
+    description: str = ""
+    urdf: str | UrdfRef = Field(description="the URDF: a file relative to robot.yaml, or "
+                                "{package: NAME, path: REL}")
+    package_paths: list[str] = Field(
+        default_factory=list, description="folders (relative to robot.yaml) that hold "
+        "packages its URDF names with package://")
+    collision_from_visual: dict[str, Literal["hull", "box"]] = Field(
+        default_factory=dict, description="link -> hull | box: the link's visual meshes "
+        "collide instead of its URDF collision (their convex hulls, or one box around them): "
+        "a hand or a foot the URDF gives no real collision")
+    total_mass_kg: PositiveFloat = Field(description="checked against the URDF to 0.1 %")
+    height_m: PositiveFloat | None = Field(
+        None, description="the standing robot's height, checked by `fallbench check-robot`")
     roles: dict[str, str] = Field(description="role -> URDF link name")
-    joint_groups: dict[str, list[str]] = Field(description="group -> joint names")
+    joints: dict[str, dict[str, str]] = Field(
+        description="group -> {function -> joint}: left_leg, right_leg, left_arm, "
+        "right_arm, waist, head, ... (functions: hip_pitch, knee, elbow, ...)")
+    signs: dict[str, Literal[1, -1] | dict[Literal["left", "right"], Literal[1, -1]]] = Field(
+        default_factory=dict, description="function -> the sign of the joint angle that "
+        "makes its motion (fallbench.core.robot.FUNCTIONS), or {left: s, right: s}")
+    straight_arms_rad: dict[str, float] = Field(
+        default_factory=dict, description="arm joint -> angle with the arms hanging "
+        "straight down (joints not listed: 0)")
     standing_posture_rad: dict[str, float] = Field(
-        description="joint -> angle; joints not listed stand at 0"
-    )
+        description="joint -> angle; joints not listed stand at 0")
     gains: dict[str, Gains] = Field(
-        description="joint name or joint group -> PD gains; a joint's own entry wins"
-    )
+        description="joint name or joint group -> PD gains; a joint's own entry wins")
     equal_joints: list[list[str]] = Field(
         default_factory=list, description="joints that are one motor on the real robot "
         "(always the same angle), e.g. NAO's [LHipYawPitch, RHipYawPitch]; controllers that "
@@ -61,24 +133,27 @@ class RobotMeta(StrictModel):
         "robot (a scenario's params override them)")
 
     @model_validator(mode="after")
-    def _roles_complete(self) -> RobotMeta:
+    def _complete(self) -> RobotMeta:
         missing = [role for role in REQUIRED_ROLES if role not in self.roles]
         if missing:
             raise ValueError(f"roles missing: {', '.join(missing)}")
-        grouped = {j for joints in self.joint_groups.values() for j in joints}
-        for group in self.equal_joints:
-            unknown = [j for j in group if j not in grouped]
-            if len(group) < 2 or unknown:
-                raise ValueError(f"equal_joints {group}: give two or more joints of the joint "
-                                 "groups" + (f" (not in any: {', '.join(unknown)})"
-                                             if unknown else ""))
+        unknown = sorted(set(self.signs) - set(FUNCTIONS))
+        if unknown:
+            raise ValueError(f"signs: unknown function(s) {', '.join(unknown)} (known: "
+                             f"{', '.join(FUNCTIONS)})")
         return self
 
 
-class Robot:
-    """A robot description: URDF path plus validated metadata.
+def _suggest(name: str, known) -> str:
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
 
-    Engine backends load ``urdf_path``; nothing here imports an engine.
+
+class Robot:
+    """A robot description: its URDF (prepared for every engine) and validated metadata.
+
+    Engine backends load ``urdf_path`` (the prepared URDF); nothing here imports an
+    engine.
     """
 
     def __init__(self, meta: RobotMeta, root: Path, source: Path | None = None):
@@ -86,9 +161,36 @@ class Robot:
         self.root = Path(root)
         #: the robot.yaml this robot was read from
         self.source = Path(source) if source is not None else self.root / "robot.yaml"
-        self.urdf_path = (self.root / meta.urdf).resolve()
-        if not self.urdf_path.is_file():
-            raise InputError.at(str(self.source), "urdf", f"no file {self.urdf_path}")
+        yaml_name = str(self.source)
+        #: the robot's own URDF, as it names it
+        self.source_urdf = self._find_urdf(yaml_name)
+        self.prepared: PreparedUrdf = prepare_urdf(
+            self.source_urdf, name=meta.name, package_paths=self.package_paths,
+            collision_from_visual=meta.collision_from_visual, robot_yaml=yaml_name)
+        #: the URDF every engine, pinocchio and placo load
+        self.urdf_path = self.prepared.path
+        self._check(yaml_name)
+
+    @property
+    def package_paths(self) -> list[Path]:
+        return [(self.root / p).resolve() for p in self.meta.package_paths]
+
+    def _find_urdf(self, yaml_name: str) -> Path:
+        ref = self.meta.urdf
+        if isinstance(ref, str) or ref.file is not None:
+            path = (self.root / (ref if isinstance(ref, str) else ref.file)).resolve()
+            if not path.is_file():
+                raise InputError.at(yaml_name, "urdf", f"no file {path}")
+            return path
+        folder = find_package(ref.package, package_roots(self.package_paths))
+        if folder is None:
+            raise InputError.at(yaml_name, "urdf.package", (
+                f"package '{ref.package}' is not installed here (pip install it, or add its "
+                "folder to package_paths)"))
+        path = folder / ref.path
+        if not path.is_file():
+            raise InputError.at(yaml_name, "urdf.path", f"no {ref.path} in {folder}")
+        return path
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> Robot:
@@ -98,10 +200,54 @@ class Robot:
             raise InputError.at(str(path), "-", "a robot.yaml is a mapping of keys to values")
         try:
             meta = RobotMeta.model_validate(data)
-        except ValueError as exc:
-            raise InputError.at(str(path), "-", str(exc).replace("\n", " ")) from None
+        except ValidationError as exc:
+            raise format_validation_error(str(path), exc) from None
         return cls(meta, path.parent, path)
 
+    # Checks against the URDF ---------------------------------------------------------
+    def _check(self, where: str) -> None:
+        meta, urdf = self.meta, self.urdf
+        links = {link.name for link in urdf.links}
+        actuated = set(self.joint_names)
+
+        def bad(field: str, problem: str) -> InputError:
+            return InputError.at(where, field, problem)
+
+        for role, link in meta.roles.items():
+            if link not in links:
+                raise bad(f"roles.{role}", f"no link '{link}' in {self.source_urdf.name}"
+                          + _suggest(link, links))
+        for group, functions in meta.joints.items():
+            for function, joint in functions.items():
+                if joint not in actuated:
+                    raise bad(f"joints.{group}.{function}", (
+                        f"no actuated joint '{joint}' in {self.source_urdf.name}"
+                        + _suggest(joint, actuated)))
+        for field in ("standing_posture_rad", "straight_arms_rad"):
+            for joint in getattr(meta, field):
+                if joint not in actuated:
+                    raise bad(f"{field}.{joint}", f"no actuated joint '{joint}' in "
+                              f"{self.source_urdf.name}" + _suggest(joint, actuated))
+        for name in meta.gains:
+            if name not in actuated and name not in meta.joints:
+                raise bad(f"gains.{name}", "neither an actuated joint nor a joint group"
+                          + _suggest(name, actuated | set(meta.joints)))
+        uncovered = [j for j in self.joint_names if self._gains_or_none(j) is None]
+        if uncovered:
+            raise bad("gains", f"no gains for joint(s) {', '.join(uncovered)}")
+        grouped = {j for joints in meta.joints.values() for j in joints.values()}
+        for i, group in enumerate(meta.equal_joints):
+            unknown = [j for j in group if j not in grouped]
+            if len(group) < 2 or unknown:
+                raise bad(f"equal_joints[{i}]", "give two or more joints of `joints`"
+                          + (f" (not in any group: {', '.join(unknown)})" if unknown else ""))
+        mass = urdf.total_mass_kg
+        if abs(mass - meta.total_mass_kg) > 1e-3 * mass:
+            raise bad("total_mass_kg", (
+                f"{meta.total_mass_kg:g} kg, but the URDF's links weigh {mass:.6g} kg (as every "
+                "engine loads it); correct one of them"))
+
+    # The URDF ------------------------------------------------------------------------
     @property
     def name(self) -> str:
         return self.meta.name
@@ -109,10 +255,6 @@ class Robot:
     @property
     def total_mass_kg(self) -> float:
         return self.meta.total_mass_kg
-
-    def link(self, role: str) -> str:
-        """The URDF link that plays ``role``; a plain link name passes through."""
-        return self.meta.roles.get(role, role)
 
     @cached_property
     def urdf(self) -> UrdfModel:
@@ -130,7 +272,12 @@ class Robot:
 
     def description_files(self) -> list[Path]:
         """The files that describe this robot (what an episode's result depends on)."""
-        return [self.source, self.urdf_path]
+        return list(dict.fromkeys([self.source, *self.prepared.inputs]))
+
+    # Roles ---------------------------------------------------------------------------
+    def link(self, role: str) -> str:
+        """The URDF link that plays ``role``; a plain link name passes through."""
+        return self.meta.roles.get(role, role)
 
     def role_links(self, role: str) -> tuple[str, ...]:
         """The links that make up ``role``: its link and what is rigidly attached to it
@@ -159,8 +306,37 @@ class Robot:
                     if x not in out]
         return tuple(out)
 
+    # Joints by function ----------------------------------------------------------------
     def group(self, name: str) -> list[str]:
-        return list(self.meta.joint_groups[name])
+        """The joints of a group (``left_leg``, ...), in the order robot.yaml gives them."""
+        return list(self.meta.joints.get(name, {}).values())
+
+    def joint(self, group: str, function: str) -> str | None:
+        """The joint of ``function`` in ``group`` (``joint("left_arm", "elbow")``)."""
+        return self.meta.joints.get(group, {}).get(function)
+
+    def sign(self, group: str, function: str) -> int | None:
+        """The sign of the joint angle that makes ``function``'s motion (see
+        :data:`FUNCTIONS`), for the side of ``group``; None if robot.yaml does not say."""
+        value = self.meta.signs.get(function)
+        if isinstance(value, dict):
+            side = next((s for s in SIDES if group.startswith(s)), None)
+            return value.get(side) if side else None
+        return value
+
+    def missing(self, needs: tuple[tuple[str, str], ...]) -> list[str]:
+        """Of ``(group, function)`` pairs, those robot.yaml gives no joint or no sign."""
+        out = []
+        for group, function in needs:
+            if self.joint(group, function) is None:
+                out.append(f"joints.{group}.{function}")
+            elif self.sign(group, function) is None:
+                out.append(f"signs.{function}")
+        return out
+
+    def straight_arm(self, joint: str) -> float:
+        """The angle of an arm joint with the arm hanging straight down."""
+        return float(self.meta.straight_arms_rad.get(joint, 0.0))
 
     def controller_defaults(self, controller: str) -> dict[str, Any]:
         """This robot's default parameters of ``controller`` (robot.yaml ``controllers``)."""
@@ -169,12 +345,16 @@ class Robot:
     def standing_posture(self) -> dict[str, float]:
         return {j: float(self.meta.standing_posture_rad.get(j, 0.0)) for j in self.joint_names}
 
-    def gains(self, joint: str) -> Gains:
+    def _gains_or_none(self, joint: str) -> Gains | None:
         if joint in self.meta.gains:
             return self.meta.gains[joint]
-        for group, joints in self.meta.joint_groups.items():
-            if joint in joints and group in self.meta.gains:
+        for group, functions in self.meta.joints.items():
+            if joint in functions.values() and group in self.meta.gains:
                 return self.meta.gains[group]
-        raise InputError.at(
-            str(self.root / "robot.yaml"), "gains", f"no gains for joint '{joint}'"
-        )
+        return None
+
+    def gains(self, joint: str) -> Gains:
+        found = self._gains_or_none(joint)
+        if found is None:
+            raise InputError.at(str(self.source), "gains", f"no gains for joint '{joint}'")
+        return found

@@ -1,4 +1,5 @@
-"""A minimal URDF reader for the metadata the core needs (no engine, no pinocchio)."""
+"""The URDF reader every part of fallbench uses (no engine, no pinocchio): links with
+their masses and collisions, joints with their limits and dynamics."""
 
 from __future__ import annotations
 
@@ -10,10 +11,12 @@ from pathlib import Path
 
 @dataclass(frozen=True)
 class UrdfCollision:
-    kind: str  # "box" | "cylinder" | "sphere" (other kinds are kept but not supported)
+    kind: str  # "box" | "cylinder" | "sphere" | "mesh" (others are kept, not supported)
     size: tuple[float, ...]  # box (x, y, z); cylinder (radius, length); sphere (radius,)
     xyz: tuple[float, float, float]
     rpy: tuple[float, float, float]
+    filename: str = ""  # mesh: the file (after fallbench.core.description: a hull STL)
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,9 @@ def _collision(el: ET.Element) -> UrdfCollision:
         size = (float(shape.get("radius")), float(shape.get("length")))
     elif shape.tag == "sphere":
         size = (float(shape.get("radius")),)
+    elif shape.tag == "mesh":
+        scale = _floats(shape.get("scale"), 3) if shape.get("scale") else (1.0, 1.0, 1.0)
+        return UrdfCollision("mesh", (), xyz, rpy, shape.get("filename", ""), scale)
     else:
         size = ()
     return UrdfCollision(shape.tag, size, xyz, rpy)

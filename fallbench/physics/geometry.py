@@ -1,8 +1,10 @@
-"""Collision-shape geometry from the URDF (box, cylinder and sphere only)."""
+"""Collision-shape geometry from the URDF: boxes, cylinders, spheres and meshes (the
+convex hulls :mod:`fallbench.core.description` writes)."""
 
 from __future__ import annotations
 
 import itertools
+from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
@@ -28,7 +30,21 @@ def shape_lowest_point(shape: UrdfCollision, T_W_link: pin.SE3) -> np.ndarray:
         norm = np.linalg.norm(radial)
         radial = radial / norm * r if norm > 1e-9 else np.zeros(3)
         return c + axis * h / 2 + radial
-    raise ValueError(f"unsupported collision shape '{shape.kind}' (use box, cylinder, sphere)")
+    if shape.kind == "mesh":
+        points = (mesh_vertices(shape.filename) * np.array(shape.scale)) @ R.T + c
+        return points[np.argmin(points[:, 2])]
+    raise ValueError(f"unsupported collision shape '{shape.kind}' (use box, cylinder, sphere, "
+                     "mesh)")
+
+
+@lru_cache(maxsize=512)
+def mesh_vertices(filename: str) -> np.ndarray:
+    """The vertices of a mesh file (its convex hull's, for the hulls fallbench writes)."""
+    import trimesh
+
+    mesh = trimesh.load(filename, force="mesh", process=False)
+    return np.asarray(mesh.convex_hull.vertices if len(mesh.vertices) > 64 else mesh.vertices,
+                      float)
 
 
 def link_lowest_point(kin, link_index: int) -> np.ndarray:

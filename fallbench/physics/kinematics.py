@@ -97,6 +97,26 @@ class Kinematics:
         q = self.neutral_q(self.robot.standing_posture())
         return -self.lowest_collision_z(q)
 
+    def leg_length_m(self) -> float:
+        """The leg's length: the hip pitch axis's height above the sole's lowest point with
+        every joint at 0 (the legs straight), the mean of both sides."""
+        from fallbench.physics.geometry import link_lowest_point
+
+        q = self.neutral_q({})
+        pin.framesForwardKinematics(self.model, self.data, q)
+        lengths = []
+        for side in ("left", "right"):
+            hip = self.robot.joint(f"{side}_leg", "hip_pitch")
+            if hip is None:
+                continue
+            hip_z = self.data.oMi[self.model.getJointId(hip)].translation[2]
+            sole_z = min(link_lowest_point(self, self.robot.link_names.index(link))[2]
+                         for link in self.robot.role_links(f"{side}_foot"))
+            lengths.append(hip_z - sole_z)
+        if not lengths:
+            raise ValueError(f"robot {self.robot.name}: no hip_pitch joint in robot.yaml joints")
+        return float(np.mean(lengths))
+
     def standing_q(self) -> np.ndarray:
         q = self.neutral_q(self.robot.standing_posture())
         q[2] = self.standing_base_height()

@@ -36,11 +36,19 @@ class Limp(Controller):
 
 
 class KneeParams(ControllerParams):
-    knee_rad: float = Field(1.9, description="knee flexion target (positive bends)")
-    hip_pitch_rad: float = Field(-0.5, description="hip pitch target (negative flexes)")
-    ankle_pitch_rad: float = Field(0.3, description="ankle pitch target")
-    shoulder_pitch_rad: float = Field(-1.3, description="arms forward (negative raises forward)")
-    elbow_rad: float = Field(-0.4, description="elbows slightly bent to take the load")
+    """Joint angles by function (the robot's signs map them onto its joints)."""
+
+    knee_rad: float = Field(1.9, description="knee flexion")
+    hip_flexion_rad: float = Field(0.5, description="hip flexion (the thighs forward)")
+    ankle_pitch_rad: float = Field(0.3, description="plantar flexion (the toes down)")
+    shoulder_flexion_rad: float = Field(1.3, description="the arms raised forward")
+    elbow_flexion_rad: float = Field(0.4, description="elbows slightly bent to take the load")
+
+
+KNEE_NEEDS = tuple((f"{side}_{limb}", function) for side in ("left", "right")
+                   for limb, function in (("leg", "hip_pitch"), ("leg", "knee"),
+                                          ("leg", "ankle_pitch"), ("arm", "shoulder_pitch"),
+                                          ("arm", "elbow")))
 
 
 class KneeFall(Controller):
@@ -51,6 +59,7 @@ class KneeFall(Controller):
     name = "knee"
     Params = KneeParams
     open_loop = True
+    needs = KNEE_NEEDS
 
     def intent(self) -> LandingIntent:
         """A knee first: nothing but the feet touches before a knee does."""
@@ -66,13 +75,16 @@ class KneeFall(Controller):
         p, r = self.params, self.robot
         q = self.q_stand.copy()
         idx = {j: i for i, j in enumerate(r.joint_names)}
+        angles = {("leg", "hip_pitch"): p.hip_flexion_rad, ("leg", "knee"): p.knee_rad,
+                  ("leg", "ankle_pitch"): p.ankle_pitch_rad,
+                  ("arm", "shoulder_pitch"): p.shoulder_flexion_rad,
+                  ("arm", "elbow"): p.elbow_flexion_rad}
         for side in ("left", "right"):
-            leg, arm = r.group(f"{side}_leg"), r.group(f"{side}_arm")
-            q[idx[leg[2]]] = p.hip_pitch_rad
-            q[idx[leg[3]]] = p.knee_rad
-            q[idx[leg[4]]] = p.ankle_pitch_rad
-            q[idx[arm[0]]] = p.shoulder_pitch_rad
-            q[idx[arm[2]]] = p.elbow_rad
+            for (limb, function), angle in angles.items():
+                group = f"{side}_{limb}"
+                joint = r.joint(group, function)
+                zero = r.straight_arm(joint) if limb == "arm" else 0.0
+                q[idx[joint]] = zero + r.sign(group, function) * angle
         self.info["targets_rad"] = {j: float(q[idx[j]]) for j in r.joint_names}
         return JointCommand(q, self.kp.copy(), self.kd.copy())
 

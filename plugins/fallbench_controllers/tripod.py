@@ -30,6 +30,7 @@ point is clipped to the leg's reach, and the clipping is recorded.
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
 from pydantic import Field
@@ -75,18 +76,51 @@ class TripodParams(LearnableParams):
     left_shoulder_roll_deg: float | None = Field(None, description="paper convention; 20")
     right_shoulder_pitch_deg: float | None = Field(None, description="paper convention; 0")
     right_shoulder_roll_deg: float | None = Field(None, description="paper convention; 20")
-    # The motion around the six parameters.
-    weight_shift_s: float = Field(0.06, ge=0, description="shift onto the stance foot first")
-    weight_shift_m: float = Field(0.04, ge=0, description="lateral CoM shift toward stance")
-    swing_s: float = Field(0.28, gt=0, description="swing duration")
-    step_height_m: float = Field(0.05, ge=0, description="swing-foot clearance")
+    # The motion around the six parameters. Lengths, times and forces left unset scale
+    # with the robot (SIZED: the full-size robot's values, scaled by leg length and mass).
+    swing_foot: Literal["right", "left"] = Field(
+        "right", description="the foot that steps (the paper's: right)")
+    weight_shift_s: float | None = Field(None, ge=0, description="shift onto the stance "
+                                         "foot first (s)")
+    weight_shift_m: float | None = Field(None, ge=0, description="lateral CoM shift toward "
+                                         "stance (m)")
+    swing_s: float | None = Field(None, gt=0, description="swing duration (s)")
+    step_height_m: float | None = Field(None, ge=0, description="swing-foot clearance (m)")
     trunk_pitch_deg: float = Field(55.0, description="forward trunk bend at the end of the swing")
-    arm_s: float = Field(0.25, gt=0, description="time to bring the arms to their targets")
-    max_step_m: float = Field(0.55, gt=0, description="reach: max stance-to-swing foot distance")
-    min_feet_gap_m: float = Field(0.12, ge=0, description="min lateral gap between the feet")
+    arm_s: float | None = Field(None, gt=0, description="time to bring the arms to their "
+                                "targets (s)")
+    max_step_m: float | None = Field(None, gt=0, description="reach: max stance-to-swing "
+                                     "foot distance (m)")
+    min_feet_gap_m: float | None = Field(None, ge=0, description="min lateral gap between "
+                                         "the feet (m)")
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
-    touchdown_N: float = Field(20.0, gt=0, description="swing-foot force that counts as "
-                               "its touchdown (N)")
+    touchdown_N: float | None = Field(None, gt=0, description="swing-foot force that counts "
+                                      "as its touchdown (N)")
+
+
+#: The full-size robot's values of the sized parameters (leg length REF_LEG_M, mass
+#: REF_MASS_KG): lengths scale with the leg, times with its square root, forces with mass.
+SIZED = {"weight_shift_s": ("time", 0.06), "weight_shift_m": ("length", 0.04),
+         "swing_s": ("time", 0.28), "step_height_m": ("length", 0.05),
+         "arm_s": ("time", 0.25), "max_step_m": ("length", 0.55),
+         "min_feet_gap_m": ("length", 0.12), "touchdown_N": ("force", 20.0)}
+REF_MASS_KG = 55.0  # kg, the full-size robot
+REF_LEG_M = 0.67  # m, its leg: hip pitch axis to the sole, straight (Kinematics.leg_length_m)
+#: The joints the tripod needs by function, and their signs.
+NEEDS = tuple((f"{side}_{limb}", function) for side in ("left", "right")
+              for limb, function in (("arm", "shoulder_pitch"), ("arm", "shoulder_roll")))
+
+
+def sized(robot, value_kind: str, value: float) -> float:
+    """A full-size value scaled to ``robot`` (exactly itself on the full-size robot)."""
+    from fallbench.physics.kinematics import kinematics_for
+
+    if value_kind == "force":
+        ratio = robot.total_mass_kg / REF_MASS_KG
+    else:
+        ratio = kinematics_for(robot).leg_length_m() / REF_LEG_M
+        ratio = ratio if value_kind == "length" else math.sqrt(ratio)
+    return value if abs(ratio - 1.0) < 1e-9 else value * ratio
 
 
 
@@ -114,6 +148,16 @@ class Tripod(Controller):
     name = "tripod"
     Params = TripodParams
     learnable = SIX
+    needs = NEEDS
+
+    @classmethod
+    def resolved_params(cls, robot, params=None):
+        """The robot's defaults, the scenario's params, then every sized parameter left
+        unset scaled to the robot (:data:`SIZED`)."""
+        resolved = super().resolved_params(robot, params)
+        unset = {k: sized(robot, *spec) for k, spec in SIZED.items()
+                 if getattr(resolved, k) is None}
+        return resolved.model_copy(update=unset) if unset else resolved
 
     def __init__(self, robot, params=None):
         super().__init__(robot, params)
@@ -121,12 +165,15 @@ class Tripod(Controller):
         self.ik_robot = _ik_robot(str(robot.urdf_path))
         self.joints = robot.joint_names
         self.idx = {j: i for i, j in enumerate(self.joints)}
-        self.legs = robot.group("left_leg") + robot.group("right_leg")
+        # The IK moves the legs and the waist (a robot's waist joints bend the trunk).
+        self.legs = robot.group("left_leg") + robot.group("right_leg") + robot.group("waist")
         self.arms = robot.group("left_arm") + robot.group("right_arm")
         self.leg_idx = np.array([self.idx[j] for j in self.legs])
         self.arm_idx = np.array([self.idx[j] for j in self.arms])
-        self.stance_foot = robot.link("left_foot")
-        self.swing_foot = robot.link("right_foot")  # the paper steps with the right foot
+        self.swing_side = self.params.swing_foot
+        self.stance_side = "left" if self.swing_side == "right" else "right"
+        self.stance_foot = robot.link(f"{self.stance_side}_foot")
+        self.swing_foot = robot.link(f"{self.swing_side}_foot")  # the paper's: right
         self.swing_link = robot.link_names.index(self.swing_foot)
         # Joints that are one motor on the real robot (robot.yaml `equal_joints`) and that
         # the IK solves: it keeps them equal, and the leg lock holds them equal.
@@ -146,7 +193,7 @@ class Tripod(Controller):
             forbidden[f"{side}_arm"] = r.chain_links("trunk", f"{side}_hand")
         return LandingIntent(
             "swing foot, then both hands; no trunk, pelvis, head, knee or arm contact",
-            sequence=(Stage({"swing_foot": r.role_links("right_foot")}),
+            sequence=(Stage({"swing_foot": r.role_links(f"{self.swing_side}_foot")}),
                       Stage({"left_hand": r.role_links("left_hand"),
                              "right_hand": r.role_links("right_hand")})),
             forbidden=forbidden, allowed=frozenset(feet))
@@ -156,7 +203,7 @@ class Tripod(Controller):
         cmd = super().reset(sim)
         q_stand = self.kin.standing_q()
         pos, _ = self.kin.link_poses(q_stand)
-        self.right_foot_stand_W = pos[self.robot.link_names.index(self.swing_foot)].copy()
+        self.swing_foot_stand_W = pos[self.robot.link_names.index(self.swing_foot)].copy()
         self.phase = "stand"
         self.info = {}
         return cmd
@@ -168,7 +215,7 @@ class Tripod(Controller):
         st = sim.state()
         q, v = self.kin.q_v_of(st)
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
-        mid = 0.5 * (self.right_foot_stand_W[:2] + est.point_W[:2])
+        mid = 0.5 * (self.swing_foot_stand_W[:2] + est.point_W[:2])
         initial = {"step_x_m": float(mid[0]), "step_y_m": float(mid[1]), **INITIAL_SHOULDER_DEG}
         self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
         step = self._step_target(est.point_W)
@@ -210,7 +257,7 @@ class Tripod(Controller):
         self.solver.add_regularization_task(1e-3)
         # The swing starts from the foot's pose at the trigger and ends flat at the step.
         self.swing_from = T_swing0[:3, 3].copy()
-        self.swing_to = np.array([step[0], step[1], self.right_foot_stand_W[2]])
+        self.swing_to = np.array([step[0], step[1], self.swing_foot_stand_W[2]])
         self.com_y0 = float(self.ik_robot.com_world()[1])
         self.stance_y = float(T_stance[1, 3])
         self.arm_from = st.joint_pos_rad[self.arm_idx].copy()
@@ -279,7 +326,10 @@ class Tripod(Controller):
         asked = target.copy()
         stance = self.kin.link_poses(self.kin.standing_q())[0][
             self.robot.link_names.index(self.stance_foot)][:2]
-        target[1] = min(target[1], stance[1] - p.min_feet_gap_m)
+        if self.swing_side == "right":  # the swing foot stays on its side of the stance foot
+            target[1] = min(target[1], stance[1] - p.min_feet_gap_m)
+        else:
+            target[1] = max(target[1], stance[1] + p.min_feet_gap_m)
         offset = target - stance
         if np.linalg.norm(offset) > p.max_step_m:
             target = stance + offset / np.linalg.norm(offset) * p.max_step_m
@@ -287,14 +337,21 @@ class Tripod(Controller):
         return target
 
     def _arm_targets(self) -> np.ndarray:
-        p = self.six
-        targets = {
-            self.robot.group("left_arm")[0]: -math.radians(90.0 + p["left_shoulder_pitch_deg"]),
-            self.robot.group("left_arm")[1]: math.radians(p["left_shoulder_roll_deg"]),
-            self.robot.group("right_arm")[0]: -math.radians(90.0 + p["right_shoulder_pitch_deg"]),
-            self.robot.group("right_arm")[1]: -math.radians(p["right_shoulder_roll_deg"]),
-        }
-        return np.array([targets.get(j, 0.0) for j in self.arms])  # elbows, wrists straight
+        """Straight arms (the robot's straight-arm posture) at the shoulder angles.
+
+        Paper convention: pitch 0 points the straight arm forward, perpendicular to the
+        trunk (a shoulder flexion of 90 deg), a positive pitch raises it further; roll is
+        abduction. The robot's signs map both onto its joints."""
+        r, p = self.robot, self.six
+        targets = {}
+        for side in ("left", "right"):
+            arm = f"{side}_arm"
+            pitch, roll = r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll")
+            targets[pitch] = r.straight_arm(pitch) + r.sign(arm, "shoulder_pitch") * math.radians(
+                90.0 + p[f"{side}_shoulder_pitch_deg"])
+            targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
+                p[f"{side}_shoulder_roll_deg"])
+        return np.array([targets.get(j, r.straight_arm(j)) for j in self.arms])
 
     def _solve_ik(self, t_s: float) -> None:
         p = self.params

@@ -193,9 +193,9 @@ class DartSimulator(Simulator):
         world.addSkeleton(self.floor)
         self._set_collision_detector()
 
-        if skel.getRootBodyNode().getName() != self.link_names[0]:
+        if skel.getRootBodyNode().getName() != robot.urdf.root:
             raise RuntimeError(f"DART root body {skel.getRootBodyNode().getName()!r} is not "
-                               f"the URDF root {self.link_names[0]!r}")
+                               f"the URDF root {robot.urdf.root!r}")
         self._body_of = {link: skel.getBodyNode(link) for link in self.link_names}
         self._link_of_shape: dict[str, int] = {}  # shape node name -> link index (floor: -1)
         for i, link in enumerate(self.link_names):

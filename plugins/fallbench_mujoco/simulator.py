@@ -72,7 +72,7 @@ def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.Mj
     spec.option.solver = _SOLVERS[s.solver]
     spec.option.cone = _CONES[s.cone]
     spec.option.iterations = s.iterations
-    root = spec.body(robot.link_names[0])
+    root = spec.body(robot.urdf.root)
     root.add_freejoint(name="root")
 
     solref = [s.solref_timeconst_s, s.solref_dampratio]
@@ -121,6 +121,7 @@ class MujocoSimulator(Simulator):
         m = self.model
         self._floor = m.geom("floor").id
         self._body_ids = np.array([m.body(link).id for link in self.link_names])
+        self._root_id = m.body(robot.urdf.root).id
         # body id -> link index (world/floor -> -1)
         self._link_of_body = np.full(m.nbody, -1)
         self._link_of_body[self._body_ids] = np.arange(len(self.link_names))
@@ -223,10 +224,10 @@ class MujocoSimulator(Simulator):
         return self.data.sensordata[: len(self.link_names)].copy()
 
     def com_pos_W(self) -> np.ndarray:
-        return self.data.subtree_com[self._body_ids[0]].copy()
+        return self.data.subtree_com[self._root_id].copy()
 
     def total_mass_kg(self) -> float:
-        return float(self.model.body_subtreemass[self._body_ids[0]])
+        return float(self.model.body_subtreemass[self._root_id])
 
     def link_pose(self, link: str) -> tuple[np.ndarray, np.ndarray]:
         mujoco.mj_kinematics(self.model, self.data)

@@ -18,6 +18,7 @@
 # LHipYawPitch = RHipYawPitch as a hard equality (a placo gear task), and its leg lock
 # holds both at their mean; without it they reach +0.3 and -0.3 rad in a forward fall.
 name: nao
+description: 0.57 m, 5.2 kg Aldebaran NAO H25 V4.0 (24 dof)
 urdf: nao.urdf
 total_mass_kg: 5.19535
 height_m: 0.574
@@ -34,15 +35,26 @@ roles:
   imu: torso          # NAO's inertial unit is in the torso
 equal_joints:
   - [LHipYawPitch, RHipYawPitch]
-# The order inside a group is by function, as for fullsize: legs [hip yaw, hip roll,
-# hip pitch, knee, ankle pitch, ankle roll]; arms [shoulder pitch, shoulder roll, elbow
-# flexion (ElbowRoll), then ElbowYaw and WristYaw].
-joint_groups:
-  left_leg: [LHipYawPitch, LHipRoll, LHipPitch, LKneePitch, LAnklePitch, LAnkleRoll]
-  right_leg: [RHipYawPitch, RHipRoll, RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll]
-  left_arm: [LShoulderPitch, LShoulderRoll, LElbowRoll, LElbowYaw, LWristYaw]
-  right_arm: [RShoulderPitch, RShoulderRoll, RElbowRoll, RElbowYaw, RWristYaw]
-  head: [HeadYaw, HeadPitch]
+joints:               # group -> function -> joint (docs/robots.md)
+  left_leg: {hip_yaw: LHipYawPitch, hip_roll: LHipRoll, hip_pitch: LHipPitch, knee: LKneePitch,
+             ankle_pitch: LAnklePitch, ankle_roll: LAnkleRoll}
+  right_leg: {hip_yaw: RHipYawPitch, hip_roll: RHipRoll, hip_pitch: RHipPitch,
+              knee: RKneePitch, ankle_pitch: RAnklePitch, ankle_roll: RAnkleRoll}
+  left_arm: {shoulder_pitch: LShoulderPitch, shoulder_roll: LShoulderRoll, elbow: LElbowRoll,
+             elbow_yaw: LElbowYaw, wrist_yaw: LWristYaw}
+  right_arm: {shoulder_pitch: RShoulderPitch, shoulder_roll: RShoulderRoll,
+              elbow: RElbowRoll, elbow_yaw: RElbowYaw, wrist_yaw: RWristYaw}
+  head: {yaw: HeadYaw, pitch: HeadPitch}
+# The same axes as fullsize; NAO's ElbowRoll flexes negative on the left, positive on the
+# right. At 0 the arms are straight (the elbows' limits keep them 2 deg short of that).
+signs:
+  hip_pitch: -1
+  hip_roll: {left: 1, right: -1}
+  knee: 1
+  ankle_pitch: 1
+  shoulder_pitch: -1
+  shoulder_roll: {left: 1, right: -1}
+  elbow: {left: -1, right: 1}
 # Slightly bent knees; the feet stay flat (hip + knee + ankle pitch = 0); arms hanging a
 # little outward with the elbows slightly bent (ElbowRoll must stay in [-88.5, -2] deg).
 standing_posture_rad:
