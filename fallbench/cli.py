@@ -382,6 +382,69 @@ def _merged(store, target: Path, scenario_name: str):
     return merged
 
 
+def load_robot(name_or_yaml: str):
+    """A registered robot by name, or a robot.yaml file (a robot not packaged yet)."""
+    from fallbench.core.plugins import get_plugin_manager
+    from fallbench.core.robot import Robot
+
+    path = Path(name_or_yaml)
+    if path.suffix in (".yaml", ".yml") or path.is_file():
+        return Robot.from_yaml(path)
+    try:
+        return get_plugin_manager().robot(name_or_yaml)()
+    except FallbenchError as exc:
+        raise InputError.at("command line", "robot", str(exc)) from None
+
+
+def cmd_check_robot(args) -> int:
+    from fallbench.core.plugins import get_plugin_manager
+    from fallbench.physics.kinematics import Kinematics
+    from fallbench.testing import check_engine, standing_height_m
+
+    robot = load_robot(args.robot)
+    pm = get_plugin_manager()
+    registry = pm.registry("simulator")
+    engines = args.simulators or [e.name for e in registry.entries.values() if e.available]
+    for name in engines:
+        try:
+            registry.load(name)
+        except FallbenchError as exc:
+            raise InputError.at("command line", "--simulators", str(exc)) from None
+    kin = Kinematics(robot)
+    out.print(f"robot {robot.name}: {robot.source} -> URDF {robot.source_urdf}")
+    out.print(f"  {len(robot.joint_names)} actuated joints, {len(robot.link_names)} links; the "
+              f"robot.yaml names agree with the URDF")
+    fixes = robot.prepared.fixes
+    out.print(f"  URDF: {len(fixes)} change(s) for the engines"
+              + (f" (written to {robot.urdf_path})" if robot.prepared.changed else ""))
+    for fix in fixes:
+        out.print(f"    - {fix}", markup=False)
+    height = standing_height_m(kin)
+    problems = []
+    if robot.meta.height_m is not None and abs(height - robot.meta.height_m) > 0.05 * height:
+        problems.append(f"height_m {robot.meta.height_m:g} m, but the standing robot is "
+                        f"{height:.3f} m tall")
+    com = kin.com(kin.standing_q())
+    table = Table("engine", "result", "mass kg", "standing CoM m", "5 s drift mm",
+                  "drop impulse error", "steps/s", "substeps", title=f"check-robot {robot.name}")
+    for name in engines:
+        report = check_engine(registry.load(name), robot, name)
+        failed = [c for c in report.checks if not c.passed]
+        problems += [f"{name}: {c}" for c in failed]
+        table.add_row(name, "ok" if report.passed else f"FAIL ({len(failed)})",
+                      f"{report.checks[0].detail.split()[1]}",
+                      f"{com[2]:.3f} (x {com[0]:+.3f})",
+                      f"{1e3 * report.value('standing_drift'):.1f}",
+                      f"{100 * report.value('drop_impulse'):.2f} %",
+                      f"{report.steps_per_s:,.0f}", str(report.substeps or 1))
+    out.print(table)
+    out.print(f"standing: height {height:.3f} m, CoM {com[2]:.3f} m, leg "
+              f"{kin.leg_length_m():.3f} m, mass {kin.mass_kg:.4f} kg")
+    for line in problems:
+        err.print(f"problem: {line}", markup=False)
+    return EXIT_FAILURE if problems else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fallbench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -419,6 +482,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help="write every report that applies to a results folder")
     p.add_argument("results")
     p.set_defaults(func=cmd_compare)
+    p = sub.add_parser("check-robot", help="check a robot on every engine: its robot.yaml "
+                       "against its URDF, the URDF's defects, the conformance suite")
+    p.add_argument("robot", help="a registered robot, or a robot.yaml")
+    p.add_argument("--simulators", nargs="+", help="engines to check (default: every one "
+                   "installed)")
+    p.set_defaults(func=cmd_check_robot)
     p = sub.add_parser("schema", help="print the scenario JSON schema")
     p.set_defaults(func=cmd_schema)
     return parser

@@ -199,3 +199,59 @@ def die_once(args) -> int:
         marker.write_text("died")
         os._exit(13)  # no cleanup, no exception: the worker is simply gone
     return value
+
+
+# The robot checker ---------------------------------------------------------------------
+@dataclass
+class EngineCheck:
+    """One engine's conformance of a robot, and its speed."""
+
+    engine: str
+    checks: list[Check]
+    steps_per_s: float
+    substeps: int | None  # PyBullet's engine steps per fallbench step
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def value(self, name: str) -> float:
+        return next(c.value for c in self.checks if c.name == name)
+
+
+def standing_height_m(kin: Kinematics) -> float:
+    """The standing robot's height: its highest collision point, feet on the floor."""
+    import pinocchio as pin
+
+    from fallbench.physics.geometry import shape_lowest_point
+
+    q = kin.standing_q()
+    pin.framesForwardKinematics(kin.model, kin.data, q)
+    flip = pin.SE3(np.diag([1.0, 1.0, -1.0]) @ np.eye(3), np.zeros(3))  # lowest of -z: highest
+    top = -np.inf
+    for i, link in enumerate(kin.robot.urdf.links):
+        T = kin.data.oMf[kin.frame_ids[i]]
+        for shape in link.collisions:
+            if shape.kind in ("box", "cylinder", "sphere", "mesh"):
+                mirrored = flip * T
+                top = max(top, -float(shape_lowest_point(shape, mirrored)[2]))
+    return top
+
+
+def check_engine(make_sim: Callable[[Robot, float], Simulator], robot: Robot,
+                 engine: str, timestep_s: float = TIMESTEP_S) -> EngineCheck:
+    """The conformance suite on one engine, and its steps per second standing."""
+    import time
+
+    checks = check_simulator(make_sim, robot, timestep_s)
+    sim = make_sim(robot, timestep_s)
+    kin = Kinematics(robot)
+    _stand(sim, robot, kin.standing_base_height())
+    n = int(round(1.0 / timestep_s))
+    t0 = time.perf_counter()
+    for _ in range(n):
+        sim.step()
+    rate = n / (time.perf_counter() - t0)
+    substeps = sim.report().get("substeps")
+    sim.close()
+    return EngineCheck(engine, checks, rate, substeps)
