@@ -100,8 +100,8 @@ class TriggerSpec(StrictModel):
 
     - ``push_end`` (default): when the push ends (the paper's full-size experiments);
     - ``lean``: when the trunk's tilt from vertical first exceeds ``lean_deg``, from the
-      push start on; the tilt is the angle between the IMU link's z axis and the world
-      z axis, as an IMU's attitude estimate gives it (the paper's NAO experiment: 15 deg).
+      push start on; the tilt is the angle between world z and the IMU link's axis that
+      is up when the robot stands, as an IMU's attitude estimate gives it (the paper's NAO experiment: 15 deg).
 
     A bare name is short for ``{kind: <name>}`` (``trigger: push_end``).
     """

@@ -26,13 +26,14 @@ from fallbench.metrics.impacts import WINDOW_S, moving_average
 from fallbench.physics.kinematics import tilt_deg
 
 
-def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float) -> None:
+def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float, up_B=(0.0, 0.0, 1.0)) -> None:
     """Fill the IMU series of a derived record (one row per step, every engine alike).
 
     - ``imu_acc_W`` (m/s^2): the IMU link origin's acceleration in W, gravity excluded;
     - ``imu_specific_force_B`` (m/s^2): the accelerometer reading in the IMU frame,
       ``R_W_imu^T (a_W - g_W)``; ``(0, 0, +g)`` for an upright robot at rest;
-    - ``imu_tilt_deg``: the angle between the IMU's z axis and world z (the lean).
+    - ``imu_tilt_deg``: the lean: the angle between world z and the IMU axis that points
+      up when the robot stands (:meth:`~fallbench.physics.kinematics.Kinematics.imu_up_B`).
 
     Accelerations are central finite differences of the IMU velocity, averaged over the
     trailing ``WINDOW_S``.
@@ -48,4 +49,4 @@ def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float) -> None:
     g_W = np.array([0.0, 0.0, -gravity_mps2])
     rec.arrays["imu_acc_W"] = acc
     rec.arrays["imu_specific_force_B"] = np.einsum("kji,kj->ki", R, acc - g_W)
-    rec.arrays["imu_tilt_deg"] = tilt_deg(R) if n else np.zeros(0)
+    rec.arrays["imu_tilt_deg"] = tilt_deg(R, up_B) if n else np.zeros(0)

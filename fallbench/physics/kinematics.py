@@ -20,9 +20,11 @@ GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity (the default of every engine's se
 POSE_PERIOD_S = 0.01  # s, link poses are derived at this period (recordings, pictures)
 
 
-def tilt_deg(R_W_imu: np.ndarray) -> np.ndarray | float:
-    """Angle (deg) between the z axis of ``R_W_imu`` (3x3, or (n, 3, 3)) and world z."""
-    cos = np.clip(np.asarray(R_W_imu)[..., 2, 2], -1.0, 1.0)
+def tilt_deg(R_W_imu: np.ndarray, up_B=(0.0, 0.0, 1.0)) -> np.ndarray | float:
+    """Angle (deg) between world z and the IMU's "up" axis ``up_B`` (in the IMU frame;
+    :meth:`Kinematics.imu_up_B`), for ``R_W_imu`` 3x3 or (n, 3, 3). An IMU frame mounted
+    z up (the default) gives the angle between its z axis and world z."""
+    cos = np.clip(np.asarray(R_W_imu)[..., 2, :] @ np.asarray(up_B, dtype=float), -1.0, 1.0)
     return np.degrees(np.arccos(cos))
 
 
@@ -121,6 +123,16 @@ class Kinematics:
         q = self.neutral_q(self.robot.standing_posture())
         q[2] = self.standing_base_height()
         return q
+
+    @cached_property
+    def imu_up_B(self) -> np.ndarray:
+        """World up, in the IMU link's frame, for the robot standing: the axis whose tilt
+        from vertical is the trunk's lean. An IMU frame is not always mounted z up (the
+        Talos's is upside down), so the lean is measured from the standing pose."""
+        pin.framesForwardKinematics(self.model, self.data, self.standing_q())
+        R = self.data.oMf[self.frame_ids[self.robot.link_names.index(
+            self.robot.link("imu"))]].rotation
+        return R[2, :].copy()  # R^T e_z
 
     def derive(self, rec, pose_period_s: float = POSE_PERIOD_S, *,
                link_poses: bool = True, gravity_mps2: float = GRAVITY_MPS2) -> None:

@@ -137,7 +137,7 @@ class EpisodeRunner:
         verdict; return the per-link impacts."""
         gravity = sim.gravity_mps2
         self.kin.derive(record, link_poses=link_poses, gravity_mps2=gravity)
-        derive_imu(record, self.robot, gravity)
+        derive_imu(record, self.robot, gravity, self.kin.imu_up_B)
         episode = EpisodeData(record, self.robot, self.kin, gravity, controller.swing_foot)
         values: dict = {}
         for entry, compute in self.pm.providers():

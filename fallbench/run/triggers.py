@@ -7,7 +7,8 @@ core interfaces and the robot's roles.
 
 - :class:`PushEndTrigger`: fires at the step the push ends (the paper's default);
 - :class:`LeanTrigger`: fires at the first step whose IMU tilt exceeds a threshold.
-  The tilt is the angle between the IMU link's z axis and the world z axis, computed
+  The tilt is the angle between world z and the IMU axis that is up when the robot
+  stands (its z axis, for an IMU mounted z up), computed
   with the engine-independent kinematics from the simulator's joint state (what an
   IMU's attitude estimate gives; :func:`tilt_deg`).
 """
@@ -27,12 +28,13 @@ class IMUTilt:
     def __init__(self, kin, imu_link: str):
         self.kin = kin
         self.fid = kin.frame_ids[kin.robot.link_names.index(imu_link)]
+        self.up_B = kin.imu_up_B
 
     def __call__(self, sim) -> float:
         q, _ = self.kin.q_v_of(sim.state())
         pin.forwardKinematics(self.kin.model, self.kin.data, q)
         placement = pin.updateFramePlacement(self.kin.model, self.kin.data, self.fid)
-        return float(tilt_deg(placement.rotation))
+        return float(tilt_deg(placement.rotation, self.up_B))
 
 
 class Trigger:

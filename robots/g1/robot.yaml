@@ -15,8 +15,8 @@ roles:
   head: head_link              # fixed to the torso (the G1 has no neck joint)
   left_foot: left_ankle_roll_link
   right_foot: right_ankle_roll_link
-  left_hand: left_wrist_yaw_link   # with the rubber hand fixed to it
-  right_hand: right_wrist_yaw_link
+  left_hand: left_wrist_pitch_link   # the wrist (pitch, yaw) and the rubber hand
+  right_hand: right_wrist_pitch_link
   left_knee: left_knee_link
   right_knee: right_knee_link
   imu: imu_in_torso
