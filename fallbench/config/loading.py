@@ -7,6 +7,7 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
+from fallbench.core.plugins import is_robot_file
 from fallbench.core.validation import format_validation_error
 from fallbench.errors import InputError
 from fallbench.yamlio import load_yaml
@@ -26,6 +27,13 @@ def load_scenario(path: str | Path, *, check_plugins: bool = True, manager=None)
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         raise format_validation_error(source, exc) from None
+    if is_robot_file(scenario.robot):  # a robot.yaml, relative to the scenario file
+        robot_file = (Path(path).parent / scenario.robot).resolve()
+        if not robot_file.is_file():
+            raise InputError.at(source, "robot", f"no robot.yaml {robot_file} (give a "
+                                "registered robot's name, or a robot.yaml path relative "
+                                "to this file)")
+        scenario = scenario.model_copy(update={"robot": str(robot_file)})
     if check_plugins:
         check_scenario_plugins(scenario, source, manager)
     return scenario

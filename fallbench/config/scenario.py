@@ -101,7 +101,8 @@ class TriggerSpec(StrictModel):
     - ``push_end`` (default): when the push ends (the paper's full-size experiments);
     - ``lean``: when the trunk's tilt from vertical first exceeds ``lean_deg``, from the
       push start on; the tilt is the angle between world z and the IMU link's axis that
-      is up when the robot stands, as an IMU's attitude estimate gives it (the paper's NAO experiment: 15 deg).
+      is up when the robot stands, as an IMU's attitude estimate gives it (the paper's
+      NAO experiment: 15 deg).
 
     A bare name is short for ``{kind: <name>}`` (``trigger: push_end``).
     """
@@ -127,12 +128,17 @@ class TriggerSpec(StrictModel):
         return value
 
 
+#: a registered robot's name, or the path of a robot.yaml
+ROBOT = r"^(?:(?!\.{1,2}$)[A-Za-z0-9_.-]+|[^\x00-\x1f]+\.ya?ml)$"
+
+
 class Scenario(StrictModel):
     """The contents of a scenario YAML file."""
 
     name: str = Field(pattern=IDENTIFIER, description="results go to results/<name>/")
     description: str = ""
-    robot: str = Field(pattern=IDENTIFIER)
+    robot: str = Field(pattern=ROBOT, description="a registered robot's name, or a "
+                       "robot.yaml file (relative to the scenario file)")
     simulators: list[Annotated[str, Field(pattern=IDENTIFIER)]] = Field(min_length=1)
     controllers: list[Annotated[str, Field(pattern=IDENTIFIER)] | ControllerSpec] = Field(
         min_length=1)

@@ -45,7 +45,10 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
         except (PluginError, MissingDependencyError) as exc:
             raise InputError.at(source, field, str(exc)) from None
 
-    robot = load("robot", scenario.robot, "robot")()
+    try:
+        robot = pm.robot(scenario.robot)()
+    except (PluginError, MissingDependencyError) as exc:
+        raise InputError.at(source, "robot", str(exc)) from None
     if scenario.push.body not in robot.meta.roles and scenario.push.body not in robot.link_names:
         raise InputError.at(source, "push.body", (
             f"'{scenario.push.body}' is neither a role nor a link of robot '{robot.name}' "

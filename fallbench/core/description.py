@@ -15,11 +15,16 @@ What it does:
   replaced by its **convex hull**, written as an STL with the URDF ``scale`` baked in: the
   same convex shape on every engine (MuJoCo and PyBullet would take the hull
   themselves, DART's Bullet detector would keep the concave mesh). COLLADA vertices are
-  read as written, as coal, DART and rviz read them;
+  read as written, as rviz, MoveIt and coal read them: a declared ``<up_axis>`` other than
+  ``Z_UP`` is reported, not applied (Assimp's Y-up rotation of a Z-up file is the classic
+  way to get a robot's meshes 90 deg off);
 - ``collision_from_visual`` links get their visual meshes as collision: their convex
-  hulls (``hull``), or one box around them, aligned with the link (``box``: a flat sole,
-  on which every engine stands alike; a convex hull touches a plane at one point per
-  step in Bullet); for a hand or a foot whose URDF gives it no real collision;
+  hulls (``hull``), or one box around them, aligned with the link (``box``); for a hand
+  or a foot whose URDF gives it no real collision;
+- ``collision_box`` links collide as one box around their own collision geometry,
+  aligned with the link: a flat sole, on which every engine stands alike (Bullet's
+  convex-mesh-on-plane contact adds one point per step, and a robot on mesh soles rocks
+  and drifts on PyBullet);
 - a link without ``<inertial>``, or with zero mass, on a fixed joint (a sensor frame)
   gets a negligible one (:data:`MIN_MASS_KG`): PyBullet and DART would give it 1 kg,
   MuJoCo and pinocchio 0. A moving link without mass is refused, as is a massless root
@@ -55,6 +60,7 @@ PREP_VERSION = 1  # bump when the normalisation changes: the cached copies are r
 MIN_MASS_KG = 1e-5  # kg, what a massless sensor frame gets
 MIN_INERTIA_KGM2 = 1e-10  # kg m^2
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".dae")
+GEOMETRIES = ("box", "cylinder", "sphere", "mesh")  # URDF's collision shapes
 
 
 @dataclass(frozen=True)
@@ -106,8 +112,10 @@ def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
 
 
 class _Preparer:
-    def __init__(self, source: Path, package_paths, collision_from_visual, robot_yaml: str):
+    def __init__(self, source: Path, package_paths, collision_from_visual, robot_yaml: str,
+                 collision_box=()):
         self.source = Path(source)
+        self.boxes = list(collision_box)  # links that collide as a box around their own
         self.base = self.source.parent
         self.roots = package_roots(package_paths)
         #: link -> "hull" | "box"
@@ -134,10 +142,16 @@ class _Preparer:
         if root.tag != "robot":
             raise self.bad("-", f"the root element is <{root.tag}>, not <robot>")
         links = {el.get("name"): el for el in root.findall("link")}
-        unknown = sorted(set(self.from_visual) - set(links))
-        if unknown:
-            raise InputError.at(self.robot_yaml, "collision_from_visual",
-                                f"no link {', '.join(unknown)} in {self.source.name}")
+        for key, names in (("collision_from_visual", self.from_visual),
+                           ("collision_box", self.boxes)):
+            unknown = sorted(set(names) - set(links))
+            if unknown:
+                raise InputError.at(self.robot_yaml, key, f"no link {', '.join(unknown)} in "
+                                    f"{self.source.name}" + _close(unknown[0], links))
+        both = sorted(set(self.from_visual) & set(self.boxes))
+        if both:
+            raise InputError.at(self.robot_yaml, "collision_box", (
+                f"{', '.join(both)} also in collision_from_visual: give a link one of them"))
         joints = root.findall("joint")
         parent_joint = {j.find("child").get("link"): j for j in joints
                         if j.find("child") is not None}
@@ -189,11 +203,22 @@ class _Preparer:
             self.fixes.append(Fix(f"link {name}", "collision_from_visual in robot.yaml",
                                   f"its visual geometry collides ({self.from_visual[name]})"))
             changed = True
+        if name in self.boxes:
+            self._box_around(name, link, "collision")
+            self.fixes.append(Fix(f"link {name}", "collision_box in robot.yaml",
+                                  "its collision geometry replaced by one box around it"))
+            return True
         for k, collision in enumerate(link.findall("collision")):
+            where = f"links.{name}.collision[{k}]"
+            shapes = [child.tag for child in collision.findall("geometry/*")]
+            if len(shapes) != 1 or shapes[0] not in GEOMETRIES:
+                raise self.bad(where, (
+                    f"unsupported geometry <{'>, <'.join(shapes) or 'nothing'}> (a collision "
+                    f"is one of {', '.join(GEOMETRIES)}; a mesh can be "
+                    f"{', '.join(MESH_SUFFIXES)})"))
             mesh = collision.find("geometry/mesh")
             if mesh is None:
                 continue
-            where = f"links.{name}.collision[{k}]"
             uri = mesh.get("filename", "")
             path = resolve_uri(uri, self.base, self.roots)
             if path is None:
@@ -211,6 +236,11 @@ class _Preparer:
                 scale = _floats(mesh.get("scale"), 3, 1.0)
             except ValueError as exc:
                 raise self.bad(where, f"scale: {exc}") from None
+            up = _collada_up_axis(path)
+            if up not in (None, "Z_UP"):
+                self.fixes.append(Fix(f"link {name}", f"{path.name} declares <up_axis>{up}",
+                                      "its vertices are read as written, as rviz and MoveIt "
+                                      "read COLLADA (the URDF frame is the mesh frame)"))
             self.meshes.append((f"{name}_{k}", path, scale, mesh))
             self.inputs.append(path)
             changed = True
@@ -218,27 +248,42 @@ class _Preparer:
 
     def _box_from_visual(self, name: str, link: ET.Element) -> None:
         """One box collision around the link's visual meshes, aligned with the link."""
+        self._box_around(name, link, "visual")
+
+    def _box_around(self, name: str, link: ET.Element, kind: str) -> None:
+        """Replace ``link``'s collisions by one box, aligned with the link, around its
+        ``kind`` ("visual" meshes, or "collision" meshes and shapes)."""
         import trimesh
 
         points = []
-        for k, visual in enumerate(link.findall("visual")):
-            mesh = visual.find("geometry/mesh")
-            if mesh is None:
+        for k, element in enumerate(link.findall(kind)):
+            geometry = element.find("geometry")
+            shape = geometry[0] if geometry is not None and len(geometry) else None
+            if shape is None or (kind == "visual" and shape.tag != "mesh"):
                 continue
-            uri = mesh.get("filename", "")
-            path = resolve_uri(uri, self.base, self.roots)
-            if path is None or not path.is_file():
-                raise self.bad(f"links.{name}.visual[{k}]", f"mesh file not found: {uri}")
-            self.inputs.append(path)
-            vertices = np.asarray(trimesh.load(str(path), force="mesh", process=False).vertices,
-                                  float) * _floats(mesh.get("scale"), 3, 1.0)
-            origin = visual.find("origin")
+            if shape.tag not in GEOMETRIES:
+                raise self.bad(f"links.{name}.{kind}[{k}]", f"unsupported geometry <{shape.tag}>"
+                               f" (one of {', '.join(GEOMETRIES)})")
+            if shape.tag == "mesh":
+                uri = shape.get("filename", "")
+                path = resolve_uri(uri, self.base, self.roots)
+                if path is None or not path.is_file():
+                    raise self.bad(f"links.{name}.{kind}[{k}]", f"mesh file not found: {uri}")
+                self.inputs.append(path)
+                vertices = np.asarray(trimesh.load(str(path), force="mesh", process=False)
+                                      .vertices, float) * _floats(shape.get("scale"), 3, 1.0)
+            else:
+                vertices = _shape_corners(shape)
+            origin = element.find("origin")
             xyz = _floats(origin.get("xyz") if origin is not None else None, 3)
             rpy = _floats(origin.get("rpy") if origin is not None else None, 3)
             points.append(vertices @ _rpy_matrix(rpy).T + xyz)
+        key = "collision_from_visual" if kind == "visual" else "collision_box"
         if not points:
-            raise InputError.at(self.robot_yaml, f"collision_from_visual.{name}",
-                                f"link {name} has no visual mesh to make a box of")
+            raise InputError.at(self.robot_yaml, f"{key}.{name}",
+                                f"link {name} has no {kind} geometry to make a box of")
+        for collision in link.findall("collision"):
+            link.remove(collision)
         pts = np.concatenate(points)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         collision = ET.SubElement(link, "collision")
@@ -354,6 +399,36 @@ def _inertial_element(mass: float, diag: np.ndarray) -> ET.Element:
     return inertial
 
 
+def _shape_corners(shape: ET.Element) -> np.ndarray:
+    """Points whose bounding box is that of a URDF box, cylinder (along z) or sphere."""
+    if shape.tag == "box":
+        half = _floats(shape.get("size"), 3) / 2
+    elif shape.tag == "cylinder":
+        r = float(shape.get("radius"))
+        half = np.array([r, r, float(shape.get("length")) / 2])
+    else:
+        half = np.full(3, float(shape.get("radius")))
+    return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+
+
+def _close(name: str, known) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _collada_up_axis(path: Path) -> str | None:
+    """The ``<up_axis>`` a COLLADA file declares (None: not COLLADA, or none declared)."""
+    if path.suffix.lower() != ".dae":
+        return None
+    with path.open("rb") as f:
+        head = f.read(8192).decode("utf-8", "replace")
+    start = head.find("<up_axis>")
+    end = head.find("</up_axis>", start)
+    return head[start + len("<up_axis>"):end].strip() if 0 <= start < end else None
+
+
 def _box_inertia(mass: float, size: np.ndarray) -> np.ndarray:
     x, y, z = np.maximum(size, 1e-3)
     return mass / 12.0 * np.array([y * y + z * z, x * x + z * z, x * x + y * y])
@@ -395,12 +470,12 @@ def _digest(paths: list[Path], extra: str) -> str:
 
 
 def prepare_urdf(source: Path, *, name: str, package_paths=(), collision_from_visual=(),
-                 robot_yaml: str = "robot.yaml") -> PreparedUrdf:
+                 collision_box=(), robot_yaml: str = "robot.yaml") -> PreparedUrdf:
     """The URDF every engine loads for this robot (see the module docstring)."""
-    prep = _Preparer(source, package_paths, collision_from_visual, robot_yaml)
+    prep = _Preparer(source, package_paths, collision_from_visual, robot_yaml, collision_box)
     if not prep.analyse():
         return PreparedUrdf(Path(source), Path(source), prep.fixes, prep.inputs)
-    key = _digest(prep.inputs, f"{sorted(prep.from_visual.items())}")
+    key = _digest(prep.inputs, f"{sorted(prep.from_visual.items())}{sorted(prep.boxes)}")
     out_dir = cache_root() / f"{name}-{key}"
     target = out_dir / f"{name}.urdf"
     if not target.is_file():

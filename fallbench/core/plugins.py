@@ -12,6 +12,7 @@ they still go through the very same hooks.
 from __future__ import annotations
 
 import difflib
+import functools
 import importlib
 import importlib.metadata
 import importlib.util
@@ -221,7 +222,13 @@ class PluginManager:
     def simulator(self, name: str) -> Callable[..., Any]:
         return self.registries["simulator"].load(name)
 
-    def robot(self, name: str) -> Any:
+    def robot(self, name: str) -> Callable[[], Any]:
+        """A registered robot's factory; a path to a ``robot.yaml`` (a robot not packaged
+        as a plugin: ``robot: my_robot/robot.yaml`` in a scenario) reads that file."""
+        if is_robot_file(name):
+            from fallbench.core.robot import Robot
+
+            return functools.partial(Robot.from_yaml, name)
         return self.registries["robot"].load(name)
 
     def controller(self, name: str) -> Callable[..., Any]:
@@ -252,6 +259,11 @@ class PluginManager:
                 if report.kind == kind:
                     out.append(report)
         return out
+
+
+def is_robot_file(name: str) -> bool:
+    """Whether a scenario's ``robot`` names a robot.yaml file rather than a plugin."""
+    return name.endswith((".yaml", ".yml"))
 
 
 def _installed(requirement: str) -> bool:

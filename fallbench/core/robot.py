@@ -12,7 +12,7 @@
 - ``straight_arms_rad``: the arm joints' angles with the arms hanging straight down
   (a robot whose elbow is bent at 0, like the G1, says so here);
 - ``standing_posture_rad``, ``gains``, ``equal_joints``, ``controllers`` (a
-  controller's defaults for this robot), ``collision_from_visual``.
+  controller's defaults for this robot), ``collision_from_visual``, ``collision_box``.
 
 Every name is checked against the URDF when the robot is built (a role naming no link,
 a misspelt posture joint, a mass that is not the URDF's: one line, before anything
@@ -107,6 +107,10 @@ class RobotMeta(StrictModel):
         default_factory=dict, description="link -> hull | box: the link's visual meshes "
         "collide instead of its URDF collision (their convex hulls, or one box around them): "
         "a hand or a foot the URDF gives no real collision")
+    collision_box: list[str] = Field(
+        default_factory=list, description="links that collide as one box around their own "
+        "collision geometry, aligned with the link: mesh soles made flat (on PyBullet a robot "
+        "standing on convex meshes rocks)")
     total_mass_kg: PositiveFloat = Field(description="checked against the URDF to 0.1 %")
     height_m: PositiveFloat | None = Field(
         None, description="the standing robot's height, checked by `fallbench check-robot`")
@@ -166,7 +170,8 @@ class Robot:
         self.source_urdf = self._find_urdf(yaml_name)
         self.prepared: PreparedUrdf = prepare_urdf(
             self.source_urdf, name=meta.name, package_paths=self.package_paths,
-            collision_from_visual=meta.collision_from_visual, robot_yaml=yaml_name)
+            collision_from_visual=meta.collision_from_visual,
+            collision_box=meta.collision_box, robot_yaml=yaml_name)
         #: the URDF every engine, pinocchio and placo load
         self.urdf_path = self.prepared.path
         self._check(yaml_name)

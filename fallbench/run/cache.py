@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 
 from fallbench.config.scenario import EpisodeSpec, Scenario
+from fallbench.core.plugins import is_robot_file
 
 #: Bump when the metrics or the episode files change meaning: old episodes then rerun.
 RESULTS_FORMAT = 3
@@ -51,18 +52,20 @@ def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dic
     """Everything an episode's result depends on, resolved (see the module docstring)."""
     sim_entry = manager.registry("simulator").get(spec.simulator)
     ctrl_entry = manager.registry("controller").get(spec.controller.name)
-    robot_entry = manager.registry("robot").get(scenario.robot)
+    # A robot named by its robot.yaml (not a plugin) is its files, hashed below.
+    robot_provider = (set() if is_robot_file(scenario.robot)
+                      else {manager.registry("robot").get(scenario.robot).provider})
     controller = ctrl_entry.load()
     settings = sim_entry.load().Settings.model_validate(scenario.engine.get(spec.simulator, {}))
     params = controller.resolved_params(robot, spec.controller.params)
     store = controller.store_file(robot, params, spec.simulator)
     providers = {e.provider for e in manager.registry("metric").entries.values()}
-    providers |= {sim_entry.provider, ctrl_entry.provider, robot_entry.provider}
+    providers |= {sim_entry.provider, ctrl_entry.provider} | robot_provider
     relevant = {
         "results_format": RESULTS_FORMAT,
         "plugins": sorted({manager.versions.get(name, "?") for name in providers}),
         "metrics": [m.column for m in manager.metrics()],
-        "robot": scenario.robot,
+        "robot": robot.name,
         "robot_files": {str(p.name): file_hash(p) for p in robot.description_files()},
         "simulator": spec.simulator,
         "engine": settings.model_dump(mode="json"),

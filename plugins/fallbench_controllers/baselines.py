@@ -54,7 +54,10 @@ KNEE_NEEDS = tuple((f"{side}_{limb}", function) for side in ("left", "right")
 class KneeFall(Controller):
     """Fujiwara et al.'s safe knee landing: bend hips and knees so the knees touch first,
     with the arms forward to take what follows. Joint-space targets from the trigger on,
-    tracked with the robot's PD gains."""
+    tracked with the robot's PD gains: the functions above by the robot's signs, from the
+    straight-arm posture (robot.yaml ``straight_arms_rad``: an arm joint listed there and
+    not commanded by function, like the Talos's shoulder yaw, goes to its straight value);
+    every other joint holds the standing posture."""
 
     name = "knee"
     Params = KneeParams
@@ -75,6 +78,10 @@ class KneeFall(Controller):
         p, r = self.params, self.robot
         q = self.q_stand.copy()
         idx = {j: i for i, j in enumerate(r.joint_names)}
+        for side in ("left", "right"):
+            for joint in r.group(f"{side}_arm"):
+                if joint in r.meta.straight_arms_rad:
+                    q[idx[joint]] = r.straight_arm(joint)
         angles = {("leg", "hip_pitch"): p.hip_flexion_rad, ("leg", "knee"): p.knee_rad,
                   ("leg", "ankle_pitch"): p.ankle_pitch_rad,
                   ("arm", "shoulder_pitch"): p.shoulder_flexion_rad,

@@ -1,0 +1,167 @@
+"""A robot fallbench does not ship, added the documented way (docs/robots.md): a package
+with a URDF whose collisions are meshes and a sensor link without ``<inertial>``, and a
+robot.yaml beside it. It passes `fallbench check-robot` on the three engines and runs in
+a scenario that names its robot.yaml; every bad input is one line and exit 2 before
+anything runs."""
+
+from __future__ import annotations
+
+import csv
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from outside_robot import PACKAGE, build_outside_robot
+
+from fallbench.cli import main
+from fallbench.core.robot import Robot
+
+pytest.importorskip("trimesh")
+ENGINES = ["mujoco", "pybullet", "dart"]
+
+
+def _lines(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.strip()]
+
+
+def test_the_outside_robot_loads_alike_and_the_changes_are_reported(tmp_path):
+    robot = Robot.from_yaml(build_outside_robot(tmp_path))
+    fixes = [str(f) for f in robot.prepared.fixes]
+    assert any(f.startswith("link imu_mount") and "1 kg" in f for f in fixes), fixes
+    assert any("convex hull" in f for f in fixes), fixes
+    # The prepared URDF is what every engine loads: meshes resolved from the package.
+    text = robot.urdf_path.read_text()
+    assert "package://" not in text and robot.urdf_path != robot.source_urdf
+    from fallbench.physics.kinematics import Kinematics
+
+    assert Kinematics(robot).mass_kg == pytest.approx(55.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_check_robot_passes_on_every_engine(tmp_path, capsys, engine):
+    pytest.importorskip({"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy"}[engine])
+    yaml_path = build_outside_robot(tmp_path)
+    assert main(["check-robot", str(yaml_path), "--simulators", engine]) == 0
+    out = capsys.readouterr()
+    row = next(line for line in out.out.splitlines() if line.strip("│ ").startswith(engine))
+    assert "ok" in row and "FAIL" not in row
+    assert "55.0000" in row  # the mass every engine loads, the sensor frame's 1 kg avoided
+    assert "problem" not in out.err
+
+
+def test_a_scenario_names_the_robot_yaml(tmp_path):
+    pytest.importorskip("mujoco")
+    build_outside_robot(tmp_path)
+    scenario = {
+        "name": "outside", "robot": f"{PACKAGE}/robot.yaml", "simulators": ["mujoco"],
+        "controllers": ["none", "knee"], "timestep_s": 0.001, "settle_s": 0.3,
+        "duration_s": 2.0, "mcap": False,
+        "push": {"duration_s": 0.1, "magnitudes_N": [300], "angles_deg": [0]},
+    }
+    path = tmp_path / "outside.yaml"
+    path.write_text(yaml.safe_dump(scenario))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    with (out / "summary.csv").open(newline="") as f:
+        rows = {r["controller"]: r for r in csv.DictReader(f)}
+    assert {r["status"] for r in rows.values()} == {"ok"}
+    assert {r["robot"] for r in rows.values()} == {PACKAGE}
+    assert float(rows["none"]["max_kinetic_energy_J"]) > 50.0  # it falls
+    assert rows["knee"]["landing_as_intended"] == "yes"  # the knee controller carries over
+
+
+def _drop_mesh(urdf: ET.Element, pkg: Path) -> None:
+    (pkg / "meshes" / "torso_0.stl").unlink()
+
+
+def _capsule(urdf: ET.Element, pkg: Path) -> None:
+    link = next(x for x in urdf.findall("link") if x.get("name") == "head")
+    geometry = link.find("collision/geometry")
+    geometry.remove(geometry[0])
+    ET.SubElement(geometry, "capsule", radius="0.09", length="0.1")
+
+
+def _set(path: str, value):
+    def mutate(meta: dict) -> None:
+        *keys, last = path.split(".")
+        node = meta
+        for key in keys:
+            node = node[key]
+        node[last] = value
+    return mutate
+
+
+def _misspell_posture(meta: dict) -> None:
+    meta["standing_posture_rad"]["l_kne"] = meta["standing_posture_rad"].pop("l_knee")
+
+
+BAD = {
+    "a role naming no link": (dict(mutate_yaml=_set("roles.trunk", "torsoo")),
+                              "robot.yaml: roles.trunk: no link 'torsoo'", "did you mean 'torso'"),
+    "a misspelt posture joint": (dict(mutate_yaml=_misspell_posture),
+                                 "robot.yaml: standing_posture_rad.l_kne: no actuated joint",
+                                 "did you mean 'l_knee'"),
+    "a missing mesh": (dict(mutate_urdf=_drop_mesh),
+                       f"{PACKAGE}.urdf: links.torso.collision[0]: mesh file not found",
+                       "torso_0.stl"),
+    "unsupported geometry": (dict(mutate_urdf=_capsule),
+                             f"{PACKAGE}.urdf: links.head.collision[0]: unsupported geometry "
+                             "<capsule>", "box, cylinder, sphere, mesh"),
+    "a mass mismatch": (dict(mutate_yaml=_set("total_mass_kg", 50.0)),
+                        "robot.yaml: total_mass_kg: 50 kg, but the URDF's links weigh 55",
+                        "correct one of them"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+@pytest.mark.parametrize("command", ["validate", "check-robot"])
+def test_bad_robot_input_is_one_line_and_exit_2(tmp_path, capsys, case, command):
+    kwargs, head, hint = BAD[case]
+    yaml_path = build_outside_robot(tmp_path, **kwargs)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(yaml.safe_dump({
+        "name": "bad_robot", "robot": f"{PACKAGE}/robot.yaml", "simulators": ["mujoco"],
+        "controllers": ["none"], "timestep_s": 0.001, "settle_s": 0.3, "duration_s": 1.0,
+        "push": {"duration_s": 0.1, "magnitudes_N": [300], "angles_deg": [0]}}))
+    target = str(scenario) if command == "validate" else str(yaml_path)
+    assert main([command, target]) == 2
+    captured = capsys.readouterr()
+    lines = _lines(captured.err)
+    assert len(lines) == 1 and not captured.out.strip(), captured
+    assert head in lines[0] and hint in lines[0], lines[0]
+
+
+def test_a_dae_without_pycollada_is_one_line(tmp_path, capsys, monkeypatch):
+    yaml_path = build_outside_robot(tmp_path, dae_link="torso")
+    monkeypatch.setitem(sys.modules, "collada", None)  # import collada -> ImportError
+    assert main(["check-robot", str(yaml_path)]) == 2
+    lines = _lines(capsys.readouterr().err)
+    assert len(lines) == 1
+    assert "links.torso.collision" in lines[0] and "pip install 'fallbench[meshes]'" in lines[0]
+
+
+def test_a_dae_is_read_as_written_whatever_its_up_axis(tmp_path):
+    """COLLADA vertices as written (as rviz and MoveIt read them): the torso box, declared
+    Y_UP, keeps its 0.2 x 0.3 x 0.32 m extents along x, y, z, and the choice is reported."""
+    pytest.importorskip("collada")
+    import trimesh
+
+    robot = Robot.from_yaml(build_outside_robot(tmp_path, dae_link="torso"))
+    assert any("declares <up_axis>Y_UP" in str(f) for f in robot.prepared.fixes)
+    link = next(x for x in ET.parse(robot.urdf_path).getroot().findall("link")
+                if x.get("name") == "torso")
+    mesh = trimesh.load(link.find("collision/geometry/mesh").get("filename"), force="mesh")
+    assert np.allclose(mesh.extents, [0.2, 0.3, 0.32], atol=1e-6)
+
+
+def test_check_robot_catches_a_robot_rocking_on_mesh_soles(tmp_path, capsys):
+    """The checker can fail: on PyBullet, convex-mesh soles (no ``collision_box``) let the
+    standing robot rock, and the 5 s drift check says so (exit 1, the check named)."""
+    pytest.importorskip("pybullet")
+    yaml_path = build_outside_robot(tmp_path, mutate_yaml=lambda meta: meta.pop("collision_box"))
+    assert main(["check-robot", str(yaml_path), "--simulators", "pybullet"]) == 1
+    err = capsys.readouterr().err
+    assert "problem: pybullet: FAIL standing_drift" in err
