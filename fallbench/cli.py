@@ -149,7 +149,9 @@ def _run(args, scenario, executor, folder: Path, EpisodeRunner, ResultsDir) -> i
     reports = {f"{name}@{dt:g}s" if study else name: runner.simulator(name, dt).report()
                for name in scenario.simulators for dt in scenario.timesteps_s}
     robot = runner.robot
-    results.write_run_json(reports, {"name": robot.name, "urdf": str(robot.urdf_path),
+    results.write_run_json(reports, {"name": robot.name, "urdf": str(robot.source_urdf),
+                                     "engine_urdf": str(robot.urdf_path),
+                                     "urdf_changes": [str(f) for f in robot.prepared.fixes],
                                      "mass_kg": runner.kin.mass_kg,
                                      "standing_base_height_m": runner.base_height_m,
                                      "standing_com_height_m": runner.standing_com_m})

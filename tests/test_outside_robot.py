@@ -165,3 +165,23 @@ def test_check_robot_catches_a_robot_rocking_on_mesh_soles(tmp_path, capsys):
     assert main(["check-robot", str(yaml_path), "--simulators", "pybullet"]) == 1
     err = capsys.readouterr().err
     assert "problem: pybullet: FAIL standing_drift" in err
+
+
+def test_recordings_show_the_robot_with_its_visuals(tmp_path):
+    """The MCAP's URDF is the robot's own (visuals kept), with relative mesh paths made
+    file:// URIs a viewer finds from anywhere; the engines' copy has no visuals."""
+
+    def relative_meshes(urdf: ET.Element, pkg: Path) -> None:
+        for mesh in urdf.iter("mesh"):
+            mesh.set("filename", mesh.get("filename").replace(f"package://{PACKAGE}", ".."))
+        link = next(x for x in urdf.findall("link") if x.get("name") == "torso")
+        visual = link.find("visual/geometry")
+        visual.remove(visual[0])
+        ET.SubElement(visual, "mesh", filename="../meshes/torso_0.stl")
+
+    robot = Robot.from_yaml(build_outside_robot(tmp_path, mutate_urdf=relative_meshes))
+    shown = ET.parse(robot.display_urdf_path).getroot()
+    engines = ET.parse(robot.urdf_path).getroot()
+    assert shown.findall("link/visual") and not engines.findall("link/visual")
+    uris = [m.get("filename") for m in shown.iter("mesh")]
+    assert uris and all(u.startswith("file:///") and Path(u[7:]).is_file() for u in uris)

@@ -469,6 +469,30 @@ def _digest(paths: list[Path], extra: str) -> str:
     return h.hexdigest()[:16]
 
 
+def display_urdf(source: Path, *, name: str) -> Path:
+    """The URDF to show the robot with (MCAP recordings, Foxglove): the robot's own, with
+    its visuals, and its relative or bare mesh paths made ``file://`` URIs so that a
+    viewer finds them from anywhere; ``package://`` URIs are kept (Foxglove resolves
+    them from its ROS package path). The source itself when nothing needs rewriting."""
+    tree = ET.parse(source)
+    base = Path(source).parent
+    changed = False
+    for mesh in tree.getroot().iter("mesh"):
+        uri = mesh.get("filename", "")
+        if uri and "://" not in uri:
+            mesh.set("filename", "file://" + str((base / uri).resolve()))
+            changed = True
+    if not changed:
+        return Path(source)
+    text = ET.tostring(tree.getroot(), encoding="unicode")
+    key = hashlib.sha256(f"{source}:{text}".encode()).hexdigest()[:16]
+    target = cache_root() / f"{name}-display-{key}" / f"{name}.urdf"
+    if not target.is_file():
+        target.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(target, text.encode())
+    return target
+
+
 def prepare_urdf(source: Path, *, name: str, package_paths=(), collision_from_visual=(),
                  collision_box=(), robot_yaml: str = "robot.yaml") -> PreparedUrdf:
     """The URDF every engine loads for this robot (see the module docstring)."""

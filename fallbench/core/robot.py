@@ -29,7 +29,7 @@ from typing import Any, Literal
 
 from pydantic import Field, PositiveFloat, ValidationError, model_validator
 
-from fallbench.core.description import PreparedUrdf, prepare_urdf
+from fallbench.core.description import PreparedUrdf, display_urdf, prepare_urdf
 from fallbench.core.packages import find_package, package_roots
 from fallbench.core.params import StrictModel
 from fallbench.core.urdf import UrdfModel, parse_urdf
@@ -175,6 +175,12 @@ class Robot:
         #: the URDF every engine, pinocchio and placo load
         self.urdf_path = self.prepared.path
         self._check(yaml_name)
+
+    @cached_property
+    def display_urdf_path(self) -> Path:
+        """The URDF to show the robot with (its visuals; :func:`display_urdf`): what MCAP
+        recordings attach. ``urdf_path`` is the one the engines load (no visuals)."""
+        return display_urdf(self.source_urdf, name=self.meta.name)
 
     @property
     def package_paths(self) -> list[Path]:

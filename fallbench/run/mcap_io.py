@@ -25,7 +25,10 @@ survive the downsampling. Frames whose link poses are not finite (a diverged epi
 left out of ``/tf``; other non-finite numbers are written as JSON ``null``.
 
 The URDF is also attached as ``robot.urdf`` (``application/xml``), and ``rec.meta`` is stored
-as the metadata record ``episode`` (strings kept, other values JSON-encoded).
+as the metadata record ``episode`` (strings kept, other values JSON-encoded). Runs pass
+the robot's display URDF (:attr:`fallbench.core.robot.Robot.display_urdf_path`: its own
+visuals, mesh paths made ``file://``, ``package://`` kept for Foxglove's package path),
+not the visual-less copy the engines load.
 """
 
 from __future__ import annotations

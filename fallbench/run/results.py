@@ -84,7 +84,7 @@ class ResultsDir:
         self.robot = runner.robot
         self.manager = runner.pm
         self.columns = runner.columns()
-        self.urdf_path = self.robot.urdf_path
+        self.urdf_path = self.robot.display_urdf_path  # what recordings attach
         self.episodes_dir = self.root / "episodes"
         self.plots_dir = self.root / "plots"
         self._keys: dict[str, str] = {}

@@ -39,7 +39,7 @@ def run_episode_files(args):
     runner = runner_for(scenario)
     result = runner.run(spec)
     try:
-        result.files = episode_files(result, runner.robot.urdf_path, scenario.mcap)
+        result.files = episode_files(result, runner.robot.display_urdf_path, scenario.mcap)
     except Exception as exc:  # noqa: BLE001 - the metrics are computed: keep them
         result.files = {}
         note = f"files not written: {type(exc).__name__}: {exc}"

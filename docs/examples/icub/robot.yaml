@@ -1,19 +1,37 @@
+# Worked example: the iCub (reduced model, 29 dof, 28.35 kg) from the example-robot-data
+# package (not vendored: the URDF and its COLLADA meshes are read where pip installed them).
+#   fallbench check-robot docs/examples/icub/robot.yaml      # from the repository root
+#
+# Read before using it for falls (details in the notes under each key):
+# - the iCub's root_link x axis points BACKWARD: at fallbench's identity base orientation
+#   the robot faces world -x, so a push at 0 deg pushes it from the front; push at
+#   angles_deg: [180] to push it from behind;
+# - its meshes declare <up_axis>Y_UP and fallbench reads them as written: the collision
+#   hulls then lie 90 deg off their limbs (thighs and upper arms horizontal, feet across
+#   the walking direction), see the report with this example; standing and the
+#   conformance checks pass on that geometry, falls are not meaningful on it.
 name: icub
-description: iCub (reduced, 29 dof), from example-robot-data
+description: 0.94 m (as its collision meshes are read), 28.35 kg iCub (reduced, 29 dof), from example-robot-data
 urdf: {package: example-robot-data, path: robots/icub_description/robots/icub_reduced.urdf}
+# The feet collide as their convex hulls otherwise; in PyBullet the robot rocks on them
+# and falls forward within 1.5 s (MuJoCo and DART stand). A box around each foot's visual
+# mesh stands on all three.
 collision_from_visual: {l_foot: box, r_foot: box}
-total_mass_kg: 28.346871
+# The URDF's links weigh 28.346871 kg; fallbench gives its 17 massless frames 0.01 g each.
+total_mass_kg: 28.347
+# height_m is left out: the standing robot measures 0.937 m to the top of its head hull,
+# the real iCub about 1.04 m (the head hull, read as written, sits 10 cm too low).
 roles:
-  trunk: chest
+  trunk: chest                 # after torso_pitch, torso_roll, torso_yaw
   pelvis: root_link
-  head: head
-  left_foot: l_foot
+  head: head                   # fixed to the chest (the reduced model's neck joints are fixed)
+  left_foot: l_foot            # the link with the foot's collision (l_ankle_2 -> F/T sensor -> l_foot)
   right_foot: r_foot
-  left_hand: l_wrist_1
+  left_hand: l_wrist_1         # the wrist (pitch, yaw) and the hand
   right_hand: r_wrist_1
-  left_knee: l_lower_leg
+  left_knee: l_lower_leg       # the shank
   right_knee: r_lower_leg
-  imu: imu_frame
+  imu: imu_frame               # on the head
 joints:
   left_leg: {hip_pitch: l_hip_pitch, hip_roll: l_hip_roll, hip_yaw: l_hip_yaw, knee: l_knee,
              ankle_pitch: l_ankle_pitch, ankle_roll: l_ankle_roll}
@@ -26,21 +44,29 @@ joints:
   right_arm: {shoulder_pitch: r_shoulder_pitch, shoulder_roll: r_shoulder_roll,
               shoulder_yaw: r_shoulder_yaw, elbow: r_elbow, wrist_prosup: r_wrist_prosup,
               wrist_pitch: r_wrist_pitch, wrist_yaw: r_wrist_yaw}
+  # no head group: neck_pitch, neck_roll and neck_yaw are fixed joints in icub_reduced.urdf
+# Measured with pinocchio (each joint +0.3 rad from q = 0, the robot's forward = world -x,
+# its left = world -y); the iCub's joints turn alike on both sides, so every sign is one
+# number. The URDF limits agree where they are telling: knee [-2.18, 0.40] (flexion
+# negative), shoulder_pitch [-1.66, 0.09] (raised forward negative), shoulder_roll
+# [0, 2.81] (outward positive), elbow [0.10, 1.85] (flexion positive).
 signs:
-  hip_pitch: 1
-  hip_roll: 1
-  hip_yaw: 1
-  knee: -1
-  ankle_pitch: 1
-  ankle_roll: 1
-  shoulder_pitch: -1
-  shoulder_roll: 1
-  shoulder_yaw: -1
-  elbow: 1
-  waist_pitch: 1
-  waist_roll: 1
-  waist_yaw: -1
-standing_posture_rad:
+  hip_pitch: 1         # the knee 6.6 cm forward
+  hip_roll: 1          # the ankle 12.9 cm outward
+  hip_yaw: 1           # the toes (sole x axis) turn outward
+  knee: -1             # +0.3 moves the ankle 6.3 cm forward: extension
+  ankle_pitch: 1       # a point 8 cm ahead of the sole frame 1.6 cm down
+  ankle_roll: 1        # a point 4 cm outward on the sole 1.4 cm up
+  shoulder_pitch: -1   # +0.3 moves the hand 8.3 cm backward
+  shoulder_roll: 1     # the hand 8.3 cm outward
+  shoulder_yaw: -1     # elbow at 90 deg: +0.3 moves the hand 4.5 cm inward
+  elbow: 1             # the hand 4.1 cm forward, forearm up
+  waist_pitch: 1       # torso_pitch: the head 6.9 cm forward
+  waist_roll: 1        # torso_roll: the head 6.0 cm to the left
+  waist_yaw: -1        # torso_yaw: the left shoulder 3.2 cm forward (a turn to the right)
+# straight_arms_rad: none; at q = 0 the hand hangs straight below the shoulder (the elbow's
+# lower limit is 0.096 rad, so the standing posture bends it).
+standing_posture_rad:  # knees bent 0.4 rad, feet flat (hip - knee flexion + ankle = 0)
   l_hip_pitch: 0.2
   l_knee: -0.4
   l_ankle_pitch: -0.2
@@ -51,9 +77,26 @@ standing_posture_rad:
   r_shoulder_roll: 0.2
   l_elbow: 0.4
   r_elbow: 0.4
+# Within the effort limits: kp x 0.1 rad stays under every joint's limit (hips 84 N m, hip
+# yaw 40, knees 30, ankle pitch 24, ankle roll 11, torso 36-80, shoulders 34-84, elbows 20,
+# wrists 0.45-0.65). The URDF also gives every joint <dynamics damping="1">.
 gains:
   left_leg: {kp_Nm_per_rad: 300.0, kd_Nms_per_rad: 3.0}
   right_leg: {kp_Nm_per_rad: 300.0, kd_Nms_per_rad: 3.0}
+  l_hip_yaw: {kp_Nm_per_rad: 200.0, kd_Nms_per_rad: 2.0}
+  r_hip_yaw: {kp_Nm_per_rad: 200.0, kd_Nms_per_rad: 2.0}
+  l_knee: {kp_Nm_per_rad: 250.0, kd_Nms_per_rad: 2.5}
+  r_knee: {kp_Nm_per_rad: 250.0, kd_Nms_per_rad: 2.5}
+  l_ankle_pitch: {kp_Nm_per_rad: 200.0, kd_Nms_per_rad: 2.0}
+  r_ankle_pitch: {kp_Nm_per_rad: 200.0, kd_Nms_per_rad: 2.0}
+  l_ankle_roll: {kp_Nm_per_rad: 100.0, kd_Nms_per_rad: 1.0}
+  r_ankle_roll: {kp_Nm_per_rad: 100.0, kd_Nms_per_rad: 1.0}
   waist: {kp_Nm_per_rad: 300.0, kd_Nms_per_rad: 3.0}
   left_arm: {kp_Nm_per_rad: 30.0, kd_Nms_per_rad: 0.3}
   right_arm: {kp_Nm_per_rad: 30.0, kd_Nms_per_rad: 0.3}
+  l_wrist_prosup: {kp_Nm_per_rad: 2.0, kd_Nms_per_rad: 0.02}
+  l_wrist_pitch: {kp_Nm_per_rad: 2.0, kd_Nms_per_rad: 0.02}
+  l_wrist_yaw: {kp_Nm_per_rad: 2.0, kd_Nms_per_rad: 0.02}
+  r_wrist_prosup: {kp_Nm_per_rad: 2.0, kd_Nms_per_rad: 0.02}
+  r_wrist_pitch: {kp_Nm_per_rad: 2.0, kd_Nms_per_rad: 0.02}
+  r_wrist_yaw: {kp_Nm_per_rad: 2.0, kd_Nms_per_rad: 0.02}
