@@ -91,6 +91,13 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if 1 in sweeps and 2 in sweeps:
         path = _scaling_figure(sweeps, plain, Path(config.rootpath) / "results" / "benchmarks")
         tr.write_line(f"scaling figure: {path}")
+    robots = [b.extra_info for b in session.benchmarks if "robot_vs_fullsize" in b.extra_info]
+    if robots:
+        tr.write_sep("-", "episode speed per robot vs the full-size robot, alternating rounds")
+        for info in robots:
+            tr.write_line(f"{info['engine']:9s} {info['robot']:6s} {info['robot_steps_per_s']:7d} "
+                          f"steps/s  fullsize {info['fullsize_steps_per_s']:7d} steps/s  "
+                          f"ratio {info['robot_vs_fullsize']:.2f}")
     for b in session.benchmarks:
         if b.group == "memory" and "peak_rss_MB" in b.extra_info:
             tr.write_sep("-", "memory")

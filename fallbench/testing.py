@@ -13,7 +13,8 @@ Checks (limits in the :data:`LIMITS` table):
 - ``standing_com``: the engine's standing CoM equals pinocchio's on the same posture;
 - ``support_force``: at rest, the summed foot normal force equals m g;
 - ``standing_drift``: 5 s with the standing PD and no push moves the CoM less than 1 cm;
-- ``finite``: no non-finite values in a recorded episode;
+- ``finite``: no non-finite values in a recorded episode (1 s with a 0.1 s push that
+  changes the robot's velocity by :data:`PUSH_DV_MPS`);
 - ``deterministic``: the same inputs twice give identical recordings;
 - ``drop_impulse``: dropped 5 cm onto its feet, the contact impulse over the landing
   balances the momentum change (impulse - m g T = m dv) to within 5% of m v_impact;
@@ -40,6 +41,9 @@ LIMITS = {
     "drop_impulse_rel": 0.05,  # 5 % of m v_impact
 }
 DROP_HEIGHT_M = 0.05  # m, feet above the floor at release
+#: The recorded push of the ``finite`` and ``deterministic`` checks: 0.1 s at the trunk,
+#: the same change of velocity for every robot (300 N on the 55 kg full-size robot).
+PUSH_DV_MPS = 300.0 * 0.1 / 55.0
 TIMESTEP_S = 0.001  # s
 
 
@@ -79,8 +83,10 @@ def _com_W(kin: Kinematics, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
     return com.copy(), kin.data.vcom[0].copy()
 
 
-def _episode(sim: Simulator, robot: Robot, base_height_m: float, n_steps: int,
-             push_N: float = 300.0) -> dict[str, np.ndarray]:
+def _episode(sim: Simulator, robot: Robot, base_height_m: float,
+             n_steps: int) -> dict[str, np.ndarray]:
+    """1 s: stand, then a 0.1 s push from behind (:data:`PUSH_DV_MPS`), recorded."""
+    push_N = robot.total_mass_kg * PUSH_DV_MPS / (100 * sim.timestep_s)
     _stand(sim, robot, base_height_m)
     sim.start_recording(n_steps)
     trunk = robot.link("trunk")
@@ -99,7 +105,8 @@ def check_simulator(make_sim: Callable[[Robot, float], Simulator], robot: Robot,
     base_h = kin.standing_base_height()
     m = kin.mass_kg
     weight_N = m * GRAVITY_MPS2
-    feet = [robot.link_names.index(robot.link(r)) for r in ("left_foot", "right_foot")]
+    feet = [robot.link_names.index(link) for role in ("left_foot", "right_foot")
+            for link in robot.role_links(role)]  # a foot and its subtree (toes, sole)
     checks: list[Check] = []
 
     sim = make_sim(robot, timestep_s)
@@ -135,7 +142,8 @@ def check_simulator(make_sim: Callable[[Robot, float], Simulator], robot: Robot,
     n_ep = int(round(1.0 / timestep_s))
     first = _episode(sim, robot, base_h, n_ep)
     finite = all(np.all(np.isfinite(v)) for v in first.values())
-    checks.append(Check("finite", finite, float(finite), 1.0, "recorded 1 s with a 300 N push"))
+    checks.append(Check("finite", finite, float(finite), 1.0,
+                        f"recorded 1 s with a {m * PUSH_DV_MPS / 0.1:.0f} N push"))
     second = _episode(make_sim(robot, timestep_s), robot, base_h, n_ep)
     same = first.keys() == second.keys() and all(
         np.array_equal(first[k], second[k], equal_nan=True) for k in first)

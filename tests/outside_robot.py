@@ -33,6 +33,27 @@ def _mesh(shape: ET.Element):
     return trimesh.creation.icosphere(subdivisions=2, radius=float(shape.get("radius")))
 
 
+def _turn_root(urdf: ET.Element) -> None:
+    """Turn everything attached to the root link 180 deg about z, in the root's frame."""
+    from scipy.spatial.transform import Rotation
+
+    children = {j.find("child").get("link") for j in urdf.findall("joint")}
+    root = next(x.get("name") for x in urdf.findall("link") if x.get("name") not in children)
+    turn = Rotation.from_euler("z", np.pi)
+    elements = [el for link in urdf.findall("link") if link.get("name") == root
+                for el in link if el.tag in ("inertial", "visual", "collision")]
+    elements += [j for j in urdf.findall("joint") if j.find("parent").get("link") == root]
+    for el in elements:
+        origin = el.find("origin")
+        if origin is None:
+            origin = ET.SubElement(el, "origin", xyz="0 0 0", rpy="0 0 0")
+        xyz = np.array([float(v) for v in origin.get("xyz", "0 0 0").split()])
+        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
+        rot = turn * Rotation.from_euler("xyz", rpy)
+        origin.set("xyz", " ".join(f"{v:.12g}" for v in turn.apply(xyz)))
+        origin.set("rpy", " ".join(f"{v:.12g}" for v in rot.as_euler("xyz")))
+
+
 def collada(mesh, up_axis: str = "Y_UP") -> str:
     """A minimal COLLADA document holding ``mesh`` (what Blender or SolidWorks export)."""
     pos = " ".join(f"{v:.9g}" for v in np.asarray(mesh.vertices).ravel())
@@ -59,11 +80,15 @@ def collada(mesh, up_axis: str = "Y_UP") -> str:
 
 def build_outside_robot(root: Path, *, mutate_urdf: Callable[[ET.Element, Path], None]
                         | None = None, mutate_yaml: Callable[[dict], None] | None = None,
-                        dae_link: str | None = None) -> Path:
+                        dae_link: str | None = None, up_axis: str = "Y_UP",
+                        facing_backward: bool = False) -> Path:
     """Write the package and robot.yaml under ``root``; return the robot.yaml path.
 
-    ``dae_link``: that link's first collision mesh is written as COLLADA (Y_UP) instead
-    of STL."""
+    ``dae_link``: that link's first collision mesh is written as COLLADA instead of STL,
+    declaring ``up_axis`` and its vertices turned so that, read that way, they are the
+    full-size robot's geometry. ``facing_backward``: the root link's x axis points
+    backward (the root's contents and its child joints turned 180 deg about z), declared
+    by ``base_yaw_deg: 180`` in robot.yaml."""
     pkg = root / "pkgs" / PACKAGE
     (pkg / "urdf").mkdir(parents=True)
     (pkg / "meshes").mkdir()
@@ -77,13 +102,19 @@ def build_outside_robot(root: Path, *, mutate_urdf: Callable[[ET.Element, Path],
             mesh = _mesh(shape)
             name = f"{link.get('name')}_{k}"
             if link.get("name") == dae_link and k == 0:
-                (pkg / "meshes" / f"{name}.dae").write_text(collada(mesh))
+                from fallbench.core.description import UP_AXIS_TO_Z
+
+                turned = mesh.copy()
+                turned.vertices = turned.vertices @ UP_AXIS_TO_Z[up_axis]  # z up -> file's
+                (pkg / "meshes" / f"{name}.dae").write_text(collada(turned, up_axis))
                 filename = f"package://{PACKAGE}/meshes/{name}.dae"
             else:
                 mesh.export(pkg / "meshes" / f"{name}.stl")
                 filename = f"package://{PACKAGE}/meshes/{name}.stl"
             geometry.remove(shape)
             ET.SubElement(geometry, "mesh", filename=filename)
+    if facing_backward:
+        _turn_root(urdf)
     # A sensor frame without <inertial> on the torso: PyBullet and DART would give it 1 kg.
     ET.SubElement(urdf, "link", name="imu_mount")
     joint = ET.SubElement(urdf, "joint", name="imu_mount_joint", type="fixed")
@@ -100,6 +131,8 @@ def build_outside_robot(root: Path, *, mutate_urdf: Callable[[ET.Element, Path],
                 urdf={"package": PACKAGE, "path": f"urdf/{PACKAGE}.urdf"},
                 package_paths=["../pkgs"])
     meta["roles"]["imu"] = "imu_mount"
+    if facing_backward:
+        meta["base_yaw_deg"] = 180.0
     # Mesh soles made flat boxes (docs/robots.md: on PyBullet a robot rocks on convex meshes)
     meta["collision_box"] = ["l_foot", "r_foot"]
     if mutate_yaml is not None:

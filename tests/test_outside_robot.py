@@ -73,6 +73,31 @@ def test_a_scenario_names_the_robot_yaml(tmp_path):
     assert rows["knee"]["landing_as_intended"] == "yes"  # the knee controller carries over
 
 
+def test_a_robot_whose_root_faces_backward_declares_its_yaw(tmp_path):
+    """The same robot with its root link's x axis pointing backward and ``base_yaw_deg:
+    180``: it stands facing world +x on every engine, and a push from behind makes the
+    same fall as the original's."""
+    pytest.importorskip("mujoco")
+    rows = {}
+    for backward in (False, True):
+        folder = tmp_path / ("backward" if backward else "forward")
+        build_outside_robot(folder, facing_backward=backward)
+        scenario = folder / "s.yaml"
+        scenario.write_text(yaml.safe_dump({
+            "name": "yaw", "robot": f"{PACKAGE}/robot.yaml", "simulators": ENGINES,
+            "controllers": ["none"], "timestep_s": 0.001, "settle_s": 0.3,
+            "duration_s": 1.5, "mcap": False,
+            "push": {"duration_s": 0.1, "magnitudes_N": [300], "angles_deg": [0]}}))
+        assert main(["run", str(scenario), "--out", str(folder / "out"), "--workers", "1"]) == 0
+        with (folder / "out" / "summary.csv").open(newline="") as f:
+            rows[backward] = {r["simulator"]: r for r in csv.DictReader(f)}
+    for engine in ENGINES:
+        ahead, behind = rows[False][engine], rows[True][engine]
+        assert behind["first_contact_body"] == ahead["first_contact_body"]
+        for column in ("max_kinetic_energy_J", "impulse_Ns", "final_com_height_m"):
+            assert float(behind[column]) == pytest.approx(float(ahead[column]), rel=0.02)
+
+
 def _drop_mesh(urdf: ET.Element, pkg: Path) -> None:
     (pkg / "meshes" / "torso_0.stl").unlink()
 
@@ -143,18 +168,41 @@ def test_a_dae_without_pycollada_is_one_line(tmp_path, capsys, monkeypatch):
     assert "links.torso.collision" in lines[0] and "pip install 'fallbench[meshes]'" in lines[0]
 
 
-def test_a_dae_is_read_as_written_whatever_its_up_axis(tmp_path):
-    """COLLADA vertices as written (as rviz and MoveIt read them): the torso box, declared
-    Y_UP, keeps its 0.2 x 0.3 x 0.32 m extents along x, y, z, and the choice is reported."""
+@pytest.mark.parametrize("up_axis", ["Z_UP", "Y_UP", "X_UP"])
+def test_a_dae_up_axis_is_honoured(tmp_path, up_axis):
+    """The torso box exported as COLLADA with an up axis (its vertices in that axis
+    convention): read back z up, it is the torso's 0.2 x 0.3 x 0.32 m box again (read as
+    written, a Y_UP file would give 0.2 x 0.32 x 0.3), and the turn is reported."""
     pytest.importorskip("collada")
     import trimesh
 
-    robot = Robot.from_yaml(build_outside_robot(tmp_path, dae_link="torso"))
-    assert any("declares <up_axis>Y_UP" in str(f) for f in robot.prepared.fixes)
+    robot = Robot.from_yaml(build_outside_robot(tmp_path, dae_link="torso", up_axis=up_axis))
+    reported = any(f"declares <up_axis>{up_axis}" in str(f) for f in robot.prepared.fixes)
+    assert reported == (up_axis != "Z_UP")
     link = next(x for x in ET.parse(robot.urdf_path).getroot().findall("link")
                 if x.get("name") == "torso")
     mesh = trimesh.load(link.find("collision/geometry/mesh").get("filename"), force="mesh")
     assert np.allclose(mesh.extents, [0.2, 0.3, 0.32], atol=1e-6)
+
+
+def test_an_invalid_inertia_becomes_the_box_of_its_mesh_collision(tmp_path):
+    """A zero inertia on a link whose collision is a mesh: replaced by the inertia of a
+    solid box of the mesh's size (the thigh: a 0.12 x 0.12 x 0.3 m cylinder, 4 kg)."""
+
+    def zero_thigh_inertia(urdf: ET.Element, pkg: Path) -> None:
+        link = next(x for x in urdf.findall("link") if x.get("name") == "l_thigh")
+        for key in ("ixx", "iyy", "izz"):
+            link.find("inertial/inertia").set(key, "0")
+
+    robot = Robot.from_yaml(build_outside_robot(tmp_path, mutate_urdf=zero_thigh_inertia))
+    assert any(str(f).startswith("link l_thigh: invalid inertia") for f in robot.prepared.fixes)
+    link = next(x for x in ET.parse(robot.urdf_path).getroot().findall("link")
+                if x.get("name") == "l_thigh")
+    inertia = link.find("inertial/inertia")
+    mass = float(link.find("inertial/mass").get("value"))
+    x, z = 0.12, 0.3
+    assert float(inertia.get("ixx")) == pytest.approx(mass / 12 * (x * x + z * z), rel=0.02)
+    assert float(inertia.get("izz")) == pytest.approx(mass / 12 * (2 * x * x), rel=0.02)
 
 
 def test_check_robot_catches_a_robot_rocking_on_mesh_soles(tmp_path, capsys):

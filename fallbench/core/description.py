@@ -14,10 +14,11 @@ What it does:
 - every collision mesh (STL, OBJ, PLY, OFF; COLLADA ``.dae`` with ``pycollada``) is
   replaced by its **convex hull**, written as an STL with the URDF ``scale`` baked in: the
   same convex shape on every engine (MuJoCo and PyBullet would take the hull
-  themselves, DART's Bullet detector would keep the concave mesh). COLLADA vertices are
-  read as written, as rviz, MoveIt and coal read them: a declared ``<up_axis>`` other than
-  ``Z_UP`` is reported, not applied (Assimp's Y-up rotation of a Z-up file is the classic
-  way to get a robot's meshes 90 deg off);
+  themselves, DART's Bullet detector would keep the concave mesh). A COLLADA file's
+  declared ``<up_axis>`` is honoured: ``Y_UP`` and ``X_UP`` vertices are turned z up
+  (:data:`UP_AXIS_TO_Z`; the iCub's Y_UP collision meshes lie 90 deg off their limbs
+  when read as written, as rviz and coal do), ``Z_UP`` ones are used as written (turning
+  a Z_UP file to Y up, as Assimp does, puts Romeo's geometry 0.28 m off);
 - ``collision_from_visual`` links get their visual meshes as collision: their convex
   hulls (``hull``), or one box around them, aligned with the link (``box``); for a hand
   or a foot whose URDF gives it no real collision;
@@ -56,7 +57,7 @@ from fallbench.core.packages import package_roots, resolve_uri
 from fallbench.errors import InputError
 from fallbench.fileio import atomic_write_bytes
 
-PREP_VERSION = 1  # bump when the normalisation changes: the cached copies are rebuilt
+PREP_VERSION = 2  # bump when the normalisation changes: the cached copies are rebuilt
 MIN_MASS_KG = 1e-5  # kg, what a massless sensor frame gets
 MIN_INERTIA_KGM2 = 1e-10  # kg m^2
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".dae")
@@ -236,11 +237,11 @@ class _Preparer:
                 scale = _floats(mesh.get("scale"), 3, 1.0)
             except ValueError as exc:
                 raise self.bad(where, f"scale: {exc}") from None
-            up = _collada_up_axis(path)
+            up = collada_up_axis(path)
             if up not in (None, "Z_UP"):
                 self.fixes.append(Fix(f"link {name}", f"{path.name} declares <up_axis>{up}",
-                                      "its vertices are read as written, as rviz and MoveIt "
-                                      "read COLLADA (the URDF frame is the mesh frame)"))
+                                      "its vertices are turned z up, as COLLADA says (rviz "
+                                      "and coal read them as written)"))
             self.meshes.append((f"{name}_{k}", path, scale, mesh))
             self.inputs.append(path)
             changed = True
@@ -253,31 +254,7 @@ class _Preparer:
     def _box_around(self, name: str, link: ET.Element, kind: str) -> None:
         """Replace ``link``'s collisions by one box, aligned with the link, around its
         ``kind`` ("visual" meshes, or "collision" meshes and shapes)."""
-        import trimesh
-
-        points = []
-        for k, element in enumerate(link.findall(kind)):
-            geometry = element.find("geometry")
-            shape = geometry[0] if geometry is not None and len(geometry) else None
-            if shape is None or (kind == "visual" and shape.tag != "mesh"):
-                continue
-            if shape.tag not in GEOMETRIES:
-                raise self.bad(f"links.{name}.{kind}[{k}]", f"unsupported geometry <{shape.tag}>"
-                               f" (one of {', '.join(GEOMETRIES)})")
-            if shape.tag == "mesh":
-                uri = shape.get("filename", "")
-                path = resolve_uri(uri, self.base, self.roots)
-                if path is None or not path.is_file():
-                    raise self.bad(f"links.{name}.{kind}[{k}]", f"mesh file not found: {uri}")
-                self.inputs.append(path)
-                vertices = np.asarray(trimesh.load(str(path), force="mesh", process=False)
-                                      .vertices, float) * _floats(shape.get("scale"), 3, 1.0)
-            else:
-                vertices = _shape_corners(shape)
-            origin = element.find("origin")
-            xyz = _floats(origin.get("xyz") if origin is not None else None, 3)
-            rpy = _floats(origin.get("rpy") if origin is not None else None, 3)
-            points.append(vertices @ _rpy_matrix(rpy).T + xyz)
+        points = self._geometry_points(name, link, kind)
         key = "collision_from_visual" if kind == "visual" else "collision_box"
         if not points:
             raise InputError.at(self.robot_yaml, f"{key}.{name}",
@@ -327,7 +304,7 @@ class _Preparer:
         valid = eig[0] > 1e-9 * scale and eig[0] > 0 and eig[0] + eig[1] >= eig[2] * (1 - 1e-6)
         if valid:
             return False
-        diag = _box_inertia(mass, self._size(link))
+        diag = _box_inertia(mass, self._size(name, link))
         inertia_el = inertial.find("inertia")
         if inertia_el is None:
             inertia_el = ET.SubElement(inertial, "inertia")
@@ -343,21 +320,46 @@ class _Preparer:
                               "collision size"))
         return True
 
-    def _size(self, link: ET.Element) -> np.ndarray:
-        """The extent of a link's primitive collisions (a 4 cm cube if it has none)."""
-        sizes = []
-        for el in link.findall("collision/geometry/*"):
-            try:
-                if el.tag == "box":
-                    sizes.append(_floats(el.get("size"), 3))
-                elif el.tag == "sphere":
-                    sizes.append(np.full(3, 2 * float(el.get("radius"))))
-                elif el.tag == "cylinder":
-                    r, h = float(el.get("radius")), float(el.get("length"))
-                    sizes.append(np.array([2 * r, 2 * r, h]))
-            except (TypeError, ValueError):
+    def _size(self, name: str, link: ET.Element) -> np.ndarray:
+        """The extent, in the link frame, of a link's collision geometry, meshes included
+        (a 4 cm cube if it has none)."""
+        points = self._geometry_points(name, link, "collision")
+        if not points:
+            return np.full(3, 0.04)
+        pts = np.concatenate(points)
+        return pts.max(axis=0) - pts.min(axis=0)
+
+    def _geometry_points(self, name: str, link: ET.Element, kind: str) -> list[np.ndarray]:
+        """Points, in the link frame, whose bounding box is that of the link's ``kind``
+        geometry ("visual": its meshes; "collision": its meshes and shapes)."""
+        points = []
+        for k, element in enumerate(link.findall(kind)):
+            geometry = element.find("geometry")
+            shape = geometry[0] if geometry is not None and len(geometry) else None
+            if shape is None or (kind == "visual" and shape.tag != "mesh"):
                 continue
-        return np.max(sizes, axis=0) if sizes else np.full(3, 0.04)
+            where = f"links.{name}.{kind}[{k}]"
+            if shape.tag not in GEOMETRIES:
+                raise self.bad(where, f"unsupported geometry <{shape.tag}> (one of "
+                               f"{', '.join(GEOMETRIES)})")
+            try:
+                if shape.tag == "mesh":
+                    uri = shape.get("filename", "")
+                    path = resolve_uri(uri, self.base, self.roots)
+                    if path is None or not path.is_file():
+                        raise self.bad(where, f"mesh file not found: {uri}")
+                    self.inputs.append(path)
+                    vertices = mesh_vertices(path, _floats(shape.get("scale"), 3, 1.0),
+                                             self.source, where)
+                else:
+                    vertices = _shape_corners(shape)
+                origin = element.find("origin")
+                xyz = _floats(origin.get("xyz") if origin is not None else None, 3)
+                rpy = _floats(origin.get("rpy") if origin is not None else None, 3)
+            except (TypeError, ValueError) as exc:
+                raise self.bad(where, f"bad geometry or origin: {exc}") from None
+            points.append(vertices @ _rpy_matrix(rpy).T + xyz)
+        return points
 
     def _joint(self, joint: ET.Element) -> bool:
         name, kind = joint.get("name"), joint.get("type")
@@ -418,7 +420,7 @@ def _close(name: str, known) -> str:
     return f"; did you mean '{close[0]}'?" if close else ""
 
 
-def _collada_up_axis(path: Path) -> str | None:
+def collada_up_axis(path: Path) -> str | None:
     """The ``<up_axis>`` a COLLADA file declares (None: not COLLADA, or none declared)."""
     if path.suffix.lower() != ".dae":
         return None
@@ -434,11 +436,20 @@ def _box_inertia(mass: float, size: np.ndarray) -> np.ndarray:
     return mass / 12.0 * np.array([y * y + z * z, x * x + z * z, x * x + y * y])
 
 
-def convex_hull(path: Path, scale: np.ndarray, urdf: Path, tag: str) -> bytes:
-    """The binary STL of the convex hull of a mesh file (``scale`` applied)."""
+#: COLLADA's up axes, to URDF's z up (COLLADA 1.4: Y_UP has x right, y up; X_UP has
+#: -y right, x up): the rotation applied to the vertices of a file that declares one
+UP_AXIS_TO_Z = {
+    "Z_UP": np.eye(3),
+    "Y_UP": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),
+    "X_UP": np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]]),
+}
+
+
+def mesh_vertices(path: Path, scale: np.ndarray, urdf: Path, where: str) -> np.ndarray:
+    """A mesh file's vertices (n, 3) in the URDF link frame: a COLLADA file's declared
+    up axis honoured (:data:`UP_AXIS_TO_Z`), then the URDF ``scale``."""
     import trimesh
 
-    where = f"links.{tag.rsplit('_', 1)[0]}.collision"
     if path.suffix.lower() == ".dae":
         try:
             import collada  # noqa: F401 - trimesh's COLLADA reader
@@ -450,9 +461,24 @@ def convex_hull(path: Path, scale: np.ndarray, urdf: Path, tag: str) -> bytes:
         mesh = trimesh.load(str(path), force="mesh", process=False)
     except Exception as exc:  # noqa: BLE001 - any reader failure is a bad mesh file
         raise InputError.at(str(urdf), where, f"cannot read mesh {path.name}: {exc}") from None
-    vertices = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), float) * scale
+    vertices = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), float)
+    up = collada_up_axis(path)
+    if up is not None:
+        if up not in UP_AXIS_TO_Z:
+            raise InputError.at(str(urdf), where, f"{path.name}: unknown <up_axis>{up}")
+        vertices = vertices @ UP_AXIS_TO_Z[up].T
+    vertices = vertices * scale
     if len(vertices) < 4 or not np.all(np.isfinite(vertices)):
         raise InputError.at(str(urdf), where, f"mesh {path.name} has no usable vertices")
+    return vertices
+
+
+def convex_hull(path: Path, scale: np.ndarray, urdf: Path, tag: str) -> bytes:
+    """The binary STL of the convex hull of a mesh file (up axis and ``scale`` applied)."""
+    import trimesh
+
+    where = f"links.{tag.rsplit('_', 1)[0]}.collision"
+    vertices = mesh_vertices(path, scale, urdf, where)
     try:
         hull = trimesh.Trimesh(vertices=vertices).convex_hull
     except Exception as exc:  # noqa: BLE001 - qhull on a flat or degenerate mesh

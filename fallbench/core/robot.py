@@ -23,6 +23,7 @@ runs), and the URDF is prepared once for every engine
 from __future__ import annotations
 
 import difflib
+import math
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Literal
@@ -112,6 +113,10 @@ class RobotMeta(StrictModel):
         "collision geometry, aligned with the link: mesh soles made flat (on PyBullet a robot "
         "standing on convex meshes rocks)")
     total_mass_kg: PositiveFloat = Field(description="checked against the URDF to 0.1 %")
+    base_yaw_deg: float = Field(
+        0.0, ge=-180.0, le=180.0, description="the yaw (about z, deg) the URDF's root link is "
+        "placed with so that the robot faces world +x: 0 for a root whose x axis points "
+        "forward, 180 for one whose x points backward (the iCub's)")
     height_m: PositiveFloat | None = Field(
         None, description="the standing robot's height, checked by `fallbench check-robot`")
     roles: dict[str, str] = Field(description="role -> URDF link name")
@@ -329,11 +334,24 @@ class Robot:
     def sign(self, group: str, function: str) -> int | None:
         """The sign of the joint angle that makes ``function``'s motion (see
         :data:`FUNCTIONS`), for the side of ``group``; None if robot.yaml does not say."""
-        value = self.meta.signs.get(function)
+        value = self.meta.signs.get(self.sign_key(group, function))
         if isinstance(value, dict):
             side = next((s for s in SIDES if group.startswith(s)), None)
             return value.get(side) if side else None
         return value
+
+    @property
+    def base_quat_xyzw(self) -> tuple[float, float, float, float]:
+        """The standing root link's orientation in the world (``base_yaw_deg`` about z)."""
+        half = math.radians(self.meta.base_yaw_deg) / 2
+        return (0.0, 0.0, math.sin(half), math.cos(half))
+
+    @staticmethod
+    def sign_key(group: str, function: str) -> str:
+        """The ``signs`` entry of a group's function: the waist's ``pitch`` is
+        ``waist_pitch`` (:data:`FUNCTIONS`), a leg's ``knee`` is ``knee``."""
+        return f"waist_{function}" if group == "waist" and function in (
+            "pitch", "roll", "yaw") else function
 
     def missing(self, needs: tuple[tuple[str, str], ...]) -> list[str]:
         """Of ``(group, function)`` pairs, those robot.yaml gives no joint or no sign."""
@@ -342,7 +360,7 @@ class Robot:
             if self.joint(group, function) is None:
                 out.append(f"joints.{group}.{function}")
             elif self.sign(group, function) is None:
-                out.append(f"signs.{function}")
+                out.append(f"signs.{self.sign_key(group, function)}")
         return out
 
     def straight_arm(self, joint: str) -> float:

@@ -111,7 +111,9 @@ class Simulator(ABC):
     # Lifecycle ---------------------------------------------------------------------
     @abstractmethod
     def reset(self, base_height_m: float) -> None:
-        """Put the robot in its standing posture, base at ``base_height_m``, at rest, t = 0."""
+        """Put the robot in its standing posture, at rest, t = 0: the root link's origin at
+        ``(0, 0, base_height_m)``, turned ``robot.base_quat_xyzw`` (identity for most
+        robots: the robot faces world +x)."""
 
     def step(self) -> None:
         """Advance one time step (recording it if a recording is open)."""

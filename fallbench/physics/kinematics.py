@@ -120,8 +120,11 @@ class Kinematics:
         return float(np.mean(lengths))
 
     def standing_q(self) -> np.ndarray:
+        """The standing robot: its posture, the lowest collision point at z = 0, the root
+        turned by the robot's ``base_yaw_deg`` (it faces world +x)."""
         q = self.neutral_q(self.robot.standing_posture())
         q[2] = self.standing_base_height()
+        q[3:7] = self.robot.base_quat_xyzw
         return q
 
     @cached_property

@@ -263,6 +263,7 @@ class DartSimulator(Simulator):
         world.setTime(0.0)
         q = np.zeros(self._ndof)
         q[_POS] = (0.0, 0.0, base_height_m)
+        q[_ROT] = (0.0, 0.0, math.radians(self.robot.meta.base_yaw_deg))  # about z
         q[self._dofs] = self._q_stand
         skel.setPositions(q)
         skel.setVelocities(np.zeros(self._ndof))

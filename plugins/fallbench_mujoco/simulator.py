@@ -141,7 +141,8 @@ class MujocoSimulator(Simulator):
         mujoco.mj_resetData(m, d)
         posture = self.robot.standing_posture()
         d.qpos[:3] = [0.0, 0.0, base_height_m]
-        d.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+        x, y, z, w = self.robot.base_quat_xyzw
+        d.qpos[3:7] = [w, x, y, z]
         d.qpos[self._qadr] = [posture[j] for j in self.joint_names]
         d.xfrc_applied[:] = 0.0
         self._apply(JointCommand(d.qpos[self._qadr].copy(), np.zeros(m.nu), np.zeros(m.nu)))

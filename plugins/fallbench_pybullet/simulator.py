@@ -94,6 +94,7 @@ from operator import itemgetter
 from typing import Annotated, Any, Literal
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from fallbench_pybullet._quiet import quiet_stdout
 
@@ -329,10 +330,14 @@ class PybulletSimulator(Simulator):
         # Drop the contact manifolds of the last episode (see the module docstring).
         c.resetBasePositionAndOrientation(b, [0.0, 0.0, FLUSH_HEIGHT_M], [0.0, 0.0, 0.0, 1.0])
         c.performCollisionDetection()
-        # Link origin at (0, 0, h), identity orientation; pybullet places the CoM frame.
-        c.resetBasePositionAndOrientation(b, [self._base_l[0], self._base_l[1],
-                                              base_height_m + self._base_l[2]],
-                                          self._base_Rl.tolist())
+        # Link origin at (0, 0, h), turned by the robot's base yaw; pybullet places the
+        # base's CoM frame.
+        pos, quat = np.array([0.0, 0.0, base_height_m]) + self._base_l, self._base_Rl
+        if self.robot.meta.base_yaw_deg:  # (pybullet's multiplyTransforms is float32)
+            turn = Rotation.from_quat(self.robot.base_quat_xyzw)
+            pos = np.array([0.0, 0.0, base_height_m]) + turn.apply(self._base_l)
+            quat = (turn * Rotation.from_quat(self._base_Rl)).as_quat()
+        c.resetBasePositionAndOrientation(b, pos.tolist(), list(quat))
         c.resetBaseVelocity(b, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
         posture = self.robot.standing_posture()
         q0 = np.array([posture[j] for j in self.joint_names])

@@ -2,25 +2,29 @@
 # package (not vendored: the URDF and its COLLADA meshes are read where pip installed them).
 #   fallbench check-robot docs/examples/icub/robot.yaml      # from the repository root
 #
-# Read before using it for falls (details in the notes under each key):
+# Read before using it for falls:
 # - the iCub's root_link x axis points BACKWARD: at fallbench's identity base orientation
 #   the robot faces world -x, so a push at 0 deg pushes it from the front; push at
 #   angles_deg: [180] to push it from behind;
 # - its meshes declare <up_axis>Y_UP and fallbench reads them as written: the collision
 #   hulls then lie 90 deg off their limbs (thighs and upper arms horizontal, feet across
-#   the walking direction), see the report with this example; standing and the
-#   conformance checks pass on that geometry, falls are not meaningful on it.
+#   the walking direction; with the Y_UP rotation applied each lies along its limb).
+#   Standing and the conformance checks pass on that geometry, but a fall's contacts are
+#   not the real robot's (a thigh hull, sticking 25 cm out, touches first);
+# - 14 links have zero inertias in the URDF (the right leg's, the pelvis', the head's);
+#   fallbench gives them the inertia of a 4 cm cube of their mass, so the right leg's
+#   inertias are not the left leg's.
 name: icub
-description: 0.94 m (as its collision meshes are read), 28.35 kg iCub (reduced, 29 dof), from example-robot-data
+description: 28.35 kg iCub (reduced, 29 dof), from example-robot-data
 urdf: {package: example-robot-data, path: robots/icub_description/robots/icub_reduced.urdf}
-# The feet collide as their convex hulls otherwise; in PyBullet the robot rocks on them
-# and falls forward within 1.5 s (MuJoCo and DART stand). A box around each foot's visual
-# mesh stands on all three.
-collision_from_visual: {l_foot: box, r_foot: box}
+# The feet's collision meshes have flat bottoms, but as convex hulls PyBullet rocks on them
+# and the robot tips forward, down by t = 2 s (MuJoCo and DART stand): a box around each
+# foot's own collision mesh (6.1 x 15.6 x 6.7 cm) stands on all three.
+collision_box: [l_foot, r_foot]
 # The URDF's links weigh 28.346871 kg; fallbench gives its 17 massless frames 0.01 g each.
 total_mass_kg: 28.347
-# height_m is left out: the standing robot measures 0.937 m to the top of its head hull,
-# the real iCub about 1.04 m (the head hull, read as written, sits 10 cm too low).
+# height_m is left out: the standing robot measures 0.937 m to the top of its head hull as
+# read; with the Y_UP rotation applied the head hull reaches 10 cm higher (1.04 m).
 roles:
   trunk: chest                 # after torso_pitch, torso_roll, torso_yaw
   pelvis: root_link
@@ -66,7 +70,9 @@ signs:
   waist_yaw: -1        # torso_yaw: the left shoulder 3.2 cm forward (a turn to the right)
 # straight_arms_rad: none; at q = 0 the hand hangs straight below the shoulder (the elbow's
 # lower limit is 0.096 rad, so the standing posture bends it).
-standing_posture_rad:  # knees bent 0.4 rad, feet flat (hip - knee flexion + ankle = 0)
+# Knees bent 0.4 rad, feet flat: hip flexion 0.2 - knee flexion 0.4 + ankle dorsiflexion
+# 0.2 = 0 (both sole frames measured level); the CoM 1.5 cm ahead of the ankle axes.
+standing_posture_rad:
   l_hip_pitch: 0.2
   l_knee: -0.4
   l_ankle_pitch: -0.2
