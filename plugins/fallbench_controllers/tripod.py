@@ -93,6 +93,9 @@ class TripodParams(LearnableParams):
                                      "foot distance (m)")
     min_feet_gap_m: float | None = Field(None, ge=0, description="min lateral gap between "
                                          "the feet (m)")
+    leg_lock: Literal["touchdown", "hands"] = Field(
+        "touchdown", description="when the legs lock: at the swing-foot touchdown (the "
+        "paper's), or when a hand touches, the swing and trunk bend going on until then")
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
     touchdown_N: float | None = Field(None, gt=0, description="swing-foot force that counts "
                                       "as its touchdown (N)")
@@ -175,6 +178,8 @@ class Tripod(Controller):
         self.stance_foot = robot.link(f"{self.stance_side}_foot")
         self.swing_foot = robot.link(f"{self.swing_side}_foot")  # the paper's: right
         self.swing_link = robot.link_names.index(self.swing_foot)
+        self.hand_links = np.array([robot.link_names.index(link) for side in ("left", "right")
+                                    for link in robot.role_links(f"{side}_hand")])
         # Joints that are one motor on the real robot (robot.yaml `equal_joints`) and that
         # the IK solves: it keeps them equal, and the leg lock holds them equal.
         self.equal_legs = [[j for j in group if j in self.legs]
@@ -286,10 +291,16 @@ class Tripod(Controller):
         changed = False
         st = None
         if not self.legs_locked:
-            force = sim.contact_normal_forces()[self.swing_link]
+            forces = sim.contact_normal_forces()
+            force = forces[self.swing_link]
             s_swing = (t_s - self.t0 - p.weight_shift_s) / p.swing_s
             self.lifted = self.lifted or (s_swing > 0 and force < 1.0)
-            if self.lifted and s_swing > 0.5 and force > p.touchdown_N:
+            if (self.lifted and s_swing > 0.5 and force > p.touchdown_N
+                    and "touchdown_s" not in self.info):
+                self.info["touchdown_s"] = float(t_s)
+            if "touchdown_s" in self.info and (
+                    p.leg_lock == "touchdown"
+                    or float(forces[self.hand_links].max()) > p.touchdown_N):
                 st = sim.state()
                 self.q_des[self.leg_idx] = st.joint_pos_rad[self.leg_idx]
                 for group in self.equal_idx:  # one motor: lock it at the mean angle
@@ -297,7 +308,7 @@ class Tripod(Controller):
                 self.kp_now[self.leg_idx] = self.kp[self.leg_idx] * p.lock_gain_scale
                 self.kd_now[self.leg_idx] = self.kd[self.leg_idx] * p.lock_gain_scale
                 self.legs_locked = True
-                self.info["touchdown_s"] = float(t_s)
+                self.info["legs_locked_s"] = float(t_s)
                 changed = True
             elif t_s >= self.next_ik_s:
                 self._solve_ik(t_s)
