@@ -77,3 +77,8 @@ gains:                 # within the effort limits (legs 35-139 N m, arms 25, wri
   left_wrist_yaw_joint: {kp_Nm_per_rad: 10.0, kd_Nms_per_rad: 0.05}
   right_wrist_pitch_joint: {kp_Nm_per_rad: 10.0, kd_Nms_per_rad: 0.05}
   right_wrist_yaw_joint: {kp_Nm_per_rad: 10.0, kd_Nms_per_rad: 0.05}
+# The G1's shoulders (25 N m) and waist (35 N m) are weak for its mass: its legs lock
+# when a hand lands rather than at the swing-foot touchdown, the trunk bend going on
+# until then (with the lock at touchdown no tripod was found on MuJoCo).
+controllers:
+  tripod: {leg_lock: hands}
