@@ -46,8 +46,6 @@ IK_PERIOD_S = 0.005  # s, inverse kinematics update period
 ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock
 
 
-INITIAL_SHOULDER_DEG = {"left_shoulder_pitch_deg": 0.0, "left_shoulder_roll_deg": 20.0,
-                        "right_shoulder_pitch_deg": 0.0, "right_shoulder_roll_deg": 20.0}
 #: The paper's six parameters; the step point is looked up as an offset from the GFPE.
 SIX = LearnableContract(
     params=(
@@ -76,6 +74,17 @@ class TripodParams(LearnableParams):
     left_shoulder_roll_deg: float | None = Field(None, description="paper convention; 20")
     right_shoulder_pitch_deg: float | None = Field(None, description="paper convention; 0")
     right_shoulder_roll_deg: float | None = Field(None, description="paper convention; 20")
+    # The initial values of the six (trial 0 of learning; ``parameters: initial``): the
+    # paper's by default; a robot far from the paper's may start elsewhere (robot.yaml).
+    initial_step_fraction_x: float = Field(
+        0.5, description="initial step x: this fraction of the way from the swing foot's "
+        "standing place to the GFPE (the paper's midpoint: 0.5)")
+    initial_step_fraction_y: float = Field(
+        0.5, description="initial step y: the same fraction, sideways")
+    initial_shoulder_pitch_deg: float = Field(
+        0.0, description="initial shoulder pitch of both arms, paper convention (paper: 0)")
+    initial_shoulder_roll_deg: float = Field(
+        20.0, description="initial shoulder roll of both arms, paper convention (paper: 20)")
     # The motion around the six parameters. Lengths, times and forces left unset scale
     # with the robot (SIZED: the full-size robot's values, scaled by leg length and mass).
     swing_foot: Literal["right", "left"] = Field(
@@ -220,8 +229,14 @@ class Tripod(Controller):
         st = sim.state()
         q, v = self.kin.q_v_of(st)
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
-        mid = 0.5 * (self.swing_foot_stand_W[:2] + est.point_W[:2])
-        initial = {"step_x_m": float(mid[0]), "step_y_m": float(mid[1]), **INITIAL_SHOULDER_DEG}
+        p = self.params
+        fx, fy = p.initial_step_fraction_x, p.initial_step_fraction_y
+        start, end = self.swing_foot_stand_W[:2], est.point_W[:2]
+        initial = {"step_x_m": float((1 - fx) * start[0] + fx * end[0]),  # 0.5: the midpoint
+                   "step_y_m": float((1 - fy) * start[1] + fy * end[1])}
+        for side in ("left", "right"):
+            initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
+            initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
         self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
         step = self._step_target(est.point_W)
         model = self.ik_robot.model

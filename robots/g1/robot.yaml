@@ -81,4 +81,5 @@ gains:                 # within the effort limits (legs 35-139 N m, arms 25, wri
 # when a hand lands rather than at the swing-foot touchdown, the trunk bend going on
 # until then (with the lock at touchdown no tripod was found on MuJoCo).
 controllers:
-  tripod: {leg_lock: hands}
+  tripod: {leg_lock: hands, initial_step_fraction_x: 1.9, initial_step_fraction_y: 0.9,
+           initial_shoulder_pitch_deg: 37.5}

@@ -2,29 +2,26 @@
 # package (not vendored: the URDF and its COLLADA meshes are read where pip installed them).
 #   fallbench check-robot docs/examples/icub/robot.yaml      # from the repository root
 #
-# Read before using it for falls:
-# - the iCub's root_link x axis points BACKWARD: at fallbench's identity base orientation
-#   the robot faces world -x, so a push at 0 deg pushes it from the front; push at
-#   angles_deg: [180] to push it from behind;
-# - its meshes declare <up_axis>Y_UP and fallbench reads them as written: the collision
-#   hulls then lie 90 deg off their limbs (thighs and upper arms horizontal, feet across
-#   the walking direction; with the Y_UP rotation applied each lies along its limb).
-#   Standing and the conformance checks pass on that geometry, but a fall's contacts are
-#   not the real robot's (a thigh hull, sticking 25 cm out, touches first);
-# - 14 links have zero inertias in the URDF (the right leg's, the pelvis', the head's);
-#   fallbench gives them the inertia of a 4 cm cube of their mass, so the right leg's
-#   inertias are not the left leg's.
+# What fallbench does to its URDF (listed by check-robot):
+# - its collision meshes are COLLADA and declare <up_axis>Y_UP: fallbench turns them z up
+#   (read as written, as rviz does, every hull lies 90 deg off its limb: thighs and upper
+#   arms horizontal, feet across the walking direction);
+# - 14 links have zero inertias (the right leg's, the pelvis', the head's): each gets the
+#   inertia of a solid box of its mass and collision mesh's size;
+# - 17 massless frames (soles, DH frames, the IMU) get 0.01 g each.
 name: icub
 description: 28.35 kg iCub (reduced, 29 dof), from example-robot-data
 urdf: {package: example-robot-data, path: robots/icub_description/robots/icub_reduced.urdf}
+# The iCub's root_link x axis points backward: turned 180 deg, the robot faces world +x
+# (a push at 0 deg pushes it from behind, as for every robot).
+base_yaw_deg: 180
 # The feet's collision meshes have flat bottoms, but as convex hulls PyBullet rocks on them
 # and the robot tips forward, down by t = 2 s (MuJoCo and DART stand): a box around each
 # foot's own collision mesh (6.1 x 15.6 x 6.7 cm) stands on all three.
 collision_box: [l_foot, r_foot]
 # The URDF's links weigh 28.346871 kg; fallbench gives its 17 massless frames 0.01 g each.
 total_mass_kg: 28.347
-# height_m is left out: the standing robot measures 0.937 m to the top of its head hull as
-# read; with the Y_UP rotation applied the head hull reaches 10 cm higher (1.04 m).
+height_m: 1.04                 # the standing robot, to the top of its head hull
 roles:
   trunk: chest                 # after torso_pitch, torso_roll, torso_yaw
   pelvis: root_link
