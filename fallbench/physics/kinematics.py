@@ -148,33 +148,13 @@ class Kinematics:
         energy is ``m g z_CoM`` with the engine's own ``gravity_mps2``.
         """
         n, nl = rec.n, len(rec.link_names)
-        model, data = self.model, self.data
         Q, V = self.q_v_rows(rec)
-        com = np.empty((n, 3))
-        com_vel = np.empty((n, 3))
-        ke_full = np.empty(n)
         imu = rec.link_index(self.robot.link("imu"))
-        imu_fid = self.frame_ids[imu]
-        imu_vel = np.empty((n, 3))
-        imu_rot = np.empty((n, 3, 3))
-        world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        center_of_mass, kinetic_energy = pin.centerOfMass, pin.computeKineticEnergy
-        frame_placement, frame_velocity = pin.updateFramePlacement, pin.getFrameVelocity
-        for k in range(n):  # centerOfMass(q, v) runs the forward kinematics the rest reads
-            com[k] = center_of_mass(model, data, Q[k], V[k], False)
-            com_vel[k] = data.vcom[0]
-            ke_full[k] = kinetic_energy(model, data)
-            imu_rot[k] = frame_placement(model, data, imu_fid).rotation
-            imu_vel[k] = frame_velocity(model, data, imu_fid, world_aligned).linear
+        com, com_vel, ke_full, imu_rot, imu_vel = self.series(Q, V, self.frame_ids[imu])
         rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
         link_pos = np.full((n, nl, 3), np.nan)
-        T = np.empty((len(rows), nl, 4, 4))  # one homogeneous matrix per link and row
-        frames, oMf = self.frame_ids, data.oMf
-        for j, k in enumerate(rows):
-            pin.framesForwardKinematics(model, data, Q[k])
-            T[j] = [oMf[fid].homogeneous for fid in frames]
-        link_pos[rows] = T[:, :, :3, 3]
-        rot = T[:, :, :3, :3]
+        pos, rot = self.frame_poses(Q[rows])  # (rows, nl, 3), (rows, nl, 3, 3)
+        link_pos[rows] = pos
         link_quat = np.full((n, nl, 4), np.nan)
         if len(rows):
             link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
@@ -194,6 +174,70 @@ class Kinematics:
             link_quat_xyzw=link_quat,
             link_vel_W=link_vel,
         )
+
+    def series(self, Q: np.ndarray, V: np.ndarray, frame_id: int, *, batched: bool = True):
+        """Per row of ``Q`` (n, nq) and ``V`` (n, nv): the CoM (n, 3), its velocity, the
+        full kinetic energy (n,), and frame ``frame_id``'s orientation (n, 3, 3) and
+        origin velocity (n, 3), world frame. Batched over the rows
+        (:mod:`fallbench.physics.batch`) when the model allows it, else with pinocchio
+        step by step (``batched=False``: always; the reference the batch is tested
+        against)."""
+        from fallbench.physics.batch import com_energy, forward, frame_motion
+
+        bm = self._batch if batched else None
+        if bm is not None and len(Q):
+            state = forward(bm, Q, V)
+            com, com_vel, ke_full = com_energy(bm, state)
+            frame = self.model.frames[frame_id]
+            rot, _, vel = frame_motion(state, int(frame.parentJoint) - 1,
+                                       frame.placement.rotation, frame.placement.translation)
+            return com, com_vel, ke_full, rot, vel
+        model, data, n = self.model, self.data, len(Q)
+        com, com_vel, vel = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        ke_full, rot = np.empty(n), np.empty((n, 3, 3))
+        world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        center_of_mass, kinetic_energy = pin.centerOfMass, pin.computeKineticEnergy
+        frame_placement, frame_velocity = pin.updateFramePlacement, pin.getFrameVelocity
+        for k in range(n):  # centerOfMass(q, v) runs the forward kinematics the rest reads
+            com[k] = center_of_mass(model, data, Q[k], V[k], False)
+            com_vel[k] = data.vcom[0]
+            ke_full[k] = kinetic_energy(model, data)
+            rot[k] = frame_placement(model, data, frame_id).rotation
+            vel[k] = frame_velocity(model, data, frame_id, world_aligned).linear
+        return com, com_vel, ke_full, rot, vel
+
+    def frame_poses(self, Q: np.ndarray, *, batched: bool = True
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """Every URDF link's world position (n, nl, 3) and orientation (n, nl, 3, 3) at
+        the rows of ``Q``."""
+        from fallbench.physics.batch import forward, frame_motion
+
+        n, nl = len(Q), len(self.frame_ids)
+        pos, rot = np.empty((n, nl, 3)), np.empty((n, nl, 3, 3))
+        bm = self._batch if batched else None
+        if bm is not None and n:
+            state = forward(bm, Q, np.zeros((n, self.model.nv)))
+            for i, fid in enumerate(self.frame_ids):
+                frame = self.model.frames[fid]
+                joint = int(frame.parentJoint) - 1
+                if joint < 0:  # a frame on the universe (never a link of the robot)
+                    pos[:, i], rot[:, i] = frame.placement.translation, frame.placement.rotation
+                    continue
+                rot[:, i], pos[:, i], _ = frame_motion(state, joint, frame.placement.rotation,
+                                                       frame.placement.translation)
+            return pos, rot
+        oMf = self.data.oMf
+        for k in range(n):
+            pin.framesForwardKinematics(self.model, self.data, Q[k])
+            for i, fid in enumerate(self.frame_ids):
+                pos[k, i], rot[k, i] = oMf[fid].translation, oMf[fid].rotation
+        return pos, rot
+
+    @cached_property
+    def _batch(self):
+        from fallbench.physics.batch import batch_model
+
+        return batch_model(self.model)
 
     def q_v_rows(self, rec) -> tuple[np.ndarray, np.ndarray]:
         """Pinocchio q (n, nq) and v (n, nv) for every row of a recording, vectorised."""
