@@ -181,14 +181,15 @@ def com_energy(bm: BatchModel, st: BatchState) -> tuple[np.ndarray, np.ndarray, 
     """CoM (n, 3), CoM velocity (n, 3) and full kinetic energy (n,), world frame."""
     c_W = np.einsum("jkab,jb->jka", st.R, bm.lever)  # each body's CoM offset, world axes
     nj, n = c_W.shape[:2]
-    v_c = st.v + _cross(st.w.reshape(-1, 3), c_W.reshape(-1, 3)).reshape(nj, n, 3)
-    m = bm.mass[:, None, None]
-    com = np.sum(m * (st.p + c_W), axis=0) / bm.total_mass
-    com_vel = np.sum(m * v_c, axis=0) / bm.total_mass
+    c_W += st.p  # each body's CoM
+    v_c = st.v + _cross(st.w.reshape(-1, 3), (c_W - st.p).reshape(-1, 3)).reshape(nj, n, 3)
+    m = bm.mass / bm.total_mass
+    com = np.einsum("j,jka->ka", m, c_W)
+    com_vel = np.einsum("j,jka->ka", m, v_c)
     w_B = np.einsum("jkba,jkb->jka", st.R, st.w)  # angular velocity in each body frame
-    rot = 0.5 * np.sum(w_B * np.matmul(w_B, bm.inertia.transpose(0, 2, 1)), axis=(0, 2))
-    trans = 0.5 * np.sum(bm.mass[:, None] * np.sum(v_c * v_c, axis=2), axis=0)
-    return com, com_vel, trans + rot
+    rot = np.einsum("jka,jka->k", w_B, np.matmul(w_B, bm.inertia.transpose(0, 2, 1)))
+    trans = np.einsum("j,jka,jka->k", bm.mass, v_c, v_c)
+    return com, com_vel, 0.5 * (trans + rot)
 
 
 def frame_motion(st: BatchState, joint: int, R_f: np.ndarray, p_f: np.ndarray

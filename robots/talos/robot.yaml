@@ -90,6 +90,7 @@ gains:                 # within the effort limits (legs 100-300 N m, arms 3-45, 
   gripper_left_joint: {kp_Nm_per_rad: 3.0, kd_Nms_per_rad: 0.02}
   gripper_right_joint: {kp_Nm_per_rad: 3.0, kd_Nms_per_rad: 0.02}
 # The Talos's long arms and grippers reach the floor before its knees with the knee
-# fall's arms raised 1.3 rad (10 of 21 pushes knees first on PyBullet); 0.8 rad: 6 of 6.
+# fall's arms raised 1.3 rad (10 of 21 pushes knees first on PyBullet; 0.8 rad: 6 of 6),
+# and at 1.9 rad of knee flexion a thigh can touch first (one MuJoCo push; 2.2: none).
 controllers:
-  knee: {shoulder_flexion_rad: 0.8}
+  knee: {shoulder_flexion_rad: 0.8, knee_rad: 2.2}
