@@ -34,16 +34,24 @@ def test_batched_series_equal_pinocchio(robot):
     runner, result = _fall(robot)
     kin, rec = runner.kin, result.record
     assert kin._batch is not None  # every built-in robot's joints are supported
-    Q, V = kin.q_v_rows(rec)
     fid = kin.frame_ids[rec.link_index(runner.robot.link("imu"))]
-    for batched, reference in zip(kin.series(Q, V, fid), kin.series(Q, V, fid, batched=False),
+    for batched, reference in zip(kin.series(rec, fid), kin.series(rec, fid, batched=False),
                                   strict=True):
         scale = max(1.0, float(np.max(np.abs(reference))))
         assert np.max(np.abs(batched - reference)) <= 1e-12 * scale
-    rows = np.arange(0, len(Q), 50)
-    for batched, reference in zip(kin.frame_poses(Q[rows]),
-                                  kin.frame_poses(Q[rows], batched=False), strict=True):
+    rows = np.arange(0, rec.n, 50)
+    for batched, reference in zip(kin.frame_poses(rec, rows),
+                                  kin.frame_poses(rec, rows, batched=False), strict=True):
         assert np.max(np.abs(batched - reference)) <= 1e-12
+
+
+def test_quaternions_are_scipys():
+    from scipy.spatial.transform import Rotation
+
+    from fallbench.physics.batch import quaternions_xyzw
+
+    R = Rotation.random(2000, random_state=3).as_matrix()
+    assert np.allclose(quaternions_xyzw(R), Rotation.from_matrix(R).as_quat(), atol=1e-14)
 
 
 @pytest.mark.parametrize("controller", ["none", "tripod"])

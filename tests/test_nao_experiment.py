@@ -103,6 +103,9 @@ def test_bad_robot_controller_defaults_name_robot_yaml(tmp_path, capsys):
     from fallbench.errors import InputError
 
     class Pm:  # the real registries, with this robot in place of nao
+        def robot(self, name):
+            return lambda: robot
+
         def registry(self, kind):
             reg = MANAGER.registry(kind)
             if kind != "robot":

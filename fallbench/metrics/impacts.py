@@ -39,13 +39,12 @@ IMPULSE_WINDOW_S = 0.050  # s, impact impulse window after a link's first contac
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average along axis 0 (the first ``window - 1`` rows use what exists)."""
     window = max(1, int(window))
-    c = np.cumsum(np.concatenate([np.zeros((1,) + x.shape[1:]), x], axis=0), axis=0)
-    out = np.empty_like(x, dtype=float)
-    n = len(x)
-    idx = np.arange(1, n + 1)
-    lo = np.maximum(idx - window, 0)
-    counts = np.minimum(idx, window).reshape((-1,) + (1,) * (x.ndim - 1))
-    out[:] = (c[idx] - c[lo]) / counts
+    out = np.cumsum(x, axis=0, dtype=float)
+    if len(x) > window:
+        out[window:] -= out[:-window].copy()
+    head = min(window, len(x))
+    out[:head] /= np.arange(1, head + 1, dtype=float).reshape((-1,) + (1,) * (x.ndim - 1))
+    out[head:] /= window
     return out
 
 

@@ -26,7 +26,8 @@ from fallbench.metrics.impacts import WINDOW_S, moving_average
 from fallbench.physics.kinematics import tilt_deg
 
 
-def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float, up_B=(0.0, 0.0, 1.0)) -> None:
+def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float, up_B=(0.0, 0.0, 1.0),
+               R_W_imu: np.ndarray | None = None) -> None:
     """Fill the IMU series of a derived record (one row per step, every engine alike).
 
     - ``imu_acc_W`` (m/s^2): the IMU link origin's acceleration in W, gravity excluded;
@@ -44,8 +45,10 @@ def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float, up_B=(0.0, 0.0, 1
     n = len(vel)
     acc = np.gradient(vel, dt, axis=0) if n > 1 else np.zeros_like(vel)
     acc = moving_average(acc, int(round(WINDOW_S / dt))) if n else acc
-    R = Rotation.from_quat(rec["link_quat_xyzw"][:, imu]).as_matrix() if n else np.zeros(
-        (0, 3, 3))
+    if R_W_imu is None:  # (Kinematics.derive gives them; else from the recorded quaternions)
+        R_W_imu = Rotation.from_quat(rec["link_quat_xyzw"][:, imu]).as_matrix() if n else (
+            np.zeros((0, 3, 3)))
+    R = R_W_imu
     g_W = np.array([0.0, 0.0, -gravity_mps2])
     rec.arrays["imu_acc_W"] = acc
     rec.arrays["imu_specific_force_B"] = np.einsum("kji,kj->ki", R, acc - g_W)

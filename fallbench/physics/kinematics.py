@@ -15,6 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from fallbench.core.recording import frame_indices
 from fallbench.core.robot import Robot
+from fallbench.physics.batch import quaternions_xyzw
 
 GRAVITY_MPS2 = 9.81  # m/s^2, standard gravity (the default of every engine's settings)
 POSE_PERIOD_S = 0.01  # s, link poses are derived at this period (recordings, pictures)
@@ -138,29 +139,29 @@ class Kinematics:
         return R[2, :].copy()  # R^T e_z
 
     def derive(self, rec, pose_period_s: float = POSE_PERIOD_S, *,
-               link_poses: bool = True, gravity_mps2: float = GRAVITY_MPS2) -> None:
+               link_poses: bool = True, gravity_mps2: float = GRAVITY_MPS2) -> np.ndarray:
         """Fill the derived arrays of an :class:`~fallbench.core.recording.EpisodeRecord`.
 
         CoM, energies and the IMU link's velocity and orientation are computed at every
         step; link poses (for recordings and pictures) at the rows
         ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere, and nowhere with
         ``link_poses=False`` (a quarter of the time; no metric reads them). The potential
-        energy is ``m g z_CoM`` with the engine's own ``gravity_mps2``.
+        energy is ``m g z_CoM`` with the engine's own ``gravity_mps2``. Returns the IMU
+        link's orientation (n, 3, 3), for :func:`~fallbench.metrics.imu.derive_imu`.
         """
         n, nl = rec.n, len(rec.link_names)
-        Q, V = self.q_v_rows(rec)
         imu = rec.link_index(self.robot.link("imu"))
-        com, com_vel, ke_full, imu_rot, imu_vel = self.series(Q, V, self.frame_ids[imu])
+        com, com_vel, ke_full, imu_rot, imu_vel = self.series(rec, self.frame_ids[imu])
         rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
-        link_pos = np.full((n, nl, 3), np.nan)
-        pos, rot = self.frame_poses(Q[rows])  # (rows, nl, 3), (rows, nl, 3, 3)
-        link_pos[rows] = pos
-        link_quat = np.full((n, nl, 4), np.nan)
-        if len(rows):
-            link_quat[rows] = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(
-                len(rows), nl, 4)
+        pos, rot = self.frame_poses(rec, rows)  # (rows, nl, 3), (rows, nl, 3, 3)
+        others = np.ones(n, bool)  # the rows without link poses: NaN
+        others[rows] = False
+        link_pos = np.empty((n, nl, 3))
+        link_pos[rows], link_pos[others] = pos, np.nan
+        link_quat = np.empty((n, nl, 4))
+        link_quat[rows], link_quat[others] = quaternions_xyzw(rot), np.nan
         if n:  # the IMU link's orientation at every step (the lean, the IMU frame)
-            link_quat[:, imu] = Rotation.from_matrix(imu_rot).as_quat()
+            link_quat[:, imu] = quaternions_xyzw(imu_rot)
         link_vel = np.full((n, nl, 3), np.nan)
         link_vel[:, imu] = imu_vel
         mass = self.mass_kg
@@ -174,24 +175,22 @@ class Kinematics:
             link_quat_xyzw=link_quat,
             link_vel_W=link_vel,
         )
+        return imu_rot
 
-    def series(self, Q: np.ndarray, V: np.ndarray, frame_id: int, *, batched: bool = True):
-        """Per row of ``Q`` (n, nq) and ``V`` (n, nv): the CoM (n, 3), its velocity, the
-        full kinetic energy (n,), and frame ``frame_id``'s orientation (n, 3, 3) and
-        origin velocity (n, 3), world frame. Batched over the rows
-        (:mod:`fallbench.physics.batch`) when the model allows it, else with pinocchio
-        step by step (``batched=False``: always; the reference the batch is tested
-        against)."""
-        from fallbench.physics.batch import com_energy, forward, frame_motion
+    def series(self, rec, frame_id: int, *, batched: bool = True):
+        """Per row of a recording: the CoM (n, 3), its velocity, the full kinetic energy
+        (n,), and frame ``frame_id``'s orientation (n, 3, 3) and origin velocity (n, 3),
+        world frame. Batched over the rows (:mod:`fallbench.physics.batch`) when the
+        model allows it, else with pinocchio step by step (``batched=False``: always;
+        the reference the batch is tested against)."""
+        from fallbench.physics import batch
 
         bm = self._batch if batched else None
-        if bm is not None and len(Q):
-            state = forward(bm, Q, V)
-            com, com_vel, ke_full = com_energy(bm, state)
+        if bm is not None and rec.n:
             frame = self.model.frames[frame_id]
-            rot, _, vel = frame_motion(state, int(frame.parentJoint) - 1,
-                                       frame.placement.rotation, frame.placement.translation)
-            return com, com_vel, ke_full, rot, vel
+            return batch.series(bm, rec, self._batch_columns, int(frame.parentJoint) - 1,
+                                frame.placement.rotation, frame.placement.translation)
+        Q, V = self.q_v_rows(rec)
         model, data, n = self.model, self.data, len(Q)
         com, com_vel, vel = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
         ke_full, rot = np.empty(n), np.empty((n, 3, 3))
@@ -206,26 +205,18 @@ class Kinematics:
             vel[k] = frame_velocity(model, data, frame_id, world_aligned).linear
         return com, com_vel, ke_full, rot, vel
 
-    def frame_poses(self, Q: np.ndarray, *, batched: bool = True
+    def frame_poses(self, rec, rows: np.ndarray, *, batched: bool = True
                     ) -> tuple[np.ndarray, np.ndarray]:
         """Every URDF link's world position (n, nl, 3) and orientation (n, nl, 3, 3) at
-        the rows of ``Q``."""
-        from fallbench.physics.batch import forward, frame_motion
+        the recording's ``rows``."""
+        from fallbench.physics import batch
 
-        n, nl = len(Q), len(self.frame_ids)
-        pos, rot = np.empty((n, nl, 3)), np.empty((n, nl, 3, 3))
+        n, nl = len(rows), len(self.frame_ids)
         bm = self._batch if batched else None
         if bm is not None and n:
-            state = forward(bm, Q, np.zeros((n, self.model.nv)))
-            for i, fid in enumerate(self.frame_ids):
-                frame = self.model.frames[fid]
-                joint = int(frame.parentJoint) - 1
-                if joint < 0:  # a frame on the universe (never a link of the robot)
-                    pos[:, i], rot[:, i] = frame.placement.translation, frame.placement.rotation
-                    continue
-                rot[:, i], pos[:, i], _ = frame_motion(state, joint, frame.placement.rotation,
-                                                       frame.placement.translation)
-            return pos, rot
+            return batch.poses(bm, rec, rows, self._batch_columns, *self._link_frames)
+        Q = self.q_v_rows(rec)[0][rows] if n else np.zeros((0, self.model.nq))
+        pos, rot = np.empty((n, nl, 3)), np.empty((n, nl, 3, 3))
         oMf = self.data.oMf
         for k in range(n):
             pin.framesForwardKinematics(self.model, self.data, Q[k])
@@ -234,10 +225,27 @@ class Kinematics:
         return pos, rot
 
     @cached_property
+    def _link_frames(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every link frame's parent joint (batch numbering), rotation and translation."""
+        frames = [self.model.frames[fid] for fid in self.frame_ids]
+        return (np.array([int(f.parentJoint) - 1 for f in frames]),
+                np.array([f.placement.rotation for f in frames]),
+                np.array([f.placement.translation for f in frames]))
+
+    @cached_property
     def _batch(self):
         from fallbench.physics.batch import batch_model
 
-        return batch_model(self.model)
+        bm = batch_model(self.model)
+        if bm is None or not set(bm.iq[1:]) <= set(self._q_idx.tolist()):
+            return None  # a joint the batch does not handle, or one fallbench does not record
+        return bm
+
+    @cached_property
+    def _batch_columns(self) -> np.ndarray:
+        """The recording's joint column of each batch joint (0 for the root)."""
+        column = {int(iq): c for c, iq in enumerate(self._q_idx)}
+        return np.array([0] + [column[int(iq)] for iq in self._batch.iq[1:]])
 
     def q_v_rows(self, rec) -> tuple[np.ndarray, np.ndarray]:
         """Pinocchio q (n, nq) and v (n, nv) for every row of a recording, vectorised."""
@@ -265,7 +273,9 @@ class Kinematics:
         point_W = link_lowest_point(self, i)
         twist = pin.getFrameVelocity(self.model, self.data, fid,
                                      pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        return twist.linear + np.cross(twist.angular, point_W - self.data.oMf[fid].translation)
+        w, r = twist.angular, point_W - self.data.oMf[fid].translation
+        return twist.linear + np.array([w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2],
+                                        w[0] * r[1] - w[1] * r[0]])
 
     def record_q_v(self, rec, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Pinocchio q and v of row ``k`` of a recording."""

@@ -136,8 +136,8 @@ class EpisodeRunner:
         """Derive the record, fill ``row`` with every registered metric and the landing
         verdict; return the per-link impacts."""
         gravity = sim.gravity_mps2
-        self.kin.derive(record, link_poses=link_poses, gravity_mps2=gravity)
-        derive_imu(record, self.robot, gravity, self.kin.imu_up_B)
+        imu_R = self.kin.derive(record, link_poses=link_poses, gravity_mps2=gravity)
+        derive_imu(record, self.robot, gravity, self.kin.imu_up_B, imu_R)
         episode = EpisodeData(record, self.robot, self.kin, gravity, controller.swing_foot)
         values: dict = {}
         for entry, compute in self.pm.providers():

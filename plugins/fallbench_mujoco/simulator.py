@@ -24,7 +24,6 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 from pydantic import Field
-from scipy.spatial.transform import Rotation
 
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
@@ -108,6 +107,15 @@ def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.Mj
         model.actuator_forcerange[i] = model.jnt_actfrcrange[jid]
         model.actuator_forcelimited[i] = model.jnt_actfrclimited[jid]
     return model
+
+
+def _rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rows of ``v`` (n, 3) turned by the unit quaternions (n, 4, w first):
+    v + 2 w (u x v) + 2 u x (u x v)."""
+    q = quat_wxyz / np.linalg.norm(quat_wxyz, axis=1, keepdims=True)
+    w, u = q[:, :1], q[:, 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
 
 
 class MujocoSimulator(Simulator):
@@ -268,21 +276,21 @@ class MujocoSimulator(Simulator):
 
     # Recording: raw engine arrays per step, converted once at the end. -------------
     def _allocate(self, n_steps: int) -> None:
-        self._raw_state = np.full((n_steps, self._nstate), np.nan)
-        self._raw_f = np.full((n_steps, self.model.nsensordata), np.nan)
+        # (only the rows recorded are read: _recorded(n))
+        self._raw_state = np.empty((n_steps, self._nstate))
+        self._raw_f = np.empty((n_steps, self.model.nsensordata))
 
     def _recorded(self, n: int) -> dict[str, np.ndarray]:
         m = self.model
         state = self._raw_state[:n]
         qpos, qvel = state[:, 1:1 + m.nq], state[:, 1 + m.nq:1 + m.nq + m.nv]
         quat_wxyz = qpos[:, 3:7]
-        R_W_base = Rotation.from_quat(quat_wxyz, scalar_first=True).as_matrix()
         return {
             "time_s": state[:, 0].copy(),
             "base_pos_W": qpos[:, :3].copy(),
             "base_quat_xyzw": np.concatenate([quat_wxyz[:, 1:], quat_wxyz[:, :1]], axis=1),
             "base_linvel_W": qvel[:, :3].copy(),  # free joint: world-frame linear velocity
-            "base_angvel_W": np.einsum("kij,kj->ki", R_W_base, qvel[:, 3:6]),  # body-local
+            "base_angvel_W": _rotate(quat_wxyz, qvel[:, 3:6]),  # body-local -> world
             "joint_pos_rad": qpos[:, self._qadr],
             "joint_vel_radps": qvel[:, self._vadr],
             "contact_force_N": self._raw_f[:n, : len(self.link_names)].copy(),
