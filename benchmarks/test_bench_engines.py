@@ -115,3 +115,37 @@ def test_episode_loop_vs_engine_step(benchmark, engine, monkeypatch):
             "ratio": round(engine_s / total_s, 3)}
     benchmark.extra_info.update(info)
 
+
+
+@pytest.mark.skipif("pybullet" not in ENGINES, reason="pybullet not installed")
+def test_pybullet_episode_before_and_after(benchmark):
+    """A whole PyBullet episode (280 N, ``none``, metrics included) with the explicit PD
+    (the default: 4 substeps of 0.25 ms for the full-size robot's wrists) and with
+    ``pd_integration: implicit`` (the light joints' damping implicit: 1 substep),
+    alternating rounds."""
+    import statistics
+
+    def runner(settings):
+        scenario = Scenario.model_validate({
+            "name": "pb", "robot": "fullsize", "simulators": ["pybullet"],
+            "controllers": ["none"], "timestep_s": 0.001, "settle_s": 0.5, "duration_s": 3.0,
+            "mcap": False, "engine": {"pybullet": settings},
+            "push": {"duration_s": 0.1, "magnitudes_N": [280], "angles_deg": [0]}})
+        r = EpisodeRunner(scenario, manager=MANAGER)
+        return r, scenario.episodes()[0]
+
+    pairs = {"explicit": runner({}), "default": runner({"pd_integration": "implicit"})}
+    times: dict[str, list[float]] = {k: [] for k in pairs}
+
+    def pair():
+        for name, (r, spec) in pairs.items():
+            t0 = time.perf_counter()
+            assert r.run(spec).status == "ok"
+            times[name].append(time.perf_counter() - t0)
+
+    benchmark.group = "pybullet-before-after"
+    benchmark.pedantic(pair, rounds=4, warmup_rounds=1)
+    before, after = (statistics.median(times[k][1:]) for k in ("explicit", "default"))
+    benchmark.extra_info.update(pybullet_before_s=round(before, 3),
+                                pybullet_after_s=round(after, 3),
+                                pybullet_after_over_before=round(after / before, 3))

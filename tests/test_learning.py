@@ -377,3 +377,65 @@ def test_table1_ratios_paper_columns_and_tripod_check(tmp_path):
     assert rec["learned_is_tripod"] == "False"  # trunk contact and a low CoM
     md = (tmp_path / "table1_mujoco.md").read_text()
     assert "real tripods: 0 of 1" in md and "learned/none 0.44" in md
+
+
+# Stopping rule and warm start ---------------------------------------------------------
+WARM = """
+name: warm_test
+robot: fullsize
+simulators: [mujoco, dart]
+controllers: [tripod]
+timestep_s: 0.002
+settle_s: 0.2
+duration_s: 1.6
+push: {{body: trunk, duration_s: 0.1, magnitudes_N: [260, 320], angles_deg: [0]}}
+learning:
+  learner: cma
+  trials: {trials}
+  warm_start: first_simulator
+  stop: {{patience_trials: 3, min_improvement: 0.02}}
+"""
+
+
+def warm_learn(tmp_path: Path, name: str, workers: int, trials: int = 10):
+    from fallbench.cli import main
+
+    scenario = tmp_path / f"{name}.yaml"
+    scenario.write_text(WARM.format(trials=trials))
+    out = tmp_path / name
+    assert main(["learn", str(scenario), "--out", str(out), "--workers", str(workers),
+                 "--no-install"]) == 0
+    return out / "learn_cma"
+
+
+def test_warm_start_and_stopping_rule(tmp_path):
+    """DART's pushes start from MuJoCo's best (trial 1, the step moved with DART's own
+    GFPE); a push stops when 3 trials bring less than 2 %; the stores do not depend on
+    the worker count, and a rerun resumes without a trial more."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("dartpy")
+    one = warm_learn(tmp_path, "one", workers=1)
+    for push in ("260N_0deg", "320N_0deg"):
+        mj = trials_of(one / f"mujoco__{push}.jsonl")
+        dart = trials_of(one / f"dart__{push}.jsonl")
+        best = min(mj, key=lambda t: (t["cost"], t["trial"]))
+        key_mj, key_dart = mj[0]["info"]["key"], dart[0]["info"]["key"]
+        warm = dart[1]["params"]
+        assert dart[1]["u"] == [0.0] * 6
+        assert warm["step_x_m"] == pytest.approx(
+            best["params"]["step_x_m"] - key_mj[0] + key_dart[0], abs=1e-12)
+        assert warm["left_shoulder_pitch_deg"] == best["params"]["left_shoulder_pitch_deg"]
+        for trials in (mj, dart):  # the rule, checked on the recorded costs
+            costs = [t["cost"] for t in trials]
+            if len(costs) - 1 < 10:  # stopped early
+                before, now = min(costs[:-3]), min(costs)
+                assert before - now < 0.02 * abs(before)
+    md = (one / "learning.md").read_text()
+    assert "warm: mujoco__260N_0deg" in md and "over its last 3 trials" in md
+    two = warm_learn(tmp_path, "two", workers=2)
+    for engine in ("mujoco", "dart"):
+        name = f"tripod-fullsize-{engine}.json"
+        assert json.loads((one / name).read_text()) == json.loads((two / name).read_text())
+    before = {p.name: p.read_text() for p in one.glob("*.jsonl")}
+    warm_learn(tmp_path, "one", workers=2)  # a rerun: every push is done, nothing runs
+    assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before

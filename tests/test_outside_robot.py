@@ -205,14 +205,19 @@ def test_an_invalid_inertia_becomes_the_box_of_its_mesh_collision(tmp_path):
     assert float(inertia.get("izz")) == pytest.approx(mass / 12 * (2 * x * x), rel=0.02)
 
 
-def test_check_robot_catches_a_robot_rocking_on_mesh_soles(tmp_path, capsys):
-    """The checker can fail: on PyBullet, convex-mesh soles (no ``collision_box``) let the
-    standing robot rock, and the 5 s drift check says so (exit 1, the check named)."""
-    pytest.importorskip("pybullet")
-    yaml_path = build_outside_robot(tmp_path, mutate_yaml=lambda meta: meta.pop("collision_box"))
-    assert main(["check-robot", str(yaml_path), "--simulators", "pybullet"]) == 1
+def test_check_robot_catches_a_robot_that_cannot_stand(tmp_path, capsys):
+    """The checker can fail: with ankle gains of 20 N m/rad the robot sags over its
+    feet, and the 5 s drift check says so (exit 1, the check named)."""
+    pytest.importorskip("mujoco")
+
+    def weak_ankles(meta: dict) -> None:
+        for joint in ("l_ankle_pitch", "r_ankle_pitch"):
+            meta["gains"][joint] = {"kp_Nm_per_rad": 20.0, "kd_Nms_per_rad": 1.0}
+
+    yaml_path = build_outside_robot(tmp_path, mutate_yaml=weak_ankles)
+    assert main(["check-robot", str(yaml_path), "--simulators", "mujoco"]) == 1
     err = capsys.readouterr().err
-    assert "problem: pybullet: FAIL standing_drift" in err
+    assert "problem: mujoco: FAIL standing_drift" in err
 
 
 def test_recordings_show_the_robot_with_its_visuals(tmp_path):

@@ -46,6 +46,10 @@ def test_mass_and_report(robot, sim):
     assert report["timestep_s"] == DT
     assert report["engine_timestep_s"] == pytest.approx(DT / report["substeps"])
     assert report["substeps"] == 4  # "auto": the wrists' explicit PD needs 4 at 1 ms
+    assert report["pd_integration"] == "explicit"
+    implicit = PybulletSimulator(robot, DT, {"pd_integration": "implicit"})
+    assert implicit.report()["substeps"] == 1  # implicit wrist damping: the springs need 1
+    implicit.close()
     assert report["gravity_mps2"] == pytest.approx(GRAVITY_MPS2)
     assert report["num_sub_steps"] == 0
     assert report["solver_iterations"] == sim.settings.solver_iterations
@@ -110,8 +114,25 @@ def test_standing_5s_weight_on_feet_no_drift_no_chatter(robot, kin, sim):
     assert np.mean(support) == pytest.approx(weight_N, rel=0.01)
     drift_m = np.linalg.norm((sim.com_pos_W() - com0)[:2])
     assert drift_m < 0.01
-    assert speed < 0.1  # no PD limit cycle (with one substep the wrists reach 25 rad/s)
+    assert speed < 0.1  # no PD limit cycle (the explicit PD at one substep: below)
     assert sim.diverged() is None
+
+
+@pytest.mark.parametrize("integration, chatters", [("explicit", True), ("implicit", False)])
+def test_the_explicit_pd_at_one_substep_chatters(robot, kin, integration, chatters):
+    """Why 'auto' takes 4 substeps for the explicit PD: at 1 ms the wrists (kd 3, I_eff
+    5e-4 kg m^2: kd h / I = 6 > 2) sit in a limit cycle while standing; with their
+    damping integrated implicitly they do not."""
+    sim = PybulletSimulator(robot, DT, {"pd_integration": integration, "substeps": 1})
+    sim.reset(kin.standing_base_height())
+    sim.apply(NoControl(robot).reset(sim))
+    speed = 0.0
+    for k in range(1000):
+        sim.step()
+        if k >= 500:
+            speed = max(speed, np.abs(sim.state().joint_vel_radps).max())
+    assert (speed > 5.0) == chatters, speed
+    sim.close()
 
 
 def test_fast_recording_matches_state_and_forces(robot, sim):

@@ -36,6 +36,18 @@ class CostSpec(StrictModel):
     diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
 
 
+class StopSpec(StrictModel):
+    """A stopping rule per push: stop learning a push when its best cost has improved by
+    less than ``min_improvement`` (a fraction) over its last ``patience_trials`` trials,
+    after at least ``min_trials`` (the budget ``trials`` still caps it)."""
+
+    patience_trials: int = Field(ge=1, le=100_000, description="trials without enough "
+                                 "improvement before the push stops")
+    min_improvement: float = Field(0.01, ge=0, lt=1, description="the improvement that counts "
+                                   "(a fraction of the best cost)")
+    min_trials: int = Field(0, ge=0, le=100_000, description="trials run in any case")
+
+
 class LearningSpec(StrictModel):
     """The ``learning:`` section of a scenario: what ``fallbench learn`` learns per push."""
 
@@ -53,6 +65,14 @@ class LearningSpec(StrictModel):
     scales: dict[str, float] = Field(
         default_factory=dict, description="normalisation of a learnable parameter, in its unit "
         "(default: the controller's own)")
+    stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
+                                  "every push runs all its trials)")
+    warm_start: Literal["none", "first_simulator"] = Field(
+        "none", description="first_simulator: each push is learned first on the scenario's "
+        "first simulator; on the others it starts from the best values found there (trial 1, "
+        "offsets such as the step point's moved with this engine's own key)")
+    warm_scale: float = Field(
+        0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
 
 
 class ReportSpec(StrictModel):

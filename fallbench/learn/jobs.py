@@ -68,6 +68,8 @@ class JobResult:
     job: Job
     trials: list[dict]  # trial 0 (initial) first
     header: dict = field(default_factory=dict)
+    warm_from: str | None = None  # the job whose best values trial 1 started from
+    stopped: bool = False  # stopped by the stopping rule before the budget
 
     @property
     def best(self) -> dict:
@@ -143,26 +145,43 @@ class JobState:
     The learner lives in the driver; trials run wherever the executor puts them, and
     only the driver appends to the checkpoint. On creation, a checkpoint's trials are
     replayed through a freshly seeded learner, so it continues exactly where it stopped.
+
+    A warm-started job (``warm_from``: the same push on the scenario's first simulator)
+    runs trial 0 at the initial values (its key and its initial cost), waits for the
+    other job to finish, runs trial 1 at that job's best values (offsets moved with this
+    engine's key), and then learns around trial 1 with the scales times ``warm_scale``.
     """
 
     def __init__(self, scenario, spec: LearningSpec, contract: LearnableContract, job: Job,
-                 checkpoint: Path, episode: dict, manager):
+                 checkpoint: Path, episode: dict, manager, warm_from: JobState | None = None):
         self.scenario, self.spec, self.job, self.path = scenario, spec, job, checkpoint
         self.contract, self.names, self.manager = contract, contract.names, manager
+        self.warm_from = warm_from
+        #: the first trial the learner proposes (trial 0, and a warm start's trial 1, not)
+        self.first_learned = 2 if warm_from is not None else 1
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
-                       "learning": spec.model_dump(mode="json", exclude={"trials"}),
+                       "learning": spec.model_dump(mode="json", exclude={"trials", "stop"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
-        self.scales = np.array([spec.scales[k] for k in self.names])
+        scales = np.array([spec.scales[k] for k in self.names])
+        self.scales = scales * (spec.warm_scale if warm_from is not None else 1.0)
         checkpoint.parent.mkdir(parents=True, exist_ok=True)
         self._file = checkpoint.open("a")
         if checkpoint.stat().st_size == 0:
             _append(self._file, {"header": self.header})
         self.learner = None
         self._asked: np.ndarray | None = None
-        if self.trials:
+        if warm_from is not None and len(self.trials) >= 2:
+            expected = self.warm_point()
+            got = self.trials[1]["params"]
+            if any(abs(got.get(k, np.nan) - v) > 1e-12 for k, v in expected.items()):
+                raise InputError.at(str(checkpoint), "trial 1", (
+                    f"its warm start is not the best of {warm_from.job.key} any more (that "
+                    "push was relearned); delete it or run `fallbench learn --restart`"))
+        if len(self.trials) >= self.first_learned:
             self._start_learner()
-            for k, record in enumerate(self.trials[1: spec.trials + 1], start=1):
+            for k, record in enumerate(self.trials[self.first_learned: spec.trials + 1],
+                                       start=self.first_learned):
                 u = self.learner.ask()
                 if not np.allclose(u, record["u"], rtol=0, atol=1e-12):
                     raise InputError.at(str(checkpoint), f"trial {k}", (
@@ -171,7 +190,10 @@ class JobState:
                 self.learner.tell(u, record["cost"])
 
     def _start_learner(self) -> None:
-        params = self.trials[0]["params"]
+        """The learner, centred on trial 0 (or a warm start's trial 1) and primed with its
+        cost."""
+        centre = self.trials[self.first_learned - 1]
+        params = centre["params"]
         missing = [k for k in self.names if k not in params]
         if missing:
             raise LearningFailed(f"{self.job.key}: trial 0 did not report its initial "
@@ -181,11 +203,39 @@ class JobState:
         seed = job_seed(self.scenario.seed, self.job.engine, self.job.push_N,
                         self.job.angle_deg)
         self.learner = cls(np.zeros(len(self.names)), self.spec.learner_params, seed=seed)
-        self.learner.prime(self.trials[0]["cost"])
+        self.learner.prime(centre["cost"])
+
+    def warm_point(self) -> dict[str, float]:
+        """The values trial 1 of a warm-started job runs: the other job's best, each
+        offset parameter (the step point, from the GFPE) moved with this job's key."""
+        source = self.warm_from
+        best = source.result().best
+        key_there, key_here = source.trials[0]["info"]["key"], self.trials[0]["info"]["key"]
+        values = {k: float(best["params"][k]) for k in self.names}
+        for name, component in self.contract.offsets.items():
+            i = list(self.contract.key).index(component)
+            values[name] += float(key_here[i]) - float(key_there[i])
+        return self.contract.clip(values)
+
+    @property
+    def stopped(self) -> bool:
+        """The stopping rule (``learning.stop``) ended this push before its budget."""
+        rule, costs = self.spec.stop, [t["cost"] for t in self.trials]
+        n = len(costs) - 1  # trials after trial 0
+        if rule is None or n < max(rule.min_trials, rule.patience_trials) or n >= self.spec.trials:
+            return False
+        before, now = min(costs[:-rule.patience_trials]), min(costs)
+        return before - now < rule.min_improvement * abs(before)
 
     @property
     def done(self) -> bool:
-        return len(self.trials) > self.spec.trials
+        return len(self.trials) > self.spec.trials or self.stopped
+
+    @property
+    def ready(self) -> bool:
+        """Whether the next trial can start (a warm start waits for its source)."""
+        return not self.done and not (self.warm_from is not None and len(self.trials) == 1
+                                      and not self.warm_from.done)
 
     @property
     def best_cost(self) -> float:
@@ -195,6 +245,10 @@ class JobState:
         """The argument of :func:`fallbench.learn.tasks.run_trial` for the next trial."""
         if not self.trials:  # trial 0: the initial parameters
             return (self.scenario, self.spec, self.job, {})
+        if len(self.trials) < self.first_learned:  # trial 1 of a warm start
+            self._asked = np.zeros(len(self.names))
+            self._asked_params = self.warm_point()
+            return (self.scenario, self.spec, self.job, self._asked_params)
         self._asked = self.learner.ask()
         self._asked_params = self.contract.clip(
             {k: float(v) for k, v in zip(self.names, self.x0 + self._asked * self.scales)})
@@ -211,18 +265,20 @@ class JobState:
                       "params": self._asked_params, **result}
         _append(self._file, record)
         self.trials.append(record)
-        if k == 0:
+        if k == self.first_learned - 1:
             self._start_learner()
-        else:
+        elif k >= self.first_learned:
             self.learner.tell(self._asked, record["cost"])
-            self._asked = None
+        self._asked = None
         return record
 
     def close(self) -> None:
         self._file.close()
 
     def result(self) -> JobResult:
-        return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header)
+        return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header,
+                         self.warm_from.job.key if self.warm_from is not None else None,
+                         self.stopped)
 
 
 def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, executor,
@@ -244,20 +300,33 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     contract = pm.controller(spec.controller).learnable
     trial0 = ControllerSpec(name=spec.controller,
                             params={**spec.controller_params, "parameters": "initial"})
+    first = scenario.simulators[0]
+    by_push = {(job.push_N, job.angle_deg): job for job in jobs if job.engine == first}
     states = {}
-    for job in jobs:
+    # The first simulator's jobs first: a warm start needs its source's state.
+    for job in sorted(jobs, key=lambda j: j.engine != first):
         ep = EpisodeSpec(job.engine, trial0, job.push_N, job.angle_deg,
                          scenario.timesteps_s[0])
+        source = by_push.get((job.push_N, job.angle_deg))
+        warm_from = (states[source.key] if spec.warm_start == "first_simulator"
+                     and job.engine != first and source is not None else None)
         states[job.key] = JobState(scenario, spec, contract, job, folder / f"{job.key}.jsonl",
-                                   episode_config(scenario, ep, pm, robot), pm)
+                                   episode_config(scenario, ep, pm, robot), pm, warm_from)
     try:
         dispatcher = Dispatcher(executor)
+        waiting: list[str] = []  # warm starts whose source is still learning
+
+        def submit(key: str) -> None:
+            if states[key].ready:
+                dispatcher.submit(run_trial, states[key].next_task(), key)
+            elif not states[key].done:
+                waiting.append(key)
+
         for key, state in states.items():
             if report and state.trials:
                 report(state.job, len(state.trials) - 1, state.trials[-1]["cost"],
                        state.best_cost)
-            if not state.done:
-                dispatcher.submit(run_trial, state.next_task(), key)
+            submit(key)
         failure = None
         for key, ok, value in dispatcher.results():
             state = states[key]
@@ -268,8 +337,14 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
             record = state.record(value)
             if report:
                 report(state.job, record["trial"], record["cost"], state.best_cost)
-            if not state.done and failure is None:
-                dispatcher.submit(run_trial, state.next_task(), key)
+            if failure is not None:
+                continue
+            if not state.done:
+                submit(key)
+            else:  # the warm starts it held back can go on
+                for other in [k for k in waiting if states[k].ready]:
+                    waiting.remove(other)
+                    submit(other)
         if failure is not None:
             raise LearningFailed(f"{failure} (every finished trial is kept in {folder}; "
                                  "rerun to resume)")

@@ -86,6 +86,8 @@ def summary_rows(view: LearnView) -> list[dict]:
         rows.append({
             "engine": res.job.engine, "push_N": res.job.push_N,
             "angle_deg": res.job.angle_deg, "trials": len(costs) - 1,
+            "start": f"warm: {res.warm_from}" if res.warm_from else "initial",
+            "stopped": bool(res.stopped),
             "cost_initial_N": first["cost"], "cost_learned_N": best["cost"],
             "ratio": best["cost"] / first["cost"], "best_trial": best["trial"],
             "trials_to_5pct": trials_to_within(costs),
@@ -95,6 +97,21 @@ def summary_rows(view: LearnView) -> list[dict]:
             **{f"learned_{k}": best["params"][k] for k in view.contract.names},
         })
     return rows
+
+
+def _rules(spec) -> str:
+    """The stopping rule and the warm start, in one sentence."""
+    stop = spec.stop
+    rule = (f"A push stops when its best cost improved by less than "
+            f"{100 * stop.min_improvement:g} % over its last {stop.patience_trials} trials"
+            + (f" (after at least {stop.min_trials})" if stop.min_trials else "")
+            + f", at most {spec.trials} trials." if stop else
+            f"Every push runs {spec.trials} trials.")
+    if spec.warm_start == "first_simulator":
+        rule += (" Warm start: each push is learned first on the scenario's first "
+                 "simulator; on the others, trial 1 runs the best values found there and "
+                 f"the search goes on around them with the scales x {spec.warm_scale:g}.")
+    return rule
 
 
 def _figure(n: int):
@@ -135,13 +152,17 @@ class LearningReport(Report):
                else "")
             + f". Learner settings: `{json.dumps(spec.learner_params)}`.",
             "",
-            "| engine | push N | deg | cost initial N | cost learned N | ratio | best trial "
-            "| trials to 5% | 10ms peak initial N | 10ms peak learned N | final CoM m |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
+            _rules(spec),
+            "",
+            "| engine | push N | deg | start | trials | cost initial N | cost learned N | ratio "
+            "| best trial | trials to 5% | 10ms peak initial N | 10ms peak learned N "
+            "| final CoM m |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in rows:
             lines.append(
-                f"| {r['engine']} | {r['push_N']:g} | {r['angle_deg']:g} | "
+                f"| {r['engine']} | {r['push_N']:g} | {r['angle_deg']:g} | {r['start']} | "
+                f"{r['trials']}{' (stopped)' if r['stopped'] else ''} | "
                 f"{r['cost_initial_N']:.0f} | {r['cost_learned_N']:.0f} | {r['ratio']:.2f} | "
                 f"{r['best_trial']} | {r['trials_to_5pct']} | {r['peak_10ms_initial_N']:.0f} | "
                 f"{r['peak_10ms_learned_N']:.0f} | {r['final_com_learned_m']:.3f} |")
@@ -152,7 +173,9 @@ class LearningReport(Report):
             lines.append(
                 f"- {engine}: mean cost ratio learned/initial {ratio:.3f};"
                 f" mean trials to within 5% of the final cost "
-                f"{np.mean([r['trials_to_5pct'] for r in mine]):.1f}")
+                f"{np.mean([r['trials_to_5pct'] for r in mine]):.1f}; trials run "
+                f"{sum(r['trials'] for r in mine)} ({np.mean([r['trials'] for r in mine]):.1f} "
+                "a push)")
         md_path = view.write_text("learning.md", "\n".join(lines) + "\n")
         return [csv_path, md_path, *self._curves(view)]
 

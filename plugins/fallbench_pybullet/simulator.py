@@ -34,19 +34,33 @@ Setup (mirrors :mod:`fallbench_mujoco.simulator`: the same URDF, the same PD law
   linear and angular velocity) at 100 by default; the cap is raised to
   ``settings.max_joint_velocity_radps`` so it neither clips a fall nor hides a blow-up.
 
-Sub-stepping (``settings.substeps``, default ``"auto"``): this is an integrator
-property, not a setup choice. pybullet integrates the PD torque explicitly (semi-implicit
-Euler); MuJoCo's ``implicitfast`` integrates kd and the joint damping implicitly. An
-explicit damper is unstable once ``(kd + damping) h / I_eff > 2``, with ``I_eff =
-1 / (M^-1)_ii`` the joint's effective inertia in the free-floating robot. For
-``fullsize`` at 1 ms the wrists (kd = 3, I_eff = 5.1e-4 kg m^2) are at 6.1 and the ankle
-rolls of a foot in the air at 5.3: with one engine step per 1 ms step, the wrists sit in
-a torque-saturated limit cycle (+-25 rad/s while "standing still"; MuJoCo: 6e-5 rad/s).
-``"auto"`` picks the fewest substeps that bring every joint under
-:data:`AUTO_DAMPING_LIMIT` (4 for ``fullsize`` at 1 ms: 4 engine steps of 0.25 ms, the
-PD re-evaluated and the push re-applied at each). It costs about 3.3x the time;
-``substeps: 1`` is the fast, chattering option. Recorded and reported contact forces
-are the mean over the substeps of a step, i.e. the step's impulse / ``timestep_s``.
+PD integration and sub-stepping (``settings.pd_integration``, ``settings.substeps``):
+pybullet integrates a torque explicitly (semi-implicit Euler); MuJoCo's
+``implicitfast`` integrates kd and the joint damping implicitly. An explicit damper is
+unstable once ``(kd + damping) h / I_eff > 2``, with ``I_eff = 1 / (M^-1)_ii`` the
+joint's effective inertia in the free-floating robot. For ``fullsize`` at 1 ms the wrists
+(kd = 3, I_eff = 5.1e-4 kg m^2) are at 6.1 and the ankles of a foot in the air above 2:
+with one engine step per 1 ms step, the wrists sit in a torque-saturated limit cycle
+(+-25 rad/s while "standing still"; MuJoCo: 6e-5 rad/s). ``"auto"`` picks the fewest
+substeps that bring every joint under :data:`AUTO_DAMPING_LIMIT` and keep the engine
+step under 1 ms x sqrt(leg / 0.67 m) (:data:`AUTO_MAX_STEP_S`): 4 engine steps of
+0.25 ms for ``fullsize``, 2 for NAO and the G1, 1 for the Talos, the PD re-evaluated and
+the push re-applied at each.
+
+``pd_integration: implicit`` integrates the damping backward on exactly the joints over
+the limit whose subtree does not touch the floor (a landed hand or a standing foot
+makes the joint move much more than its subtree, and its explicit damper stable):
+``tau_damp = -(kd + d) qd / (1 + h (kd + d) / I_eff)``, as MuJoCo does (there with the
+whole M); ``auto`` then sizes the substeps on the springs alone (1 for ``fullsize``:
+0.28x the time). It keeps the cross-engine agreement of a fall without control (peak KE
+within 2.4 %, impulse 4.3 %, first contact 16 ms over scenarios/cross_engine.yaml), but
+not the full-size robot's knee fall: at 1 ms (and at 0.5 ms) it lands on the torso or
+its knees 0.3 s late, where 3 or 4 substeps of the explicit PD (0.33, 0.25 ms) agree
+with each other to 13 ms. So the explicit PD with its substeps stays the default.
+Scaling the whole PD torque by that factor (the springs too) was worse: a standing
+robot's legs got too weak (first contact 41 ms early). Recorded and reported contact
+forces are the mean over the substeps of a step, i.e. the step's impulse /
+``timestep_s``.
 
 Conventions and pitfalls handled here:
 
@@ -112,6 +126,12 @@ PLANE_FRICTION = 1.0  # the plane's own coefficient; the pair gets robot x plane
 AUTO_DAMPING_LIMIT = 1.6  # max (kd + damping) h / I_eff, 20 % under the limit 2
 AUTO_SPRING_LIMIT = 1.0  # max h sqrt(kp / I_eff)
 AUTO_MAX_SUBSTEPS = 64
+#: The longest engine step 'auto' takes, for a robot whose leg is REF_LEG_M long; a
+#: robot's own is this times sqrt(leg / REF_LEG_M) (the same fraction of its pendulum
+#: time sqrt(L / g)). At longer steps impacts resolve worse: NAO at 1 ms, the impulse of a
+#: fall 12 % under MuJoCo's (0.5 ms: 3 %); the full-size robot at 1 ms: 2 %.
+AUTO_MAX_STEP_S = 0.001
+REF_LEG_M = 0.67
 FLUSH_HEIGHT_M = 1000.0  # m, where reset() lifts the robot to drop old contact points
 
 _POS, _VEL = itemgetter(0), itemgetter(1)  # getJointStates fields
@@ -140,15 +160,27 @@ class PybulletSettings(SimSettings):
     deterministic_overlapping_pairs: bool = Field(
         True, description="sort the broadphase's overlapping pairs so that the contact order, "
         "and hence the sequential solver's result, does not depend on memory layout")
+    pd_integration: Literal["implicit", "explicit"] = Field(
+        "explicit", description="how the PD's damping is integrated on the joints where it "
+        "would be unstable explicitly ((kd + d) h / I_eff above the limit with the robot's own "
+        "gains, d the URDF joint damping, I_eff = 1 / (M^-1)_ii of the standing "
+        "free-floating robot: light end links such as wrists and a foot in the air). "
+        "'implicit': there, backward Euler on the damping, tau_damp = "
+        "-(kd + d) qd / (1 + h (kd + d) / I_eff), as MuJoCo's implicitfast treats kd and d "
+        "(there with the whole M), and the other joints explicit; 'auto' then sizes the "
+        "substeps on the springs alone: 0.28x the time for the full-size robot, but its knee "
+        "fall is not its 0.25 ms one any more (docs/engines.md). 'explicit' (the default): "
+        "tau = kp e + tau_ff - kd qd and pybullet's own joint damping everywhere, stable "
+        "only while (kd + d) h / I_eff < 2")
     substeps: Annotated[int, Field(ge=1, le=AUTO_MAX_SUBSTEPS)] | Literal["auto"] = Field(
         "auto", description="engine steps per fallbench step (engine step h = timestep_s / "
         "substeps); the Python PD is re-evaluated and the push re-applied every engine step, "
-        "contact forces are averaged over them. pybullet integrates the PD torque explicitly, "
-        "which is unstable when (kd + damping) h / I_eff > 2 for a joint (MuJoCo's "
-        "implicitfast treats kd implicitly). 'auto': the fewest substeps with "
-        f"(kd + damping) h / I_eff <= {AUTO_DAMPING_LIMIT} and h sqrt(kp / I_eff) <= "
-        f"{AUTO_SPRING_LIMIT} for every joint, from the robot's own gains and I_eff = "
-        "1 / (M^-1)_ii of the free-floating robot in its standing posture")
+        "contact forces are averaged over them. 'auto': the fewest substeps with "
+        f"h sqrt(kp / I_eff) <= {AUTO_SPRING_LIMIT} (and, with explicit PD integration, "
+        f"(kd + damping) h / I_eff <= {AUTO_DAMPING_LIMIT}) for every joint, from the "
+        "robot's own gains and I_eff = 1 / (M^-1)_ii of the free-floating robot in its "
+        f"standing posture, and h <= {AUTO_MAX_STEP_S * 1e3:g} ms x sqrt(leg / "
+        f"{REF_LEG_M} m) (impacts)")
     max_joint_velocity_radps: float = Field(
         1.0e4, gt=0, description="pybullet's cap on every generalised velocity of the robot "
         "(rad/s for joints, and m/s, rad/s for the base); pybullet's default 100 would clip "
@@ -265,11 +297,34 @@ class PybulletSimulator(Simulator):
         self._link_pb_ids = list(range(n_pb))
         self._base_l_tuple = tuple(float(x) for x in dyn[0][3])
 
+        self._i_eff = self._effective_inertias(n_pb)
         self._auto_info: dict[str, Any] = {}
         if s.substeps == "auto":
-            self._n_sub = self._auto_substeps(n_pb, damping)
+            self._n_sub = self._auto_substeps(damping)
         else:
             self._n_sub = int(s.substeps)
+        # Implicit integration only where the explicit damper would be unstable with the
+        # robot's own gains at this engine step (light end links, like the wrists); every
+        # other joint keeps the plain explicit law (the diagonal I_eff is an approximation
+        # that makes a coupled chain like a leg weaker). Those joints' URDF damping goes
+        # into the law too (pybullet's own is explicit).
+        h = self.timestep_s / self._n_sub
+        kd = np.array([self._default_kd(x) for x in self.joint_names])
+        self._implicit_joints = ((h * (kd + self._damping) / self._i_eff > AUTO_DAMPING_LIMIT)
+                                 if s.pd_integration == "implicit"
+                                 else np.zeros(len(self.joint_names), bool))
+        self._implicit = bool(self._implicit_joints.any())
+        for j, implicit in zip(self._jidx, self._implicit_joints, strict=True):
+            if implicit:
+                c.changeDynamics(b, j, jointDamping=0.0)
+        # I_eff is the free subtree's: once a link of a joint's subtree touches the floor
+        # (a foot standing, a hand landed) the joint moves much more than its subtree and
+        # its explicit damper is stable, so it is integrated explicitly until it lifts off.
+        urdf = robot.urdf
+        self._subtrees = [
+            (i, frozenset(link_index[x] for x in urdf.subtree(urdf.joint(name).child)))
+            for i, name in enumerate(self.joint_names) if self._implicit_joints[i]]
+        self._touching: frozenset[int] = frozenset()
         c.setPhysicsEngineParameter(
             fixedTimeStep=self.timestep_s / self._n_sub,
             numSubSteps=0,
@@ -284,6 +339,7 @@ class PybulletSimulator(Simulator):
         # Command and cached joint state (after the last engine step).
         zeros = np.zeros(nj)
         self._q_des, self._kp, self._kd, self._tau_ff = zeros, zeros, zeros, zeros
+        self._implicit_scale = np.ones(nj)
         self._q, self._qd = zeros.copy(), zeros.copy()
         self._push_link: int | None = None
         self._push_force: list[float] | None = None
@@ -301,28 +357,47 @@ class PybulletSimulator(Simulator):
         self._link_state = c.getLinkState
         self._apply_force = c.applyExternalForce
 
-    def _auto_substeps(self, n_pb: int, damping: dict[str, float]) -> int:
-        """Fewest substeps that keep the explicit PD of every joint stable, with margin."""
+    def _effective_inertias(self, n_pb: int) -> np.ndarray:
+        """I_eff = 1 / (M^-1)_ii of each actuated joint, free-floating robot, standing."""
         c, b = self.client, self.body
         posture = self.robot.standing_posture()
         names = [c.getJointInfo(b, j)[1].decode() for j in range(n_pb)
                  if c.getJointInfo(b, j)[2] != pybullet.JOINT_FIXED]
         mass_matrix = np.array(c.calculateMassMatrix(b, [posture[x] for x in names]))
-        i_eff = 1.0 / np.diag(np.linalg.inv(mass_matrix))[-len(names):]  # after 6 base dofs
+        i_eff = dict(zip(names, 1.0 / np.diag(np.linalg.inv(mass_matrix))[-len(names):],
+                         strict=True))  # after the 6 base dofs
+        return np.array([i_eff[x] for x in self.joint_names])
+
+    def _default_kd(self, joint: str) -> float:
+        try:
+            return self.robot.gains(joint).kd_Nms_per_rad
+        except InputError:  # no default gains
+            return 0.0
+
+    def _auto_substeps(self, damping: dict[str, float]) -> int:
+        """Fewest substeps that keep the PD of every joint stable, with margin: the spring
+        always (explicit), the damping too when it is integrated explicitly."""
+        explicit = self.settings.pd_integration == "explicit"
         need, worst = 1.0, ""
-        for name, inertia in zip(names, i_eff, strict=True):
+        for name, inertia in zip(self.joint_names, self._i_eff, strict=True):
             try:
                 gains = self.robot.gains(name)
             except InputError:  # no default gains: nothing to size the substeps on
                 continue
             ratio_damp = (gains.kd_Nms_per_rad + damping[name]) * self.timestep_s / inertia
             ratio_spring = math.sqrt(gains.kp_Nm_per_rad / inertia) * self.timestep_s
-            n = max(ratio_damp / AUTO_DAMPING_LIMIT, ratio_spring / AUTO_SPRING_LIMIT)
+            n = max(ratio_damp / AUTO_DAMPING_LIMIT if explicit else 0.0,
+                    ratio_spring / AUTO_SPRING_LIMIT)
             if n > need:
                 need, worst = n, name
+        from fallbench.physics.kinematics import kinematics_for
+
+        max_step = AUTO_MAX_STEP_S * math.sqrt(kinematics_for(self.robot).leg_length_m()
+                                               / REF_LEG_M)
+        by_size = self.timestep_s / max_step
         self._auto_info = {"limiting_joint": worst, "ratio_to_limit_at_one_substep":
-                           round(float(need), 3)}
-        return min(AUTO_MAX_SUBSTEPS, max(1, math.ceil(need - 1e-9)))
+                           round(float(need), 3), "max_engine_step_s": round(max_step, 6)}
+        return min(AUTO_MAX_SUBSTEPS, max(1, math.ceil(max(need, by_size) - 1e-9)))
 
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
@@ -346,9 +421,23 @@ class PybulletSimulator(Simulator):
         self._push_link, self._push_force = None, None
         self._k = 0
         self._step_c_link, self._step_c_force = [], []
+        self._touching = frozenset()
         self._read_joints()
         zeros = np.zeros(len(q0))
         self._apply(JointCommand(q0, zeros, zeros))
+
+    def _damping_now(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The damping gains of this engine step: implicit (scaled) on the joints whose
+        subtree is free, the plain ones elsewhere; and the URDF damping the law adds."""
+        if not self._implicit:
+            return self._kd, None
+        touching = self._touching
+        free = self._implicit_joints.copy()
+        for i, links in self._subtrees:
+            if not touching.isdisjoint(links):
+                free[i] = False
+        scale = np.where(free, self._implicit_scale, 1.0)
+        return self._kd * scale, self._damping * free * scale
 
     def _read_joints(self) -> None:
         js = self._joint_states(self.body, self._jidx)
@@ -358,16 +447,19 @@ class PybulletSimulator(Simulator):
 
     def _step(self) -> None:
         b, plane, jidx = self.body, self.plane, self._jidx
-        kp, kd, q_des, tau_ff = self._kp, self._kd, self._q_des, self._tau_ff
+        kp, q_des, tau_ff = self._kp, self._q_des, self._tau_ff
         hi, lo = self._effort, self._neg_effort
         c_link: list[int] = []
         c_force: list[float] = []
         for _ in range(self._n_sub):
+            kd_now, passive = self._damping_now()
             tau = kp * (q_des - self._q)
-            tau -= kd * self._qd
+            tau -= kd_now * self._qd
             tau += tau_ff
             np.minimum(tau, hi, out=tau)
             np.maximum(tau, lo, out=tau)
+            if passive is not None:  # the URDF damping of the implicit joints
+                tau -= passive * self._qd
             self._set_motors(b, jidx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
             if self._push_force is not None:  # cleared by every stepSimulation: re-apply
                 link = self._push_link
@@ -378,8 +470,13 @@ class PybulletSimulator(Simulator):
             self._read_joints()
             cps = self._contacts(b, plane)
             if cps:
-                c_link += map(_LINK_A, cps)
+                links = list(map(_LINK_A, cps))
+                c_link += links
                 c_force += map(_NORMAL_FORCE, cps)
+                if self._implicit:
+                    self._touching = frozenset(links)
+            elif self._implicit:
+                self._touching = frozenset()
         self._k += 1
         self._step_c_link, self._step_c_force = c_link, c_force
 
@@ -417,6 +514,10 @@ class PybulletSimulator(Simulator):
         self._kd = np.array(command.kd_Nms_per_rad, float).reshape(nj)
         self._tau_ff = (np.zeros(nj) if command.tau_ff_Nm is None
                         else np.array(command.tau_ff_Nm, float).reshape(nj))
+        # The damping of the implicit joints: backward Euler, -c qd_next with qd_next =
+        # qd + h tau_c / I_eff, i.e. the damping c / (1 + h c / I_eff).
+        h = self.timestep_s / self._n_sub
+        self._implicit_scale = 1.0 / (1.0 + h * (self._kd + self._damping) / self._i_eff)
 
     # Outputs -----------------------------------------------------------------------
     def _base_origin(self, com: np.ndarray, com_quat: np.ndarray
@@ -516,7 +617,12 @@ class PybulletSimulator(Simulator):
             "max_joint_velocity_radps": s.max_joint_velocity_radps,
             "link_damping": "linear 0, angular 0",
             "joint_damping": "URDF <dynamics damping>, explicit torque applied by pybullet",
-            "pd": "explicit torque PD in Python every engine step, clipped to the URDF effort",
+            "pd": ("torque PD in Python every engine step, clipped to the URDF effort; "
+                   "integrated explicitly"
+                   + (", but the damping (kd and the URDF's) implicitly (diagonal I_eff) on "
+                      + ", ".join(np.array(self.joint_names)[self._implicit_joints])
+                      if self._implicit else "")),
+            "pd_integration": self.settings.pd_integration,
             "self_collision": False,
         }
 
