@@ -37,6 +37,34 @@ def _scaling_figure(sweeps: dict[int, float], plain: dict | None, folder: Path) 
     return path
 
 
+def _nodes_figure(rates: dict[str, float], workers: dict[int, float] | None,
+                  folder: Path) -> Path:
+    """Episodes per second against local workers and against Ray nodes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.0, 3.4), dpi=120)
+    if workers:
+        ax.plot(sorted(workers), [workers[k] for k in sorted(workers)], "o-",
+                label="local executor, workers")
+    ks = sorted(int(k) for k in rates)
+    ax.plot(ks, [rates[str(k)] for k in ks], "s-", label="Ray, nodes (1 CPU each)")
+    ax.set_xticks([1, 2])
+    ax.set_xlabel("workers / nodes")
+    ax.set_ylabel("episodes per second")
+    ax.set_title("42 MuJoCo episodes (none and tripod, 21 pushes)", fontsize=10)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "scaling_nodes.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     session = getattr(config, "_benchmarksession", None)
     if session is None or not session.benchmarks:
@@ -105,6 +133,17 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
             tr.write_line(f"{info['engine']:9s} {info['robot']:6s} {info['robot_steps_per_s']:7d} "
                           f"steps/s  fullsize {info['fullsize_steps_per_s']:7d} steps/s  "
                           f"ratio {info['robot_vs_fullsize']:.2f}")
+    ray_nodes = next((b.extra_info for b in session.benchmarks
+                      if "ray_episodes_per_s" in b.extra_info), None)
+    if ray_nodes:
+        rates = ray_nodes["ray_episodes_per_s"]
+        tr.write_sep("-", "Ray: episodes per second against nodes (ray start, 1 CPU each)")
+        tr.write_line(", ".join(f"{k} node(s) {v:.2f}/s" for k, v in sorted(rates.items()))
+                      + (f": {rates['2'] / rates['1']:.2f}x" if "1" in rates and "2" in rates
+                         else ""))
+        per_worker = ({w: 42 / t for w, t in sweeps.items()} if sweeps else None)
+        path = _nodes_figure(rates, per_worker, Path(config.rootpath) / "results" / "benchmarks")
+        tr.write_line(f"scaling figure: {path}")
     for b in session.benchmarks:
         if b.group == "memory" and "peak_rss_MB" in b.extra_info:
             tr.write_sep("-", "memory")

@@ -153,3 +153,54 @@ def test_memory_of_a_full_push_sweep(benchmark, tmp_path):
     peak_MB = peak["MB"]
     benchmark.extra_info.update({"peak_rss_MB": round(peak_MB, 1), "episodes": 105})
     assert peak_MB < 1024.0, f"peak resident memory {peak_MB:.0f} MB"
+
+
+def test_ray_nodes(benchmark, tmp_path):
+    """Episodes per second on a real Ray cluster of separate node processes (`ray start`,
+    one CPU each): the head alone, then with a worker node; the same 42 episodes."""
+    import shutil
+    import socket
+
+    pytest.importorskip("ray")
+    import ray
+
+    exe = Path(sys.executable).with_name("ray")
+    ray_cli = str(exe) if exe.exists() else shutil.which("ray")
+    if not ray_cli:
+        pytest.skip("no `ray` command")
+    from fallbench_executors.ray_executor import RayExecutor
+
+    benchmark.group = "ray-nodes"
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"127.0.0.1:{port}"
+    run = dict(env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}, capture_output=True,
+               text=True, timeout=180)
+    sc = scenario(["none", "tripod"])
+    items = _sweep_items(sc)
+    rates = {}
+    try:
+        head = subprocess.run([ray_cli, "start", "--head", f"--port={port}", "--num-cpus=1",
+                               "--include-dashboard=false", f"--temp-dir={tmp_path}"], **run)
+        assert head.returncode == 0, head.stderr[-2000:]
+        for nodes in (1, 2):
+            if nodes == 2:
+                node = subprocess.run([ray_cli, "start", f"--address={address}",
+                                       "--num-cpus=1"], **run)
+                assert node.returncode == 0, node.stderr[-2000:]
+            executor = RayExecutor(nodes, address=address)
+            list(map_tasks(executor, run_episode, items[:nodes]))  # warm the workers
+            t0 = time.perf_counter()
+            for _, ok, result in map_tasks(executor, run_episode, items):
+                assert ok and result.status == "ok"
+            rates[nodes] = len(items) / (time.perf_counter() - t0)
+            executor.close()
+            if ray.is_initialized():
+                ray.shutdown()
+    finally:
+        subprocess.run([ray_cli, "stop", "--force"], **run)
+    benchmark.pedantic(lambda: None, rounds=1)
+    benchmark.extra_info.update({"ray_episodes_per_s": {str(k): round(v, 2)
+                                                        for k, v in rates.items()},
+                                 "episodes": len(items)})

@@ -29,6 +29,10 @@ learning:
   controller: tripod
   learner: cma
   trials: 40
+  # Each push is learned on MuJoCo first; PyBullet and DART start from its best values
+  # (trial 1); a push stops when 10 trials bring under 1 % (after at least 12).
+  warm_start: first_simulator
+  stop: {patience_trials: 10, min_improvement: 0.01, min_trials: 12}
   cost:
     peak: 10ms
     ke_weight_N_per_J: 30.0
