@@ -439,3 +439,17 @@ def test_warm_start_and_stopping_rule(tmp_path):
     before = {p.name: p.read_text() for p in one.glob("*.jsonl")}
     warm_learn(tmp_path, "one", workers=2)  # a rerun: every push is done, nothing runs
     assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
+
+
+def test_warm_sources():
+    from fallbench.learn.jobs import Job, warm_sources
+
+    jobs = [Job(e, m, a) for e in ("mujoco", "dart") for m in (240, 300, 360) for a in (0, 30)]
+    across = warm_sources(jobs, "first_simulator", "mujoco")
+    assert across["dart__300N_30deg"].key == "mujoco__300N_30deg"
+    assert not any(key.startswith("mujoco") for key in across)
+    around = warm_sources(jobs, "neighbours", "mujoco")
+    assert around["dart__240N_0deg"].key == "dart__300N_0deg"
+    assert around["mujoco__360N_30deg"].key == "mujoco__300N_30deg"
+    assert "mujoco__300N_0deg" not in around  # the seeds start cold
+    assert warm_sources(jobs, "none", "mujoco") == {}

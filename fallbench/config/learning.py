@@ -67,10 +67,12 @@ class LearningSpec(StrictModel):
         "(default: the controller's own)")
     stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
                                   "every push runs all its trials)")
-    warm_start: Literal["none", "first_simulator"] = Field(
+    warm_start: Literal["none", "first_simulator", "neighbours"] = Field(
         "none", description="first_simulator: each push is learned first on the scenario's "
-        "first simulator; on the others it starts from the best values found there (trial 1, "
-        "offsets such as the step point's moved with this engine's own key)")
+        "first simulator; on the others it starts from the best values found there. "
+        "neighbours: per engine and push angle, the middle magnitude is learned first and the "
+        "other magnitudes start from its best values. A warm start is trial 1 (offsets such "
+        "as the step point's moved with the job's own key); the search goes on around it")
     warm_scale: float = Field(
         0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
 

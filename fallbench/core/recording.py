@@ -8,6 +8,9 @@ Conventions (the same for every engine):
   velocity, both expressed in W.
 - ``joint_pos_rad`` / ``joint_vel_radps``: actuated joints in ``joint_names`` order.
 - ``contact_force_N[k, i]``: ground normal force on link ``link_names[i]`` during step k.
+- ``joint_torque_Nm[k, j]``: the actuator torque of joint ``joint_names[j]`` during step k:
+  the PD law's output clipped to the URDF effort (the mean over an engine's substeps),
+  without passive joint damping; NaN where a backend does not report it.
 - Row k is the state at ``time_s[k]``, after step k was integrated.
 
 Derived quantities (CoM, energies, link poses) are filled in afterwards from the joint
@@ -35,6 +38,7 @@ RAW_FIELDS = (
     "joint_pos_rad",
     "joint_vel_radps",
     "contact_force_N",
+    "joint_torque_Nm",
     "push_force_W",
 )
 DERIVED_FIELDS = (
@@ -79,6 +83,7 @@ class EpisodeRecord:
             "joint_pos_rad": (n_steps, nj),
             "joint_vel_radps": (n_steps, nj),
             "contact_force_N": (n_steps, nl),
+            "joint_torque_Nm": (n_steps, nj),
             "push_force_W": (n_steps, 3),
         }
         arrays = {k: np.full(s, np.nan) for k, s in shapes.items()}

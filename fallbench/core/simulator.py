@@ -255,7 +255,14 @@ class Simulator(ABC):
                  if np.shape(out.get(k)) != s]
         if wrong:
             raise RuntimeError(f"{self.name}: recording has wrong arrays: {'; '.join(wrong)}")
+        if np.shape(out.get("joint_torque_Nm")) != (n, nj):  # optional: NaN if not reported
+            out["joint_torque_Nm"] = np.full((n, nj), np.nan)
         return out
+
+    def joint_torques(self) -> np.ndarray:
+        """The actuator torques of the last step (N m, ``joint_names`` order): the PD
+        output clipped to the effort limits. NaN where the backend does not report it."""
+        return np.full(len(self.joint_names), np.nan)
 
     # The generic, slow recording through state(); backends override all three.
     def _allocate(self, n_steps: int) -> None:
@@ -269,6 +276,7 @@ class Simulator(ABC):
             "joint_pos_rad": np.full((n_steps, nj), np.nan),
             "joint_vel_radps": np.full((n_steps, nj), np.nan),
             "contact_force_N": np.full((n_steps, nl), np.nan),
+            "joint_torque_Nm": np.full((n_steps, nj), np.nan),
         }
 
     def _record(self, k: int) -> None:
@@ -282,6 +290,7 @@ class Simulator(ABC):
         rows["joint_pos_rad"][k] = st.joint_pos_rad
         rows["joint_vel_radps"][k] = st.joint_vel_radps
         rows["contact_force_N"][k] = self.contact_normal_forces()
+        rows["joint_torque_Nm"][k] = self.joint_torques()
 
     def _recorded(self, n: int) -> dict[str, np.ndarray]:
         """The first ``n`` rows, in fallbench's convention."""

@@ -281,6 +281,30 @@ class JobState:
                          self.stopped)
 
 
+def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job]:
+    """job key -> the job whose best values it starts from (``learning.warm_start``):
+    ``first_simulator``: the same push on the first engine; ``neighbours``: per engine
+    and angle, the middle magnitude (the lower of two). Sources start cold."""
+    out: dict[str, Job] = {}
+    if mode == "first_simulator":
+        firsts = {(j.push_N, j.angle_deg): j for j in jobs if j.engine == first_engine}
+        for job in jobs:
+            source = firsts.get((job.push_N, job.angle_deg))
+            if job.engine != first_engine and source is not None:
+                out[job.key] = source
+    elif mode == "neighbours":
+        groups: dict[tuple, list[Job]] = {}
+        for job in jobs:
+            groups.setdefault((job.engine, job.angle_deg), []).append(job)
+        for group in groups.values():
+            group.sort(key=lambda j: j.push_N)
+            seed = group[(len(group) - 1) // 2]
+            for job in group:
+                if job is not seed:
+                    out[job.key] = seed
+    return out
+
+
 def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, executor,
              report: Callable[[Job, int, float, float], None] | None = None,
              manager=None) -> list[JobResult]:
@@ -300,18 +324,17 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     contract = pm.controller(spec.controller).learnable
     trial0 = ControllerSpec(name=spec.controller,
                             params={**spec.controller_params, "parameters": "initial"})
-    first = scenario.simulators[0]
-    by_push = {(job.push_N, job.angle_deg): job for job in jobs if job.engine == first}
+    sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
     states = {}
-    # The first simulator's jobs first: a warm start needs its source's state.
-    for job in sorted(jobs, key=lambda j: j.engine != first):
+    seeds = {source.key for source in sources.values()}
+    # Sources first: a warm start needs its source's state.
+    for job in sorted(jobs, key=lambda j: j.key not in seeds):
         ep = EpisodeSpec(job.engine, trial0, job.push_N, job.angle_deg,
                          scenario.timesteps_s[0])
-        source = by_push.get((job.push_N, job.angle_deg))
-        warm_from = (states[source.key] if spec.warm_start == "first_simulator"
-                     and job.engine != first and source is not None else None)
+        source = sources.get(job.key)
         states[job.key] = JobState(scenario, spec, contract, job, folder / f"{job.key}.jsonl",
-                                   episode_config(scenario, ep, pm, robot), pm, warm_from)
+                                   episode_config(scenario, ep, pm, robot), pm,
+                                   states[source.key] if source is not None else None)
     try:
         dispatcher = Dispatcher(executor)
         waiting: list[str] = []  # warm starts whose source is still learning

@@ -1,4 +1,4 @@
-"""The built-in metrics: impacts, energy, CoM, trunk IMU, push and trigger.
+"""The built-in metrics: impacts, energy, CoM, trunk IMU, joint loads, push and trigger.
 
 Registered through the ``fallbench`` entry points like any plugin's metrics; every
 column is declared once (:class:`~fallbench.core.metric.Metric`), and ``summary.csv``,
@@ -67,6 +67,18 @@ TRUNK_COLUMNS = (
       "|a - g| at the IMU link", engine_agnostic="roughly"),
     M("peak_imu_accel_time_s", "s", "when, from the push start"),
 )
+JOINT_COLUMNS = (
+    M("peak_joint_torque_fraction", "", "the largest actuator torque over its effort limit, "
+      "any joint (1: at the limit; the PD output clipped to the effort)",
+      engine_agnostic="roughly", show="torque/limit", compare=True, trial=True,
+      label="peak joint torque / effort limit"),
+    M("peak_joint_torque_joint", "", "the joint of that torque", kind="text"),
+    M("peak_joint_torque_Nm", "N m", "that torque"),
+    M("time_at_effort_limit_s", "s", "the longest time one joint's actuator spends at its "
+      f"effort limit (at least {100 * 0.99:g} % of it)", compare=True,
+      label="longest time at a joint's effort limit (s)"),
+)
+LIMIT_FRACTION = 0.99  # a torque at least this fraction of the effort counts as "at the limit"
 PUSH_COLUMNS = (
     M("trigger_s", "s", "when the controller was triggered, from the push start (blank: "
       "never)"),
@@ -140,6 +152,27 @@ def trunk(ep: EpisodeData) -> dict:
     return out
 
 
+def joints(ep: EpisodeData) -> dict:
+    """Actuator loads from the push start on: the largest torque over its effort limit,
+    which joint, and the longest time a joint spends at its limit (NaN where the engine's
+    backend records no torques)."""
+    rec, start = ep.record, ep.start
+    if "joint_torque_Nm" not in rec:
+        return {}
+    tau = np.abs(rec["joint_torque_Nm"][start:])
+    effort = np.array([ep.robot.urdf.joint(j).effort_Nm for j in rec.joint_names])
+    if not len(tau) or not np.isfinite(tau).any():
+        return {"peak_joint_torque_fraction": float("nan"), "peak_joint_torque_joint": "",
+                "peak_joint_torque_Nm": float("nan"), "time_at_effort_limit_s": float("nan")}
+    fraction = tau / effort
+    k, j = np.unravel_index(int(np.nanargmax(fraction)), fraction.shape)
+    at_limit = (fraction >= LIMIT_FRACTION).sum(axis=0) * ep.dt
+    return {"peak_joint_torque_fraction": float(fraction[k, j]),
+            "peak_joint_torque_joint": rec.joint_names[j],
+            "peak_joint_torque_Nm": float(tau[k, j]),
+            "time_at_effort_limit_s": float(at_limit.max())}
+
+
 def push(ep: EpisodeData) -> dict:
     """When the push ended and the trigger fired (s from the push start), the push's
     impulse and its largest force."""
@@ -167,4 +200,6 @@ def register_metrics(register) -> None:
              description="kinetic and potential energy, CoM height")
     register("trunk", trunk, columns=TRUNK_COLUMNS,
              description="trunk (IMU link) acceleration and accelerometer")
+    register("joints", joints, columns=JOINT_COLUMNS,
+             description="actuator torque against the effort limits, and time at them")
     register("push", push, columns=PUSH_COLUMNS, description="the push and the trigger")

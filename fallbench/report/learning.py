@@ -111,6 +111,10 @@ def _rules(spec) -> str:
         rule += (" Warm start: each push is learned first on the scenario's first "
                  "simulator; on the others, trial 1 runs the best values found there and "
                  f"the search goes on around them with the scales x {spec.warm_scale:g}.")
+    elif spec.warm_start == "neighbours":
+        rule += (" Warm start: per engine and angle the middle magnitude is learned first; "
+                 "for the other magnitudes trial 1 runs its best values and the search goes "
+                 f"on around them with the scales x {spec.warm_scale:g}.")
     return rule
 
 

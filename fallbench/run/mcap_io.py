@@ -10,6 +10,9 @@ Topics written by :func:`write_episode_mcap` (all ``message_encoding="json"``, s
 - ``/contacts`` (``fallbench.ContactForces``): ground normal force in N of *every* link (a
   fixed key set, so Foxglove plot paths such as ``/contacts.forces_N.l_hand`` always
   resolve), plus ``total_N`` and ``push_N`` (norm of the applied push force).
+- ``/joint_torques`` (``fallbench.JointTorques``, when the record has actuator torques):
+  per joint, the largest ``|torque|`` in N m since the previous frame
+  (``abs_torque_Nm.<joint>``).
 - ``/robot_description`` (``std_msgs/String``): one message with the URDF text at the first
   time stamp, for Foxglove's URDF layer "topic" source.
 - ``/imu`` (``fallbench.IMU``, when the record has the IMU series of
@@ -148,6 +151,21 @@ def _contact_schema(link_names: list[str]) -> dict[str, Any]:
     }
 
 
+def _torque_schema(joint_names: list[str]) -> dict[str, Any]:
+    num = {"type": ["number", "null"]}
+    return {
+        "title": "fallbench.JointTorques",
+        "description": "Actuator torque per joint in N m: the largest |torque| over the "
+                       "frame window (the PD output clipped to the effort limit)",
+        "type": "object",
+        "properties": {
+            "timestamp": _TIME,
+            "abs_torque_Nm": {"type": "object",
+                              "properties": {name: num for name in joint_names}},
+        },
+    }
+
+
 def _nullable(values: np.ndarray) -> list:
     """``values.tolist()`` with non-finite entries replaced by ``None``."""
     out = values.tolist()
@@ -214,6 +232,13 @@ def episode_mcap_bytes(rec: EpisodeRecord, urdf_path: str | Path, *,
     total_l = _nullable(np.round(total_max, 4))
     push_l = _nullable(np.round(push_max, 4))
 
+    joints = list(rec.joint_names)
+    tau = (np.abs(np.asarray(rec["joint_torque_Nm"], dtype=float))
+           if "joint_torque_Nm" in rec else np.zeros((0, len(joints))))
+    has_torque = len(idx) > 0 and len(tau) == len(time_s) and np.isfinite(tau).any()
+    if has_torque:
+        torque_l = _nullable(np.round(np.fmax.reduceat(tau, starts, axis=0), 4))
+
     has_imu = "imu_specific_force_B" in rec and len(rec["imu_specific_force_B"]) == len(time_s)
     if has_imu:
         f_B = np.asarray(rec["imu_specific_force_B"], dtype=float)[idx]
@@ -239,6 +264,7 @@ def episode_mcap_bytes(rec: EpisodeRecord, urdf_path: str | Path, *,
     ch_contacts = channel("/contacts", _contact_schema(links))
     ch_urdf = channel("/robot_description", STRING_SCHEMA)
     ch_imu = channel("/imu", IMU_SCHEMA) if has_imu else None
+    ch_torque = channel("/joint_torques", _torque_schema(joints)) if has_torque else None
 
     seq = 0
 
@@ -277,6 +303,9 @@ def episode_mcap_bytes(rec: EpisodeRecord, urdf_path: str | Path, *,
             "timestamp": stamp, "total_N": total_l[j], "push_N": push_l[j],
             "forces_N": dict(zip(links, force_l[j], strict=True)),
         })
+        if ch_torque is not None:
+            emit(ch_torque, t, {"timestamp": stamp,
+                                "abs_torque_Nm": dict(zip(joints, torque_l[j], strict=True))})
         if ch_imu is not None:
             emit(ch_imu, t, {"timestamp": stamp, "specific_force_B": imu_f_l[j],
                              "specific_force_norm": imu_norm_l[j],

@@ -282,6 +282,7 @@ class DartSimulator(Simulator):
         self._dv = np.zeros(self._ndof)
         self._forces[:] = 0.0
         self._forces_stale = False
+        self._tau_act = np.zeros(len(self.joint_names))
 
     def _step(self) -> None:
         skel, j = self.skeleton, self._j
@@ -297,11 +298,13 @@ class DartSimulator(Simulator):
             dv = self._dv[j]
             np.minimum(tau, self._effort, out=tau)
             np.maximum(tau, -self._effort, out=tau)
+            self._tau_act = tau.copy()  # the actuator torque (the clipped PD law)
             tau += kd_qd
             tau -= self._kd_total * dv
         else:
             np.minimum(tau, self._effort, out=tau)
             np.maximum(tau, -self._effort, out=tau)
+            self._tau_act = tau.copy()
             tau -= self._damping_urdf * self._dv[j]
         self._gen_forces[j] = tau
         skel.setForces(self._gen_forces)  # World.step() clears it: set every step
@@ -319,7 +322,12 @@ class DartSimulator(Simulator):
         self._raw_t[k] = self.world.getTime()
         self._raw_q[k] = self._pos
         self._raw_v[k] = self._vel
+        self._raw_tau[k] = self._tau_act
         self._contact_forces_into(self._raw_f[k])
+
+    def joint_torques(self) -> np.ndarray:
+        """The actuator torques of the last step (the PD law, clipped to the effort)."""
+        return self._tau_act.copy()
 
     @property
     def time_s(self) -> float:
@@ -457,6 +465,7 @@ class DartSimulator(Simulator):
         self._raw_q = np.full((n_steps, self._ndof), np.nan)
         self._raw_v = np.full((n_steps, self._ndof), np.nan)
         self._raw_f = np.full((n_steps, len(self.link_names)), np.nan)
+        self._raw_tau = np.full((n_steps, len(self.joint_names)), np.nan)
 
     def _recorded(self, n: int) -> dict[str, np.ndarray]:
         q, v = self._raw_q[:n], self._raw_v[:n]
@@ -469,4 +478,5 @@ class DartSimulator(Simulator):
             "joint_pos_rad": q[:, self._dofs],
             "joint_vel_radps": v[:, self._dofs],
             "contact_force_N": self._raw_f[:n].copy(),
+            "joint_torque_Nm": self._raw_tau[:n].copy(),
         }

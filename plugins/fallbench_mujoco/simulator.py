@@ -100,6 +100,10 @@ def build_model(robot: Robot, timestep_s: float, s: MujocoSettings) -> mujoco.Mj
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
         act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    # The actuator forces (after the force range), recorded with the touch sensors.
+    for joint in robot.joint_names:
+        spec.add_sensor(name=f"torque_{joint}", type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
+                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=joint)
     model = spec.compile()
     # Actuator force limits: the URDF effort limits (also imported as joint force limits).
     for i, joint in enumerate(robot.joint_names):
@@ -140,6 +144,8 @@ class MujocoSimulator(Simulator):
         touch = [m.sensor(f"touch_{link}").id for link in self.link_names]
         self._touch_adr = np.array([m.sensor_adr[i] for i in touch])
         assert np.array_equal(self._touch_adr, np.arange(len(touch))), "touch sensors first"
+        self._torque_adr = np.array([m.sensor_adr[m.sensor(f"torque_{j}").id]
+                                     for j in self.joint_names])
         self._nstate = mujoco.mj_stateSize(m, FULL)
         self._ninputs = mujoco.mj_stateSize(m, INPUTS)
 
@@ -232,6 +238,10 @@ class MujocoSimulator(Simulator):
         """
         return self.data.sensordata[: len(self.link_names)].copy()
 
+    def joint_torques(self) -> np.ndarray:
+        """The actuator forces of the last step (after the force range = URDF effort)."""
+        return self.data.sensordata[self._torque_adr].copy()
+
     def com_pos_W(self) -> np.ndarray:
         return self.data.subtree_com[self._root_id].copy()
 
@@ -294,4 +304,5 @@ class MujocoSimulator(Simulator):
             "joint_pos_rad": qpos[:, self._qadr],
             "joint_vel_radps": qvel[:, self._vadr],
             "contact_force_N": self._raw_f[:n, : len(self.link_names)].copy(),
+            "joint_torque_Nm": self._raw_f[:n, self._torque_adr],
         }

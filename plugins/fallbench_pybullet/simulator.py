@@ -340,6 +340,7 @@ class PybulletSimulator(Simulator):
         zeros = np.zeros(nj)
         self._q_des, self._kp, self._kd, self._tau_ff = zeros, zeros, zeros, zeros
         self._implicit_scale = np.ones(nj)
+        self._tau_act = np.zeros(nj)
         self._q, self._qd = zeros.copy(), zeros.copy()
         self._push_link: int | None = None
         self._push_force: list[float] | None = None
@@ -439,6 +440,10 @@ class PybulletSimulator(Simulator):
         scale = np.where(free, self._implicit_scale, 1.0)
         return self._kd * scale, self._damping * free * scale
 
+    def joint_torques(self) -> np.ndarray:
+        """The actuator torques of the last step: the clipped PD, mean over the substeps."""
+        return self._tau_act.copy()
+
     def _read_joints(self) -> None:
         js = self._joint_states(self.body, self._jidx)
         nj = len(js)
@@ -451,6 +456,7 @@ class PybulletSimulator(Simulator):
         hi, lo = self._effort, self._neg_effort
         c_link: list[int] = []
         c_force: list[float] = []
+        tau_sum = None
         for _ in range(self._n_sub):
             kd_now, passive = self._damping_now()
             tau = kp * (q_des - self._q)
@@ -458,6 +464,7 @@ class PybulletSimulator(Simulator):
             tau += tau_ff
             np.minimum(tau, hi, out=tau)
             np.maximum(tau, lo, out=tau)
+            tau_sum = tau.copy() if tau_sum is None else tau_sum + tau
             if passive is not None:  # the URDF damping of the implicit joints
                 tau -= passive * self._qd
             self._set_motors(b, jidx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
@@ -479,6 +486,7 @@ class PybulletSimulator(Simulator):
                 self._touching = frozenset()
         self._k += 1
         self._step_c_link, self._step_c_force = c_link, c_force
+        self._tau_act = tau_sum / self._n_sub  # the actuator torque, mean over the substeps
 
     def _record(self, k: int) -> None:  # raw engine values, converted once at the end
         b = self.body
@@ -491,6 +499,7 @@ class PybulletSimulator(Simulator):
         raw[10:13] = ang
         self._raw_q[k] = self._q
         self._raw_qd[k] = self._qd
+        self._raw_tau[k] = self._tau_act
         self._raw_nc[k] = len(self._step_c_link)
         self._c_link += self._step_c_link
         self._c_force += self._step_c_force
@@ -633,6 +642,7 @@ class PybulletSimulator(Simulator):
         self._raw_base = np.full((n_steps, 13), np.nan)  # com pos, com quat, v_com, w
         self._raw_q = np.full((n_steps, nj), np.nan)
         self._raw_qd = np.full((n_steps, nj), np.nan)
+        self._raw_tau = np.full((n_steps, nj), np.nan)
         self._raw_nc = np.zeros(n_steps, dtype=np.int64)  # contact points per step
         self._c_link: list[int] = []
         self._c_force: list[float] = []
@@ -659,6 +669,7 @@ class PybulletSimulator(Simulator):
             "joint_pos_rad": self._raw_q[:n].copy(),
             "joint_vel_radps": self._raw_qd[:n].copy(),
             "contact_force_N": forces,
+            "joint_torque_Nm": self._raw_tau[:n].copy(),
         }
 
     def close(self) -> None:
