@@ -18,7 +18,13 @@ Checks (limits in the :data:`LIMITS` table):
 - ``deterministic``: the same inputs twice give identical recordings;
 - ``drop_impulse``: dropped 5 cm onto its feet, the contact impulse over the landing
   balances the momentum change (impulse - m g T = m dv) to within 5% of m v_impact;
-- ``timestep``: the time step given is the time step used and reported.
+- ``timestep``: the time step given is the time step used and reported;
+- ``torque_command``: ``JointCommand(kp = 0, kd = 0, tau_ff)`` is a pure torque command,
+  clipped to the effort: on the robot in free fall (no contact; uniform gravity makes no
+  joint acceleration), a torque on one joint changes its speed as pinocchio's
+  free-floating dynamics predict, within 5 %, with
+  ``q_des`` far away (kp = 0 must ignore it); 3x the effort moves it as the effort does,
+  and the recorded actuator torque is the clipped one (:func:`check_torque_command`).
 """
 
 from __future__ import annotations
@@ -39,7 +45,11 @@ LIMITS = {
     "support_force_rel": 0.01,  # 1 %
     "standing_drift_m": 0.01,  # 1 cm
     "drop_impulse_rel": 0.05,  # 5 % of m v_impact
+    "torque_command_rel": 0.05,  # 5 % of the predicted change of joint speed
 }
+TORQUE_STEPS = 5  # steps of the torque_command check (5 ms at 1 ms)
+TORQUE_FRACTION = 0.2  # of the joint's effort: the torque_command check's unclipped torque
+TORQUE_LIFT_M = 1.0  # m, the robot's feet above the floor in the torque_command check
 DROP_HEIGHT_M = 0.05  # m, feet above the floor at release
 #: The recorded push of the ``finite`` and ``deterministic`` checks: 0.1 s at the trunk,
 #: the same change of velocity for every robot (300 N on the 55 kg full-size robot).
@@ -154,7 +164,67 @@ def check_simulator(make_sim: Callable[[Robot, float], Simulator], robot: Robot,
                         f"{same_reset}"))
 
     checks.append(_drop_check(sim, robot, kin, base_h, m, timestep_s))
+    checks.append(check_torque_command(sim, robot, kin))
     return checks
+
+
+def check_torque_command(sim: Simulator, robot: Robot, kin: Kinematics | None = None
+                         ) -> Check:
+    """The ``torque_command`` check (module docstring) on ``sim``: the joint with the
+    largest effective inertia, first at :data:`TORQUE_FRACTION` of its effort, then at
+    -3x its effort (clipped to -effort). The prediction integrates pinocchio's
+    free-floating dynamics (``aba``, the URDF joint damping, semi-implicit Euler) over the
+    same steps: the other joints' motion slows the joint by about 10 % in 5 ms."""
+    import pinocchio as pin
+
+    from fallbench.core.simulator import JointCommand
+
+    kin = kin or Kinematics(robot)
+    model, data = kin.model, kin.data
+    q0 = kin.standing_q()
+    q0[2] += TORQUE_LIFT_M
+    minv = pin.computeMinverse(model, data, q0)
+    j = int(np.argmin(np.diag(minv)[kin._v_idx]))  # the largest I_eff = 1 / (M^-1)_jj
+    vj = int(kin._v_idx[j])
+    joint = robot.joint_names[j]
+    effort = float(robot.urdf.joint(joint).effort_Nm)
+    damping = np.zeros(model.nv)
+    damping[kin._v_idx] = [robot.urdf.joint(x).damping_Nms_per_rad for x in robot.joint_names]
+    model_gravity = model.gravity.linear.copy()
+    model.gravity.linear = np.array([0.0, 0.0, -sim.gravity_mps2])
+    nj, dt = len(robot.joint_names), sim.timestep_s
+    worst, details = 0.0, []
+    try:
+        for tau_asked, tau_applied in ((TORQUE_FRACTION * effort, TORQUE_FRACTION * effort),
+                                       (-3.0 * effort, -effort)):
+            q, v = q0.copy(), np.zeros(model.nv)
+            tau_v = np.zeros(model.nv)
+            tau_v[vj] = tau_applied
+            for _ in range(TORQUE_STEPS):
+                v = v + dt * pin.aba(model, data, q, v, tau_v - damping * v)
+                q = pin.integrate(model, q, v * dt)
+            expected = float(v[vj])
+            sim.reset(kin.standing_base_height() + TORQUE_LIFT_M)
+            qd0 = sim.state().joint_vel_radps[j]
+            tau = np.zeros(nj)
+            tau[j] = tau_asked
+            far = sim.state().joint_pos_rad + 1.0  # kp = 0: q_des must not matter
+            sim.apply(JointCommand(far, np.zeros(nj), np.zeros(nj), tau))
+            for _ in range(TORQUE_STEPS):
+                sim.step()
+            dqd = float(sim.state().joint_vel_radps[j] - qd0)
+            rel = abs(dqd - expected) / abs(expected)
+            recorded = float(sim.joint_torques()[j])
+            if np.isfinite(recorded):  # a backend that records torques records the clipped one
+                rel = max(rel, abs(recorded - tau_applied) / abs(tau_applied))
+            worst = max(worst, rel)
+            details.append(f"{tau_asked:+.1f} N m: dqd {dqd:+.4f} rad/s vs {expected:+.4f}, "
+                           f"recorded {recorded:+.2f} N m")
+    finally:
+        model.gravity.linear = model_gravity
+    return Check("torque_command", worst <= LIMITS["torque_command_rel"], worst,
+                 LIMITS["torque_command_rel"], f"{joint} in free fall, {TORQUE_STEPS} steps; "
+                 + "; ".join(details))
 
 
 def _drop_check(sim, robot, kin, base_h, m, dt) -> Check:

@@ -3,7 +3,7 @@
 The robot's URDF is loaded with ``MjSpec`` (no MJCF copy is kept): a free joint is
 added at the root, static bodies are not fused, robot-robot contacts are filtered,
 and a floor plane is added. Joint PD runs in MuJoCo's own affine actuators
-(tau = kp (q_des - q) - kd qd, clamped to the URDF effort), so the control law
+(tau = kp (q_des - q) - kd qd + tau_ff, clamped to the URDF effort), so the control law
 costs no Python work per step.
 
 Contact forces come from one touch sensor per link (the sum of the normal forces of
@@ -211,8 +211,11 @@ class MujocoSimulator(Simulator):
         m.actuator_gainprm[:, 0] = command.kp_Nm_per_rad
         m.actuator_biasprm[:, 1] = -np.asarray(command.kp_Nm_per_rad)
         m.actuator_biasprm[:, 2] = -np.asarray(command.kd_Nms_per_rad)
+        # The feedforward is the actuator's constant bias term, so the whole law
+        # kp (q_des - q) - kd qd + tau_ff is clamped to the effort and recorded by the
+        # actuator-force sensors (qfrc_applied would be neither).
+        m.actuator_biasprm[:, 0] = 0.0 if command.tau_ff_Nm is None else command.tau_ff_Nm
         d.ctrl[:] = command.q_des_rad
-        d.qfrc_applied[self._vadr] = 0.0 if command.tau_ff_Nm is None else command.tau_ff_Nm
 
     # Outputs -----------------------------------------------------------------------
     def state(self) -> State:
