@@ -1,4 +1,4 @@
-"""The ``learning:`` and ``report:`` sections of a scenario (schemas only)."""
+"""The ``learning:``, ``report:`` and ``damage:`` sections of a scenario (schemas only)."""
 
 from __future__ import annotations
 
@@ -100,3 +100,22 @@ class ReportSpec(StrictModel):
         "(`fallbench plugins` lists the reports), e.g. [trunk]")
     skip: list[Annotated[str, Field(pattern=IDENTIFIER)]] = Field(
         default_factory=list, description="reports not to write")
+
+
+class DamageSpec(StrictModel):
+    """The ``damage:`` section: the weights of the one damage score per episode
+    (``damage_score`` in summary.csv; definition: docs/damage.md). Every term is
+    robot-relative and dimensionless; the separate metrics stay beside it."""
+
+    peak_force_weight: float = Field(
+        1.0, ge=0, description="per robot weight (m g) of the 10 ms windowed peak force")
+    joint_torque_weight: float = Field(
+        1.0, ge=0, description="per unit of the peak joint torque over its effort limit")
+    protected_hit_weight: float = Field(
+        5.0, ge=0, description="per protected part hit (robot.yaml protected_parts)")
+    kinetic_energy_weight: float = Field(
+        1.0, ge=0, description="per standing potential energy (m g z_CoM) of peak CoM "
+        "kinetic energy")
+    low_com_weight: float = Field(
+        1.0, ge=0, description="added when the final CoM is below report."
+        "min_final_com_fraction of the standing CoM (the robot ended down)")

@@ -16,7 +16,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, NonNegativeInt, ValidationInfo, field_validator, model_validator
 
-from fallbench.config.learning import IDENTIFIER, LearningSpec, ReportSpec
+from fallbench.config.learning import IDENTIFIER, DamageSpec, LearningSpec, ReportSpec
 from fallbench.core.params import StrictModel
 
 #: A finite number > 0.
@@ -162,6 +162,9 @@ class Scenario(StrictModel):
         "absent)")
     report: ReportSpec = Field(
         default_factory=ReportSpec, description="what the reports compare against")
+    damage: DamageSpec = Field(
+        default_factory=DamageSpec, description="the weights of the damage score "
+        "(docs/damage.md)")
 
     @field_validator("controllers")
     @classmethod

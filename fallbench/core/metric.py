@@ -21,8 +21,10 @@ import re
 from dataclasses import dataclass
 from typing import Literal
 
-#: Unit suffixes a numeric column's name ends with (units in identifiers).
-UNIT_SUFFIX = re.compile(r"_(N|Ns|Nm|mps|mps2|J|m|s|deg|rad|radps|kg|W|fraction|ratio|count)$")
+#: Unit suffixes a numeric column's name ends with (units in identifiers); ``hits``,
+#: ``count`` and ``score`` are dimensionless counts and scores.
+UNIT_SUFFIX = re.compile(
+    r"_(N|Ns|Nm|mps|mps2|J|m|s|deg|rad|radps|kg|W|fraction|ratio|count|hits|score)$")
 
 
 @dataclass(frozen=True)

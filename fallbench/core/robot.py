@@ -12,7 +12,9 @@
 - ``straight_arms_rad``: the arm joints' angles with the arms hanging straight down
   (a robot whose elbow is bent at 0, like the G1, says so here);
 - ``standing_posture_rad``, ``gains``, ``equal_joints``, ``controllers`` (a
-  controller's defaults for this robot), ``collision_from_visual``, ``collision_box``.
+  controller's defaults for this robot), ``collision_from_visual``, ``collision_box``;
+- ``protected_parts``: the parts that must not be hit (a role or a link -> the force
+  that counts as a hit; default: the head at 5 % of the robot's weight).
 
 Every name is checked against the URDF when the robot is built (a role naming no link,
 a misspelt posture joint, a mass that is not the URDF's: one line, before anything
@@ -37,6 +39,8 @@ from fallbench.core.urdf import UrdfModel, parse_urdf
 from fallbench.core.validation import format_validation_error
 from fallbench.errors import InputError
 from fallbench.yamlio import load_yaml
+
+STANDARD_GRAVITY_MPS2 = 9.81  # m/s^2, the weight behind robot-relative forces (engines' default)
 
 #: Roles every robot must name: the links the core and the controllers need.
 REQUIRED_ROLES = (
@@ -94,6 +98,18 @@ class UrdfRef(StrictModel):
         return self
 
 
+#: A protected part's default hit force, as a fraction of the robot's weight m g.
+DEFAULT_HIT_FRACTION_OF_WEIGHT = 0.05
+
+
+class ProtectedPart(StrictModel):
+    """One part that must not be hit (``protected_parts`` in robot.yaml)."""
+
+    hit_force_N: PositiveFloat | None = Field(
+        None, description="a contact force above this counts as a hit (default: "
+        f"{100 * DEFAULT_HIT_FRACTION_OF_WEIGHT:g} % of the robot's weight)")
+
+
 class RobotMeta(StrictModel):
     """The contents of a robot's ``robot.yaml`` (see the module docstring)."""
 
@@ -140,6 +156,10 @@ class RobotMeta(StrictModel):
     controllers: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="controller name -> default parameters for this "
         "robot (a scenario's params override them)")
+    protected_parts: dict[str, ProtectedPart] = Field(
+        default_factory=lambda: {"head": ProtectedPart()}, description="role or link -> "
+        "{hit_force_N}: the parts that must not be hit (the head, cameras, the IMU's link); "
+        "a role covers its links (role_links), a link its rigidly attached links")
 
     @model_validator(mode="after")
     def _complete(self) -> RobotMeta:
@@ -248,6 +268,10 @@ class Robot:
             if name not in actuated and name not in meta.joints:
                 raise bad(f"gains.{name}", "neither an actuated joint nor a joint group"
                           + _suggest(name, actuated | set(meta.joints)))
+        for part in meta.protected_parts:
+            if part not in meta.roles and part not in links:
+                raise bad(f"protected_parts.{part}", "neither a role nor a link of "
+                          f"{self.source_urdf.name}" + _suggest(part, links | set(meta.roles)))
         uncovered = [j for j in self.joint_names if self._gains_or_none(j) is None]
         if uncovered:
             raise bad("gains", f"no gains for joint(s) {', '.join(uncovered)}")
@@ -303,6 +327,16 @@ class Robot:
         others = frozenset(self.link(r) for r in self.meta.roles) - {own}
         return tuple(self.urdf.subtree(own, rigid_only=role not in EXTREMITY_ROLES,
                                        stop=others))
+
+    @cached_property
+    def protected_parts(self) -> dict[str, tuple[tuple[str, ...], float]]:
+        """part -> (its links, the force in N that counts as a hit), robot.yaml's
+        ``protected_parts`` resolved: a role's links (:meth:`role_links`), a link with
+        what is rigidly attached to it; the default force is
+        :data:`DEFAULT_HIT_FRACTION_OF_WEIGHT` of the robot's weight."""
+        default_N = DEFAULT_HIT_FRACTION_OF_WEIGHT * self.total_mass_kg * STANDARD_GRAVITY_MPS2
+        return {part: (self.role_links(part), spec.hit_force_N or default_N)
+                for part, spec in self.meta.protected_parts.items()}
 
     def chain_links(self, from_role: str, to_role: str) -> tuple[str, ...]:
         """The links strictly between two roles on the kinematic tree, with what is

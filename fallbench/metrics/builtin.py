@@ -14,6 +14,7 @@ import numpy as np
 import fallbench
 from fallbench.core.metric import Metric
 from fallbench.metrics.context import EpisodeData
+from fallbench.metrics.damage import damage_score, protected_hits
 from fallbench.metrics.impacts import WINDOW_S, moving_average
 
 M = Metric
@@ -77,6 +78,20 @@ JOINT_COLUMNS = (
     M("time_at_effort_limit_s", "s", "the longest time one joint's actuator spends at its "
       f"effort limit (at least {100 * 0.99:g} % of it)", compare=True,
       label="longest time at a joint's effort limit (s)"),
+)
+DAMAGE_COLUMNS = (
+    M("protected_part_hits", "", "how many protected parts (robot.yaml protected_parts) a "
+      "contact force above their hit force touched", show="hits", compare=True, trial=True,
+      label="protected parts hit"),
+    M("protected_parts_hit", "", "which, ';'-separated", kind="text"),
+    M("protected_part_peak_N", "N", "the largest per-step contact force on a protected part",
+      engine_agnostic="no"),
+    M("protected_part_forces", "", "part:peak N of every protected part, ';'-separated",
+      kind="text"),
+    M("damage_score", "", "the weighted sum of robot-relative damage terms (docs/damage.md; "
+      "weights: the scenario's damage section)", engine_agnostic="roughly", show="damage",
+      compare=True, trial=True, label="damage score"),
+    M("damage_terms", "", "its weighted terms, ';'-separated", kind="text"),
 )
 LIMIT_FRACTION = 0.99  # a torque at least this fraction of the effort counts as "at the limit"
 PUSH_COLUMNS = (
@@ -190,6 +205,14 @@ def push(ep: EpisodeData) -> dict:
     }
 
 
+def damage(ep: EpisodeData) -> dict:
+    """Protected-part hits and the damage score (:mod:`fallbench.metrics.damage`); the
+    score's terms are recomputed here from the same functions as their own columns."""
+    hits = protected_hits(ep)
+    values = {**impacts(ep), **joints(ep), **energy(ep), **hits}
+    return {**hits, **damage_score(ep, values)}
+
+
 @fallbench.hookimpl
 def register_metrics(register) -> None:
     register("impacts", impacts, columns=IMPACT_COLUMNS,
@@ -203,3 +226,5 @@ def register_metrics(register) -> None:
     register("joints", joints, columns=JOINT_COLUMNS,
              description="actuator torque against the effort limits, and time at them")
     register("push", push, columns=PUSH_COLUMNS, description="the push and the trigger")
+    register("damage", damage, columns=DAMAGE_COLUMNS,
+             description="protected-part hits and the damage score")

@@ -7,6 +7,7 @@ from functools import cached_property
 
 import numpy as np
 
+from fallbench.config.learning import DamageSpec
 from fallbench.core.recording import EpisodeRecord
 from fallbench.core.robot import Robot
 from fallbench.metrics.impacts import LinkImpact, link_impacts
@@ -26,6 +27,12 @@ class EpisodeData:
     kin: Kinematics
     gravity_mps2: float  # the engine's own gravity (m/s^2)
     swing_foot: str | None = None  # the link the controller steps with (None: no step)
+    #: the standing CoM height (m): the yardstick of the robot-relative terms
+    standing_com_m: float | None = None
+    #: the scenario's ``damage:`` weights (None: the defaults)
+    damage: DamageSpec | None = None
+    #: a landing stops high when the final CoM is at least this fraction of standing
+    min_final_com_fraction: float = 0.5
 
     @property
     def dt(self) -> float:

@@ -14,6 +14,8 @@ def register_reports(register) -> None:
              description="each metric against the time step, and whether it converges")
     register("strategies", "fallbench.report.strategies:StrategiesReport",
              description="each controller against the baseline; landings as intended")
+    register("directions", "fallbench.report.directions:DirectionsReport",
+             description="each controller against the baseline in every push direction")
     register("table1", "fallbench.report.table1:Table1Report",
              description="the paper's Table I: baseline, initial and learned values")
     register("transfer", "fallbench.report.table1:TransferReport",

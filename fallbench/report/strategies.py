@@ -21,13 +21,15 @@ from fallbench.report.view import RunView, num, ratio_or_nan
 
 
 def intended_cell(verdicts: list[str]) -> str:
-    """``21/21``, ``unchecked``, or ``18/21 (3 unchecked)``."""
+    """``21/21``, ``unchecked``, ``not applicable``, or ``18/21 (3 unchecked)``."""
     checked = [v for v in verdicts if v in ("yes", "no")]
+    n_na = sum(v == "not_applicable" for v in verdicts)
     if not checked:
-        return "unchecked"
+        return "not applicable" if n_na == len(verdicts) and n_na else "unchecked"
     yes = sum(v == "yes" for v in checked)
-    rest = len(verdicts) - len(checked)
-    return f"{yes}/{len(checked)}" + (f" ({rest} unchecked)" if rest else "")
+    rest = len(verdicts) - len(checked) - n_na
+    notes = [f"{rest} unchecked"] * bool(rest) + [f"{n_na} not applicable"] * bool(n_na)
+    return f"{yes}/{len(checked)}" + (f" ({', '.join(notes)})" if notes else "")
 
 
 class StrategiesReport(Report):

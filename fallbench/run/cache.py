@@ -22,7 +22,7 @@ from fallbench.config.scenario import EpisodeSpec, Scenario
 from fallbench.core.plugins import is_robot_file
 
 #: Bump when the metrics or the episode files change meaning: old episodes then rerun.
-RESULTS_FORMAT = 3
+RESULTS_FORMAT = 4
 
 _FILE_HASHES: dict[tuple[str, int, int], str] = {}
 
@@ -75,6 +75,8 @@ def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dic
         "controller_files": {str(store): file_hash(store)} if store is not None else {},
         "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
         "seed": scenario.seed,
+        "damage": scenario.damage.model_dump(mode="json"),
+        "min_final_com_fraction": scenario.report.min_final_com_fraction,
         "push": scenario.push.model_dump(mode="json", exclude={"magnitudes_N", "angles_deg"}),
         "trigger": scenario.trigger.model_dump(mode="json"),
         "push_N": spec.push_N, "angle_deg": spec.angle_deg,

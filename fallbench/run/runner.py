@@ -138,7 +138,10 @@ class EpisodeRunner:
         gravity = sim.gravity_mps2
         imu_R = self.kin.derive(record, link_poses=link_poses, gravity_mps2=gravity)
         derive_imu(record, self.robot, gravity, self.kin.imu_up_B, imu_R)
-        episode = EpisodeData(record, self.robot, self.kin, gravity, controller.swing_foot)
+        episode = EpisodeData(record, self.robot, self.kin, gravity, controller.swing_foot,
+                              standing_com_m=self.standing_com_m,
+                              damage=self.scenario.damage,
+                              min_final_com_fraction=self.scenario.report.min_final_com_fraction)
         values: dict = {}
         for entry, compute in self.pm.providers():
             out = compute(episode)
@@ -148,7 +151,8 @@ class EpisodeRunner:
                 raise RuntimeError(f"metric '{entry.name}' returned undeclared columns "
                                    f"{sorted(extra)}")
             values.update(out)
-        verdict, detail = check_landing(intent, episode.first_contact_s)
+        verdict, detail = check_landing(intent, episode.first_contact_s,
+                                        record.meta["angle_deg"])
         row.update(values)
         row.update(landing_as_intended=verdict, landing_detail=detail)
         return episode.impacts

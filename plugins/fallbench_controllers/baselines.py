@@ -6,7 +6,7 @@ import numpy as np
 from pydantic import Field
 
 from fallbench.core.controller import Controller, ControllerParams
-from fallbench.core.intent import LandingIntent, Stage
+from fallbench.core.intent import FORWARD_FALLS_DEG, LandingIntent, Stage
 from fallbench.core.simulator import JointCommand
 
 
@@ -71,7 +71,8 @@ class KneeFall(Controller):
             "a knee first (nothing but the feet before it)",
             sequence=(Stage({"left_knee": r.role_links("left_knee"),
                              "right_knee": r.role_links("right_knee")}, require="any"),),
-            allowed=frozenset(r.role_links("left_foot") + r.role_links("right_foot")))
+            allowed=frozenset(r.role_links("left_foot") + r.role_links("right_foot")),
+            push_angles_deg=FORWARD_FALLS_DEG)
 
     def trigger(self, t_s, sim):
         super().trigger(t_s, sim)

@@ -36,7 +36,7 @@ import numpy as np
 from pydantic import Field
 
 from fallbench.core.controller import Controller
-from fallbench.core.intent import LandingIntent, Stage
+from fallbench.core.intent import FORWARD_FALLS_DEG, LandingIntent, Stage
 from fallbench.core.learnable import Learnable, LearnableContract, LearnableParams
 from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
@@ -210,7 +210,7 @@ class Tripod(Controller):
             sequence=(Stage({"swing_foot": r.role_links(f"{self.swing_side}_foot")}),
                       Stage({"left_hand": r.role_links("left_hand"),
                              "right_hand": r.role_links("right_hand")})),
-            forbidden=forbidden, allowed=frozenset(feet))
+            forbidden=forbidden, allowed=frozenset(feet), push_angles_deg=FORWARD_FALLS_DEG)
 
     # Episode phases ------------------------------------------------------------------
     def reset(self, sim):
