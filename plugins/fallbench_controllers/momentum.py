@@ -1,0 +1,480 @@
+"""The momentum-based fall controller (Lee & Goswami 2010; Yun & Goswami 2011, sec. II.A).
+
+Every physics step the controller reads the state, solves the whole-body QP of
+:mod:`fallbench_controllers.momentum_qp` and sends its joint torques as a pure torque
+command (``JointCommand`` with kp = kd = 0 and ``tau_ff``; the conformance suite's
+``torque_command`` check shows that every engine applies it as such, clipped to the
+effort). The QP tracks the desired rates of change of the centroidal momentum
+
+    k_dot_d = Gamma11 (k_d - k),                       k_d = 0 (angular, N m)
+    l_dot_d / m = Gamma21 (r_dot_G,d - r_dot_G) + Gamma22 (r_G,d - r_G)    (linear, N / kg)
+
+with scalar gains times the identity (``*_gamma11_per_s``, ``*_gamma21_per_s``,
+``*_gamma22_per_s2``), a joint posture task and, while a foot swings, a swing-foot task,
+with the stance feet held, friction pyramids, the centre of pressure inside each sole
+and the joint torques within the URDF effort limits as hard constraints.
+
+Regimes (``mode``; ``auto`` chooses among the three, once, from the trigger on):
+
+- ``balance``: the posture is kept on both feet, no step. Small Gamma11 (respect the
+  linear momentum, give up the angular: the trunk pitches, the CoM stays).
+- ``step``: at the trigger, a reactive step of the swing foot to the push's GFPE (the
+  2011 paper's step placement), clipped to the leg's reach, with large Gamma11 and small
+  Gamma21/22 (respect the angular momentum, let the CoM move); after the touchdown,
+  balance on both feet over the new support (the legs' reference: their angles at the
+  touchdown).
+- ``tripod``: the paper's tripod: the step to the point of its six parameters (learnable,
+  the kinematic tripod's :data:`~fallbench_controllers.tripod.SIX` with its GFPE key and
+  store), a forward trunk bend and both straight arms to their shoulder angles, the
+  momentum given up (weights ``tripod_*_weight``); at the touchdown the joints lock as in
+  the paper (the robot's PD at the touchdown angles, the arms at their targets, gains x
+  ``lock_gain_scale``): the lock is a position command, the rest torque control.
+- when the QP stays infeasible for :data:`MAX_FAILED_STEPS` steps (the robot falls past
+  what its feet can hold), the controller gives up and holds the standing posture with
+  the robot's PD (``hold``, as ``none`` does).
+- ``auto``: balance; from the trigger on, every step while balancing, the capture point
+  ``xi = r_G + r_dot_G / omega`` (``omega = sqrt(g / z_G)``) is checked against the support
+  polygon of the feet: inside (by ``capture_margin_m``), the desired ground reaction force
+  and CoP are achievable and balancing goes on; outside, the GFPE of the state decides:
+  a step if its distance from the stance foot is within ``step_reach_m`` (the reach
+  inside which ``step`` recovers, measured: docs/momentum.md), the tripod beyond it.
+
+``info`` records the regime sequence with its switch times (``modes``: list of
+``[mode, t_s]``), the rule's inputs at the switch, the largest commanded torque over its
+effort limit per joint (``peak_command_torque_fraction``), the QP's statuses, and the
+control step's cost; the runner writes ``info`` to ``controller_info`` and the MCAP.
+
+Control rate: every physics step (the state is read, the QP solved, the torque held
+for the step). Frames: world, z up; feet by robot.yaml roles, efforts from the URDF.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+from pydantic import Field
+
+from fallbench.core.controller import Controller
+from fallbench.core.intent import LandingIntent, Stage
+from fallbench.core.simulator import JointCommand
+from fallbench.physics.gfpe import gfpe
+from fallbench.physics.kinematics import kinematics_for
+from fallbench_controllers.momentum_qp import Task, WholeBodyQP
+from fallbench_controllers.tripod import NEEDS, SIX, SIZED, TripodParams, sized, smoothstep
+
+MODES = ("balance", "step", "tripod")
+#: QP failures in a row (infeasible: the robot is falling beyond what its feet can do)
+#: after which the controller holds the standing posture with the robot's PD ("hold").
+MAX_FAILED_STEPS = 20
+
+
+class MomentumParams(TripodParams):
+    """The regime, the gain matrices of each regime, and the tasks (the six tripod
+    parameters and the motion's sizes are the kinematic tripod's)."""
+
+    mode: Literal["auto", "balance", "step", "tripod"] = Field(
+        "auto", description="the regime: balance, step, tripod, or auto (chooses)")
+    balance_gamma11_per_s: float = Field(1.0, ge=0, description="balance: Gamma11")
+    balance_gamma21_per_s: float = Field(20.0, ge=0, description="balance: Gamma21")
+    balance_gamma22_per_s2: float = Field(100.0, ge=0, description="balance: Gamma22")
+    step_gamma11_per_s: float = Field(50.0, ge=0, description="step: Gamma11")
+    step_gamma21_per_s: float = Field(6.0, ge=0, description="step: Gamma21")
+    step_gamma22_per_s2: float = Field(10.0, ge=0, description="step: Gamma22")
+    linear_weight: float = Field(1.0, ge=0, description="weight of the linear momentum rate "
+                                 "task, per (N)^2")
+    angular_weight: float = Field(1.0, ge=0, description="weight of the angular momentum "
+                                  "rate task, per (N m)^2")
+    tripod_linear_weight: float = Field(0.0, ge=0, description="tripod: linear weight")
+    tripod_angular_weight: float = Field(0.0, ge=0, description="tripod: angular weight")
+    posture_weight: float = Field(1.0, ge=0, description="joint posture task weight")
+    posture_kp_per_s2: float = Field(100.0, ge=0, description="posture task stiffness")
+    posture_kd_per_s: float = Field(20.0, ge=0, description="posture task damping")
+    swing_weight: float = Field(100.0, ge=0, description="swing-foot task weight")
+    swing_kp_per_s2: float = Field(900.0, ge=0, description="swing-foot task stiffness")
+    swing_kd_per_s: float = Field(60.0, ge=0, description="swing-foot task damping")
+    trunk_weight: float = Field(10.0, ge=0, description="tripod: trunk orientation weight")
+    trunk_kp_per_s2: float = Field(200.0, ge=0, description="trunk orientation stiffness")
+    trunk_kd_per_s: float = Field(30.0, ge=0, description="trunk orientation damping")
+    arm_weight: float = Field(20.0, ge=0, description="tripod: arm joint task weight")
+    capture_margin_m: float = Field(0.0, description="auto: the capture point may lie this "
+                                    "far outside the support polygon before a step")
+    step_reach_m: float | None = Field(None, gt=0, description="auto: a GFPE farther than "
+                                       "this from the stance foot means the tripod (default: "
+                                       "max_step_m)")
+
+
+class Momentum(Controller):
+    """Whole-body momentum control: balance, reactive step, tripod (module docstring)."""
+
+    name = "momentum"
+    Params = MomentumParams
+    learnable = SIX
+    needs = NEEDS
+
+    @classmethod
+    def resolved_params(cls, robot, params=None):
+        resolved = super().resolved_params(robot, params)
+        unset = {k: sized(robot, *spec) for k, spec in SIZED.items()
+                 if getattr(resolved, k) is None}
+        resolved = resolved.model_copy(update=unset) if unset else resolved
+        if resolved.step_reach_m is None:
+            resolved = resolved.model_copy(update={"step_reach_m": resolved.max_step_m})
+        return resolved
+
+    def __init__(self, robot, params=None):
+        super().__init__(robot, params)
+        self.kin = kinematics_for(robot)
+        p = self.params
+        self.swing_side = p.swing_foot
+        self.stance_side = "left" if self.swing_side == "right" else "right"
+        self.feet_roles = {side: robot.role_links(f"{side}_foot") for side in ("left", "right")}
+        self.foot_link_idx = {side: [robot.link_names.index(x) for x in links]
+                              for side, links in self.feet_roles.items()}
+        self.hand_idx = [robot.link_names.index(x) for side in ("left", "right")
+                         for x in robot.role_links(f"{side}_hand")]
+        self.wbc: WholeBodyQP | None = None
+        self.arms = robot.group("left_arm") + robot.group("right_arm")
+        self.legs = [j for j in robot.joint_names if j not in self.arms]
+        self.idx = {j: i for i, j in enumerate(robot.joint_names)}
+
+    # Intent ----------------------------------------------------------------------------
+    def intent(self) -> LandingIntent:
+        """balance / step: only the feet touch; tripod: the kinematic tripod's (swing foot,
+        then both hands); auto: the feet, or the feet then the hands (no trunk, pelvis,
+        head, knee or arm contact)."""
+        r = self.robot
+        feet = frozenset(r.role_links("left_foot") + r.role_links("right_foot"))
+        hands = {"left_hand": r.role_links("left_hand"), "right_hand": r.role_links("right_hand")}
+        forbidden = {role: r.role_links(role) for role in
+                     ("trunk", "pelvis", "head", "left_knee", "right_knee")}
+        for side in ("left", "right"):
+            forbidden[f"{side}_arm"] = r.chain_links("trunk", f"{side}_hand")
+        mode = self.params.mode
+        if mode in ("balance", "step"):
+            return LandingIntent("only the feet touch the ground",
+                                 forbidden={**forbidden, **hands}, allowed=feet)
+        if mode == "tripod":
+            return LandingIntent(
+                "swing foot, then both hands; no trunk, pelvis, head, knee or arm contact",
+                sequence=(Stage({"swing_foot": r.role_links(f"{self.swing_side}_foot")}),
+                          Stage(hands)), forbidden=forbidden, allowed=feet)
+        return LandingIntent("the feet (balance or step), or the hands after them (tripod); "
+                             "no trunk, pelvis, head, knee or arm contact",
+                             forbidden=forbidden, allowed=feet | {x for v in hands.values()
+                                                                  for x in v})
+
+    # Episode ---------------------------------------------------------------------------
+    def reset(self, sim):
+        super().reset(sim)
+        self.wbc = _wbc_for(self.kin, self.feet_roles, sim.settings.friction, sim.gravity_mps2)
+        w = self.wbc
+        self._pin_of = np.array([w.joint_names.index(j) for j in self.robot.joint_names])
+        self._v_of = 6 + self._pin_of  # fallbench joint -> pinocchio v index
+        self.effort = w.effort[self._pin_of]
+        q_stand = self.kin.standing_q()
+        self.com_ref = self.kin.com(q_stand)
+        self.q_ref = self.q_stand.copy()  # fallbench order
+        self.regime = "balance"
+        self.phase = "double"  # double | shift | swing | landed | locked
+        self.contacts = ("left", "right")
+        self.t_phase = 0.0
+        self.info = {"modes": [["balance", 0.0]], "mode": self.params.mode}
+        self._peak = np.zeros(len(self.robot.joint_names))
+        self._qp_s, self._n, self._status, self._failed = 0.0, 0, {}, 0
+        self._locked_cmd = None
+        return None
+
+    def trigger(self, t_s, sim):
+        super().trigger(t_s, sim)
+        mode = self.params.mode
+        if mode in ("step", "tripod"):
+            self._start(mode, t_s, sim, reason=f"mode {mode}")
+        return None
+
+    @property
+    def holding(self) -> bool:
+        return self.phase == "locked"
+
+    def command(self, t_s, sim):
+        if self.phase == "locked":
+            return None
+        t0 = time.perf_counter()
+        st = sim.state()
+        q, v = self.kin.q_v_of(st)
+        w = self.wbc
+        w.update(q, v)
+        if (self.params.mode == "auto" and self.regime == "balance"
+                and self.triggered_at_s is not None):
+            self._auto_rule(t_s, sim, q, v)
+        forces = None
+        if self.phase in ("shift", "swing"):
+            forces = sim.contact_normal_forces()
+            self._advance_step(t_s, sim, forces, st)
+            if self.phase == "locked":
+                return self._lock(t_s, st)
+        tasks, fz_max = self._tasks(t_s, st)
+        sol = w.solve(self.contacts, tasks, fz_max)
+        self._status[sol.status] = self._status.get(sol.status, 0) + 1
+        self._n += 1
+        self._qp_s += time.perf_counter() - t0
+        if sol.status != "PROXQP_SOLVED":
+            self._failed += 1
+            if self._failed >= MAX_FAILED_STEPS:  # fallen, or the feet have left the floor
+                self.info["gave_up_s"] = float(t_s)
+                self.info["modes"].append(["hold", float(t_s)])
+                self.phase = "locked"
+                self._summarise()
+                return self.standing_command()
+            self._summarise()
+            return None  # keep the last torques
+        self._failed = 0
+        tau = sol.tau[self._pin_of]
+        self._peak = np.maximum(self._peak, np.abs(tau) / self.effort)
+        self._summarise()
+        nj = len(tau)
+        return JointCommand(st.joint_pos_rad, np.zeros(nj), np.zeros(nj), tau)
+
+    # Regimes ---------------------------------------------------------------------------
+    def _auto_rule(self, t_s, sim, q, v) -> None:
+        """Capture point outside the support polygon: step if the GFPE is within reach of
+        the stance foot, else the tripod (module docstring)."""
+        w, p = self.wbc, self.params
+        com, vcom = w.com, w.hg[:3] / w.mass
+        omega = math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
+        xi = com[:2] + vcom[:2] / omega
+        outside = _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
+        if outside <= p.capture_margin_m:
+            return
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        stance = w.data.oMf[w.feet[self.stance_side][0]].translation[:2]
+        reach = float(np.linalg.norm(est.point_W[:2] - stance))
+        regime = "step" if reach <= p.step_reach_m else "tripod"
+        self.info["switch"] = {"t_s": float(t_s), "capture_point_W": xi.tolist(),
+                               "capture_outside_m": float(outside),
+                               "gfpe_from_stance_m": reach, "step_reach_m": p.step_reach_m,
+                               "chose": regime}
+        self._start(regime, t_s, sim, reason="capture point outside the support polygon")
+
+    def _start(self, regime: str, t_s: float, sim, reason: str) -> None:
+        """Begin a step or the tripod at ``t_s``: the step point, the swing's start."""
+        p, w = self.params, self.wbc
+        st = sim.state()
+        q, v = self.kin.q_v_of(st)
+        w.update(q, v)
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        self.regime = regime
+        self.info["modes"].append([regime, float(t_s)])
+        self.info["reason"] = reason
+        self.info.update(gfpe_x_m=float(est.point_W[0]), gfpe_y_m=float(est.point_W[1]))
+        swing_fid = w.feet[self.swing_side][0]
+        T_sw = w.data.oMf[swing_fid]
+        if regime == "tripod":
+            pos, _ = self.kin.link_poses(self.kin.standing_q())
+            start = pos[self.robot.link_names.index(self.feet_roles[self.swing_side][0])][:2]
+            fx, fy = p.initial_step_fraction_x, p.initial_step_fraction_y
+            initial = {"step_x_m": float((1 - fx) * start[0] + fx * est.point_W[0]),
+                       "step_y_m": float((1 - fy) * start[1] + fy * est.point_W[1])}
+            for side in ("left", "right"):
+                initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
+                initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
+            self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
+            target = np.array([self.six["step_x_m"], self.six["step_y_m"]])
+            self.arm_from = st.joint_pos_rad[[self.idx[j] for j in self.arms]].copy()
+            self.arm_to = self._arm_targets()
+            trunk = w.kin.frame_ids[self.robot.link_names.index(self.robot.link("trunk"))]
+            self.trunk_fid = trunk
+            self.trunk_R0 = w.data.oMf[trunk].rotation.copy()
+        else:
+            target = est.point_W[:2].copy()
+        target = self._clip_step(target)
+        self.swing_from = T_sw.translation.copy()
+        self.swing_R = T_sw.rotation.copy()
+        _, R0 = self.kin.link_poses(self.kin.standing_q())
+        self.swing_R = pin.Quaternion(R0[self.robot.link_names.index(
+            self.feet_roles[self.swing_side][0])]).toRotationMatrix()
+        self.swing_to = np.array([target[0], target[1], self.swing_from[2]])
+        self.info.update(step_x_m=float(target[0]), step_y_m=float(target[1]))
+        self.swing_foot = self.feet_roles[self.swing_side][0]
+        self.t_phase = t_s
+        self.phase = "shift" if p.weight_shift_s > 0 else "swing"
+        self.lifted = False
+
+    def _clip_step(self, target: np.ndarray) -> np.ndarray:
+        """The step point inside the reach: the lateral gap and max_step_m from the
+        stance foot (as the kinematic tripod clips it)."""
+        p, w = self.params, self.wbc
+        stance = w.data.oMf[w.feet[self.stance_side][0]].translation[:2]
+        asked = target.copy()
+        if self.swing_side == "right":
+            target[1] = min(target[1], stance[1] - p.min_feet_gap_m)
+        else:
+            target[1] = max(target[1], stance[1] + p.min_feet_gap_m)
+        offset = target - stance
+        if np.linalg.norm(offset) > p.max_step_m:
+            target = stance + offset / np.linalg.norm(offset) * p.max_step_m
+        self.info["step_clipped"] = bool(np.linalg.norm(target - asked) > 1e-9)
+        return target
+
+    def _advance_step(self, t_s, sim, forces, st) -> None:
+        """Weight shift -> swing -> touchdown."""
+        p = self.params
+        tau = t_s - self.t_phase
+        if self.phase == "shift" and tau >= p.weight_shift_s:
+            self.phase = "swing"
+            self.contacts = (self.stance_side,)
+        if self.phase != "swing":
+            return
+        s = (tau - p.weight_shift_s) / p.swing_s
+        force = float(forces[self.foot_link_idx[self.swing_side]].sum())
+        self.lifted = self.lifted or force < 1.0
+        if self.lifted and s > 0.5 and force > p.touchdown_N:
+            self.info["touchdown_s"] = float(t_s)
+            if self.regime == "tripod":
+                self.phase = "locked"
+                return
+            self.phase = "landed"
+            self.contacts = ("left", "right")
+            w = self.wbc
+            mid = 0.5 * (w.corners_W("left").mean(axis=0) + w.corners_W("right").mean(axis=0))
+            self.com_ref = np.array([mid[0], mid[1], self.com_ref[2]])
+            legs = [self.idx[j] for j in self.legs]
+            self.q_ref[legs] = st.joint_pos_rad[legs]
+
+    def _lock(self, t_s, st) -> JointCommand:
+        """The tripod's lock at the touchdown: the robot's PD, legs at their angles, arms
+        at their targets, gains x lock_gain_scale."""
+        p = self.params
+        q_des = st.joint_pos_rad.copy()
+        arms = [self.idx[j] for j in self.arms]
+        q_des[arms] = self.arm_to
+        self.info["legs_locked_s"] = float(t_s)
+        self.info["modes"].append(["tripod_lock", float(t_s)])
+        self._summarise()
+        return JointCommand(q_des, self.kp * p.lock_gain_scale, self.kd * p.lock_gain_scale)
+
+    # Tasks -----------------------------------------------------------------------------
+    def _tasks(self, t_s, st) -> tuple[list[Task], dict | None]:
+        p, w = self.params, self.wbc
+        nv = w.nv
+        tasks = []
+        gains = "step" if self.regime == "step" and self.phase in ("shift", "swing") \
+            else "balance"
+        g11 = getattr(p, f"{gains}_gamma11_per_s")
+        g21 = getattr(p, f"{gains}_gamma21_per_s")
+        g22 = getattr(p, f"{gains}_gamma22_per_s2")
+        com, vcom = w.com, w.hg[:3] / w.mass
+        ldot = w.mass * (g21 * (0.0 - vcom) + g22 * (self.com_ref - com))
+        kdot = g11 * (0.0 - w.hg[3:])
+        wl, wk = p.linear_weight, p.angular_weight
+        if self.regime == "tripod":
+            wl, wk = p.tripod_linear_weight, p.tripod_angular_weight
+        if wl or wk:
+            tasks.append(Task("momentum", w.Ag, np.r_[ldot, kdot] - w.dAg_v,
+                              np.r_[[wl] * 3, [wk] * 3]))
+        # Posture (fallbench order -> pinocchio v columns).
+        q_ref = self.q_ref.copy()
+        weight = np.full(len(q_ref), p.posture_weight)
+        if self.regime == "tripod":
+            arms = [self.idx[j] for j in self.arms]
+            s_arm = smoothstep((t_s - self.t_phase) / p.arm_s)
+            q_ref[arms] = self.arm_from + s_arm * (self.arm_to - self.arm_from)
+            weight[arms] = p.arm_weight
+        A = np.zeros((len(q_ref), nv))
+        A[np.arange(len(q_ref)), self._v_of] = 1.0
+        b = p.posture_kp_per_s2 * (q_ref - st.joint_pos_rad) - p.posture_kd_per_s * \
+            st.joint_vel_radps
+        tasks.append(Task("posture", A, b, weight))
+        fz_max = None
+        if self.phase in ("shift", "swing"):
+            tau = t_s - self.t_phase
+            if self.phase == "shift":
+                frac = 1.0 - smoothstep(tau / p.weight_shift_s)
+                fz_max = {self.swing_side: frac * w.mass * 9.81 / 4 + 1e-3}
+            s = (tau - p.weight_shift_s) / p.swing_s
+            pos, vel, acc = self._swing_ref(s)
+            T, J, fv, drift = w.frame(w.feet[self.swing_side][0])
+            a_lin = acc + p.swing_kp_per_s2 * (pos - T.translation) + p.swing_kd_per_s * (
+                vel - fv[:3])
+            err = pin.log3(self.swing_R @ T.rotation.T)
+            a_ang = p.swing_kp_per_s2 * err - p.swing_kd_per_s * fv[3:]
+            if self.phase == "swing":
+                tasks.append(Task("swing", J, np.r_[a_lin, a_ang] - drift, p.swing_weight))
+            if self.regime == "tripod":
+                self._trunk_task(tasks, s)
+        elif self.regime == "tripod":
+            self._trunk_task(tasks, 1.0)
+        return tasks, fz_max
+
+    def _trunk_task(self, tasks, s) -> None:
+        p, w = self.params, self.wbc
+        pitch = math.radians(p.trunk_pitch_deg) * smoothstep(s)
+        c, sn = math.cos(pitch), math.sin(pitch)
+        R_des = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]]) @ self.trunk_R0
+        T, J, fv, drift = w.frame(self.trunk_fid)
+        a = p.trunk_kp_per_s2 * pin.log3(R_des @ T.rotation.T) - p.trunk_kd_per_s * fv[3:]
+        tasks.append(Task("trunk", J[3:], a - drift[3:], p.trunk_weight))
+
+    def _swing_ref(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Swing-foot position, velocity, acceleration at swing phase ``s`` (0..1)."""
+        p = self.params
+        h = 1e-3
+        def pos(x):
+            x = min(max(x, 0.0), 1.0)
+            out = self.swing_from + smoothstep(x) * (self.swing_to - self.swing_from)
+            out[2] += p.step_height_m * math.sin(math.pi * x)
+            return out
+        if s >= 1.0:
+            down = pos(1.0)
+            down[2] -= 0.02  # press down until the touchdown
+            return down, np.array([0.0, 0.0, -0.1]), np.zeros(3)
+        ds = 1.0 / p.swing_s
+        p0, p1, p2 = pos(s - h), pos(s), pos(s + h)
+        return p1, (p2 - p0) / (2 * h) * ds, (p2 - 2 * p1 + p0) / h ** 2 * ds ** 2
+
+    def _arm_targets(self) -> np.ndarray:
+        """Straight arms at the shoulder angles of the six (the kinematic tripod's)."""
+        r, p = self.robot, self.six
+        targets = {}
+        for side in ("left", "right"):
+            arm = f"{side}_arm"
+            pitch, roll = r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll")
+            targets[pitch] = r.straight_arm(pitch) + r.sign(arm, "shoulder_pitch") * math.radians(
+                90.0 + p[f"{side}_shoulder_pitch_deg"])
+            targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
+                p[f"{side}_shoulder_roll_deg"])
+        return np.array([targets.get(j, r.straight_arm(j)) for j in self.arms])
+
+    def _summarise(self) -> None:
+        n = max(self._n, 1)
+        self.info["peak_command_torque_fraction"] = {
+            j: round(float(f), 4) for j, f in zip(self.robot.joint_names, self._peak,
+                                                   strict=True)}
+        self.info["max_command_torque_fraction"] = round(float(self._peak.max()), 4)
+        self.info["qp_status"] = dict(self._status)
+        self.info["control_steps"] = self._n
+        self.info["control_step_ms"] = round(1e3 * self._qp_s / n, 4)
+        self.info["regime"] = self.regime
+
+
+def _outside_m(points_xy: np.ndarray, p: np.ndarray) -> float:
+    """Signed distance (m) of ``p`` outside the convex hull of ``points_xy`` (< 0 inside)."""
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(points_xy)
+    return float(np.max(hull.equations[:, :2] @ p + hull.equations[:, 2]))
+
+
+_WBC: dict = {}
+
+
+def _wbc_for(kin, feet, friction: float, gravity_mps2: float) -> WholeBodyQP:
+    """One QP per robot, friction and gravity per process (the sole corners and the
+    solvers are built once)."""
+    key = (str(kin.robot.urdf_path), float(friction), float(gravity_mps2))
+    if key not in _WBC:
+        _WBC[key] = WholeBodyQP(kin, feet, friction=friction, gravity_mps2=gravity_mps2)
+    return _WBC[key]
