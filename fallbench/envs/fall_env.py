@@ -42,16 +42,16 @@ from fallbench.envs.layout import PolicyLayout, default_layout
 from fallbench.errors import InputError
 
 SOURCE = "FallEnv"
-#: The scenario used when none is given: scenarios/push_sweep.yaml's robot, times, the
-#: paper's 21 pushes and its learning cost, on MuJoCo.
+#: The scenario used when none is given: scenarios/push_sweep.yaml's robot, times and the
+#: paper's 21 pushes, on MuJoCo (with that scenario's learning cost, :data:`DEFAULT_COST`).
 DEFAULT_SCENARIO: dict[str, Any] = {
     "name": "fall_env", "robot": "fullsize", "simulators": ["mujoco"],
     "controllers": ["none"], "timestep_s": 0.001, "settle_s": 0.5, "duration_s": 3.0,
     "mcap": False,
     "push": {"body": "trunk", "duration_s": 0.1,
              "magnitudes_N": [240, 260, 280, 300, 320, 340, 360], "angles_deg": [0, 20, 30]},
-    "learning": {"cost": {"ke_weight_N_per_J": 30.0, "com_threshold_m": 0.35}},
 }
+DEFAULT_COST = CostSpec(ke_weight_N_per_J=30.0, com_threshold_m=0.35)
 
 
 def load_env_scenario(scenario: str | Path | dict | Scenario | None, manager=None) -> Scenario:
@@ -97,8 +97,9 @@ class FallEnv(gym.Env):
     """One fall of a scenario's robot on one engine (see the module docstring).
 
     Arguments: ``scenario`` (a file, a mapping or a Scenario; default
-    :data:`DEFAULT_SCENARIO`), ``simulator`` (default: the scenario's first), the layout
-    (``layout``: a PolicyLayout, a layout file or a mapping of its fields; or
+    :data:`DEFAULT_SCENARIO`; the trial cost's settings are its ``learning.cost``, else
+    the defaults, or ``cost: {cost: {...}}``), ``simulator`` (default: the scenario's
+    first), the layout (``layout``: a PolicyLayout, a layout file or a mapping of its fields; or
     ``observation``, ``action``, ``control_rate_Hz``, ``action_mode``,
     ``action_scale_rad`` over the default), ``cost`` (:class:`EnvCostSpec` fields),
     ``push_sampling`` (``listed``: one of the scenario's magnitude x angle pushes,
@@ -139,7 +140,8 @@ class FallEnv(gym.Env):
             action_scale_rad=action_scale_rad)
         self.cost_spec = self._cost_spec(cost)
         learning = self.scenario.learning
-        self.trial_cost_spec = self.cost_spec.cost or (learning.cost if learning else CostSpec())
+        self.trial_cost_spec = self.cost_spec.cost or (
+            learning.cost if learning else DEFAULT_COST if scenario is None else CostSpec())
         columns = [m.column for m in pm.metrics()]
         try:
             self.metric_weights = resolve_weights(self.cost_spec, columns)

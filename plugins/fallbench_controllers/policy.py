@@ -37,6 +37,9 @@ from fallbench.envs.observation import ActionMap, ObservationBuilder
 from fallbench.errors import InputError
 from fallbench.physics.kinematics import kinematics_for
 
+#: The params that declare the layout (resolved_params fills them in).
+LAYOUT_FIELDS = ("observation_layout", "action_layout", "control_rate_Hz", "action_mode",
+                 "action_scale_rad")
 #: Output names taken as the action when a model has several outputs.
 ACTION_OUTPUTS = ("action", "actions")
 
@@ -151,7 +154,7 @@ def load_policy(params: PolicyParams, robot) -> tuple[PolicyLayout, OnnxPolicy, 
                             "(the model changed: update model_sha256, or remove it)",
                             params.model_sha256)
     layout_file = Path(params.layout_path) if params.layout_path else sidecar_path(path)
-    base, source = None, "params (the robot's default layout)"
+    base, source = None, None
     if params.layout_path or layout_file.is_file():
         try:
             base = PolicyLayout.load(layout_file)
@@ -162,7 +165,9 @@ def load_policy(params: PolicyParams, robot) -> tuple[PolicyLayout, OnnxPolicy, 
                "control_rate_Hz": params.control_rate_Hz, "action_mode": params.action_mode,
                "action_scale_rad": params.action_scale_rad}
     changes = {k: v for k, v in changes.items() if v is not None}
-    if changes and base is not None:
+    if source is None:
+        source = "params" if changes else "the robot's default layout"
+    elif changes:
         source = f"{source} and params"
     layout = (base.model_copy(update=changes) if base is not None
               else default_layout(robot, **changes))
@@ -217,8 +222,12 @@ class Policy(Controller):
 
     def __init__(self, robot, params=None):
         super().__init__(robot, params)
+        # The layout as declared (resolved_params filled in the fields it found elsewhere).
+        declared = self.given_params | set(robot.controller_defaults(self.name))
+        asked = self.params.model_copy(update={f: None for f in LAYOUT_FIELDS
+                                               if f not in declared})
         try:
-            self.layout, self.policy, sha, source = load_policy(self.params, robot)
+            self.layout, self.policy, sha, source = load_policy(asked, robot)
         except PolicyProblem as exc:
             raise InputError.at(self.params.model_path, exc.field, str(exc)) from None
         self.kin = kinematics_for(robot)
