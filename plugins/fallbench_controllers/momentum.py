@@ -29,15 +29,17 @@ Regimes (``mode``; ``auto`` chooses among the three, once, from the trigger on):
   momentum given up (weights ``tripod_*_weight``); at the touchdown the joints lock as in
   the paper (the robot's PD at the touchdown angles, the arms at their targets, gains x
   ``lock_gain_scale``): the lock is a position command, the rest torque control.
-- when the QP stays infeasible for :data:`MAX_FAILED_STEPS` steps (the robot falls past
-  what its feet can hold), the controller gives up and holds the standing posture with
-  the robot's PD (``hold``, as ``none`` does).
-- ``auto``: balance; from the trigger on, every step while balancing, the capture point
-  ``xi = r_G + r_dot_G / omega`` (``omega = sqrt(g / z_G)``) is checked against the support
-  polygon of the feet: inside (by ``capture_margin_m``), the desired ground reaction force
-  and CoP are achievable and balancing goes on; outside, the GFPE of the state decides:
-  a step if its distance from the stance foot is within ``step_reach_m`` (the reach
-  inside which ``step`` recovers, measured: docs/momentum.md), the tripod beyond it.
+- when the QP stays unsolved for :data:`MAX_FAILED_STEPS` steps in balance or step (the
+  robot falls past what its feet can hold), the controller gives up and holds the
+  standing posture with the robot's PD (``hold``, as ``none`` does); an unsolved step
+  keeps the last torques.
+- ``auto``: balance; at the trigger, the tripod if the GFPE lies beyond the step's reach
+  (``step_reach_m`` from the stance foot: measured, :data:`STEP_REACH_M`); then, every
+  step while balancing, the desired ground reaction force and CoP count as not
+  achievable when the QP's linear momentum rate falls short of the desired one by more
+  than ``shortfall_limit`` m g, or the capture point ``xi = r_G + r_dot_G / omega``
+  (``omega = sqrt(g / z_G)``) leaves the support polygon by ``capture_margin_m``: then
+  a step to the GFPE of that moment (or the tripod if it is beyond the reach).
 
 ``info`` records the regime sequence with its switch times (``modes``: list of
 ``[mode, t_s]``), the rule's inputs at the switch, the largest commanded torque over its
@@ -70,6 +72,10 @@ MODES = ("balance", "step", "tripod")
 #: QP failures in a row (infeasible: the robot is falling beyond what its feet can do)
 #: after which the controller holds the standing posture with the robot's PD ("hold").
 MAX_FAILED_STEPS = 20
+#: The full-size robot's step reach for ``auto``: the GFPE's distance from the stance foot
+#: at the trigger was 0.160 m for the largest push ``step`` recovered (240 N, 0 deg, MuJoCo)
+#: and 0.176 m for one it did not (270 N); pushes at 20-30 deg reach farther.
+STEP_REACH_M = 0.165
 
 
 class MomentumParams(TripodParams):
@@ -103,8 +109,12 @@ class MomentumParams(TripodParams):
     capture_margin_m: float = Field(0.0, description="auto: the capture point may lie this "
                                     "far outside the support polygon before a step")
     step_reach_m: float | None = Field(None, gt=0, description="auto: a GFPE farther than "
-                                       "this from the stance foot means the tripod (default: "
-                                       "max_step_m)")
+                                       "this from the stance foot means the tripod (m; "
+                                       "default: 0.165 m scaled by the leg, measured on the "
+                                       "full-size robot, docs/momentum.md)")
+    shortfall_limit: float = Field(0.75, gt=0, description="auto: the momentum rate is not "
+                                   "achievable once the QP's linear momentum rate misses the "
+                                   "desired one by this many m g")
 
 
 class Momentum(Controller):
@@ -122,7 +132,8 @@ class Momentum(Controller):
                  if getattr(resolved, k) is None}
         resolved = resolved.model_copy(update=unset) if unset else resolved
         if resolved.step_reach_m is None:
-            resolved = resolved.model_copy(update={"step_reach_m": resolved.max_step_m})
+            resolved = resolved.model_copy(update={"step_reach_m": sized(
+                robot, "length", STEP_REACH_M)})
         return resolved
 
     def __init__(self, robot, params=None):
@@ -185,12 +196,18 @@ class Momentum(Controller):
         self.info = {"modes": [["balance", 0.0]], "mode": self.params.mode}
         self._peak = np.zeros(len(self.robot.joint_names))
         self._qp_s, self._n, self._status, self._failed = 0.0, 0, {}, 0
-        self._locked_cmd = None
+        self._ldot_des, self.shortfall = None, 0.0
         return None
 
     def trigger(self, t_s, sim):
         super().trigger(t_s, sim)
         mode = self.params.mode
+        q, v = self.kin.q_v_of(sim.state())
+        self.wbc.update(q, v)
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        stance = self.wbc.data.oMf[self.wbc.feet[self.stance_side][0]].translation[:2]
+        self.info["trigger_gfpe_from_stance_m"] = round(float(
+            np.linalg.norm(est.point_W[:2] - stance)), 4)
         if mode in ("step", "tripod"):
             self._start(mode, t_s, sim, reason=f"mode {mode}")
         return None
@@ -223,7 +240,8 @@ class Momentum(Controller):
         self._qp_s += time.perf_counter() - t0
         if sol.status != "PROXQP_SOLVED":
             self._failed += 1
-            if self._failed >= MAX_FAILED_STEPS:  # fallen, or the feet have left the floor
+            if self._failed >= MAX_FAILED_STEPS and self.regime != "tripod":
+                # fallen, or the feet have left the floor (the tripod goes on to its lock)
                 self.info["gave_up_s"] = float(t_s)
                 self.info["modes"].append(["hold", float(t_s)])
                 self.phase = "locked"
@@ -232,6 +250,14 @@ class Momentum(Controller):
             self._summarise()
             return None  # keep the last torques
         self._failed = 0
+        if self.regime == "balance" and self._ldot_des is not None:
+            # How far the QP's linear momentum rate falls short of the desired one,
+            # over m g: the desired ground reaction force and CoP are not achievable.
+            self.shortfall = float(np.linalg.norm(sol.hdot[:3] - self._ldot_des)
+                                   / (w.mass * 9.81))
+            if self.triggered_at_s is not None:
+                self.info["max_shortfall"] = max(self.info.get("max_shortfall", 0.0),
+                                                 round(self.shortfall, 4))
         tau = sol.tau[self._pin_of]
         self._peak = np.maximum(self._peak, np.abs(tau) / self.effort)
         self._summarise()
@@ -240,24 +266,37 @@ class Momentum(Controller):
 
     # Regimes ---------------------------------------------------------------------------
     def _auto_rule(self, t_s, sim, q, v) -> None:
-        """Capture point outside the support polygon: step if the GFPE is within reach of
-        the stance foot, else the tripod (module docstring)."""
+        """Balance -> step or tripod (module docstring): the desired ground reaction
+        force and CoP are not achievable when the QP's linear momentum rate falls short
+        of the desired one by more than ``shortfall_limit`` m g, or the capture point lies
+        outside the support polygon; then the GFPE's distance from the stance foot
+        chooses the step (within ``step_reach_m``) or the tripod."""
         w, p = self.wbc, self.params
         com, vcom = w.com, w.hg[:3] / w.mass
         omega = math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
         xi = com[:2] + vcom[:2] / omega
         outside = _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
-        if outside <= p.capture_margin_m:
+        at_trigger = t_s == self.triggered_at_s
+        if not at_trigger and outside <= p.capture_margin_m and \
+                self.shortfall <= p.shortfall_limit:
             return
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
         stance = w.data.oMf[w.feet[self.stance_side][0]].translation[:2]
         reach = float(np.linalg.norm(est.point_W[:2] - stance))
-        regime = "step" if reach <= p.step_reach_m else "tripod"
+        if reach > p.step_reach_m:
+            regime, why = "tripod", "the GFPE beyond the step's reach"
+        elif outside > p.capture_margin_m or self.shortfall > p.shortfall_limit:
+            regime = "step"
+            why = ("the capture point outside the support polygon"
+                   if outside > p.capture_margin_m else "the momentum rate not achievable")
+        else:
+            return  # at the trigger: balancing can go on
         self.info["switch"] = {"t_s": float(t_s), "capture_point_W": xi.tolist(),
                                "capture_outside_m": float(outside),
+                               "shortfall": float(self.shortfall),
                                "gfpe_from_stance_m": reach, "step_reach_m": p.step_reach_m,
-                               "chose": regime}
-        self._start(regime, t_s, sim, reason="capture point outside the support polygon")
+                               "chose": regime, "why": why}
+        self._start(regime, t_s, sim, reason=why)
 
     def _start(self, regime: str, t_s: float, sim, reason: str) -> None:
         """Begin a step or the tripod at ``t_s``: the step point, the swing's start."""
@@ -368,6 +407,7 @@ class Momentum(Controller):
         g22 = getattr(p, f"{gains}_gamma22_per_s2")
         com, vcom = w.com, w.hg[:3] / w.mass
         ldot = w.mass * (g21 * (0.0 - vcom) + g22 * (self.com_ref - com))
+        self._ldot_des = ldot
         kdot = g11 * (0.0 - w.hg[3:])
         wl, wk = p.linear_weight, p.angular_weight
         if self.regime == "tripod":

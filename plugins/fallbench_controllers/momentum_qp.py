@@ -15,7 +15,8 @@ Constraints (hard):
   engines apply.
 
 Objective: weighted least squares of tasks ``A x = b``: first, with a weight of
-``contact_weight`` (1e4), each foot in contact does not accelerate,
+``contact_weight`` (1e4: 1 m/s^2 of a foot costs as 100 N of momentum rate), each foot
+in contact does not accelerate,
 ``J_c qdd + Jdot_c v = -K_c v_c`` (6 a foot; ``J_c`` the foot frame's LOCAL_WORLD_ALIGNED
 Jacobian, ``K_c`` a small velocity damping): a task, not a constraint, so that the QP
 has a solution even where the torque limits cannot hold the feet; then those the
@@ -143,6 +144,8 @@ class WholeBodyQP:
         self.reg_qdd, self.reg_force = reg_qdd, reg_force
         self._qps: dict[tuple[str, ...], object] = {}
         self._initialised: set[tuple[str, ...]] = set()
+        self._rows: dict = {}
+        self._diag = np.arange(self.nv + 12 * len(self.feet))
         self._cone = self._friction_rows()
 
     # Per-step model quantities ---------------------------------------------------------
@@ -182,6 +185,26 @@ class WholeBodyQP:
         mu = self.mu
         return np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu]], float)
 
+    def _constant_rows(self, contacts: tuple[str, ...]):
+        """The inequality matrix and bounds of a contact set, friction rows filled (the
+        torque rows and the normal-force bounds are written every step)."""
+        if contacts not in self._rows:
+            nv, na, nc = self.nv, self.nv - 6, len(contacts)
+            C = np.zeros((na + 20 * nc, nv + 12 * nc))
+            lo, hi = np.full(C.shape[0], -1e20), np.zeros(C.shape[0])
+            row = na
+            for i in range(nc):
+                for k in range(4):
+                    col = nv + 12 * i + 3 * k
+                    C[row:row + 4, col:col + 3] = self._cone
+                    row += 4
+            for i in range(nc):
+                for k in range(4):
+                    C[row, nv + 12 * i + 3 * k + 2] = 1.0
+                    row += 1
+            self._rows[contacts] = (C, lo, hi)
+        return self._rows[contacts]
+
     def _qp(self, contacts: tuple[str, ...], n: int, n_eq: int, n_in: int):
         import proxsuite
 
@@ -200,70 +223,61 @@ class WholeBodyQP:
               fz_max_N: dict[str, float] | None = None) -> Solution:
         """Solve with the feet ``contacts`` held and the ``tasks`` (after :meth:`update`)."""
         nv, na = self.nv, self.nv - 6
-        nf = 12 * len(contacts)
+        nc = len(contacts)
+        nf = 12 * nc
         n = nv + nf
+        C, lo, hi = self._constant_rows(contacts)
         # Contact maps: generalised force of the corner forces, J_c^T G_c (nv, 12) a foot.
-        JtG = np.zeros((nv, nf))
-        A_c = np.zeros((6 * len(contacts), n))
-        b_c = np.zeros(6 * len(contacts))
+        JtG = np.empty((nv, nf))
+        A_c = np.empty((6 * nc, nv))
+        b_c = np.empty(6 * nc)
+        G = np.zeros((6, 12))
+        G[:3] = np.tile(np.eye(3), 4)
         for i, foot in enumerate(contacts):
             fid, corners = self.feet[foot]
             T, J, vel, drift = self.frame(fid)
             r = corners @ T.rotation.T  # corner offsets from the frame origin, world
-            G = np.zeros((6, 12))
-            for k in range(4):
-                G[:3, 3 * k:3 * k + 3] = np.eye(3)
-                G[3:, 3 * k:3 * k + 3] = pin.skew(r[k])
+            # the moment r x f of each corner force: rows of skew(r_k)
+            G[3, 1::3], G[3, 2::3] = -r[:, 2], r[:, 1]
+            G[4, 0::3], G[4, 2::3] = r[:, 2], -r[:, 0]
+            G[5, 0::3], G[5, 1::3] = -r[:, 1], r[:, 0]
             JtG[:, 12 * i:12 * i + 12] = J.T @ G
-            A_c[6 * i:6 * i + 6, :nv] = J
+            A_c[6 * i:6 * i + 6] = J
             b_c[6 * i:6 * i + 6] = -self.kc * vel - drift
         # Equality: the floating base dynamics. The contacts are a task of weight
         # contact_weight (hard, the QP turns infeasible once the torque limits cannot
         # hold the feet; soft, it always has a solution).
-        A_eq = np.zeros((6, n))
-        A_eq[:6, :nv] = self.M[:6]
-        A_eq[:6, nv:] = -JtG[:6]
+        A_eq = np.empty((6, n))
+        A_eq[:, :nv] = self.M[:6]
+        A_eq[:, nv:] = -JtG[:6]
         b_eq = -self.h[:6]
-        tasks = [*tasks, Task("contacts", A_c[:, :nv], b_c, self.contact_weight)]
-        # Inequalities: torques, friction, normal force bounds.
+        tasks = [*tasks, Task("contacts", A_c, b_c, self.contact_weight)]
+        # Inequalities: torques (the rest of C is constant for the contact set).
         bias = self.h[6:] + self.damping * self.v[6:]
-        n_cone = 4 * 4 * len(contacts)
-        C = np.zeros((na + n_cone + 4 * len(contacts), n))
-        lo = np.empty(C.shape[0])
-        hi = np.empty(C.shape[0])
         C[:na, :nv] = self.M[6:]
         C[:na, nv:] = -JtG[6:]
         limit = self.effort * self.torque_margin
         lo[:na], hi[:na] = -limit - bias, limit - bias
-        row = na
-        for i in range(len(contacts)):
-            for k in range(4):
-                col = nv + 12 * i + 3 * k
-                C[row:row + 4, col:col + 3] = self._cone
-                lo[row:row + 4], hi[row:row + 4] = -1e20, 0.0
-                row += 4
-        for i, foot in enumerate(contacts):
+        row = na + 16 * nc
+        for foot in contacts:
             top = (fz_max_N or {}).get(foot, 1e20)
-            for k in range(4):
-                C[row, nv + 12 * i + 3 * k + 2] = 1.0
-                lo[row] = min(self.fz_min, top)
-                hi[row] = top
-                row += 1
+            lo[row:row + 4], hi[row:row + 4] = min(self.fz_min, top), top
+            row += 4
         # Objective.
         H = np.zeros((n, n))
         g = np.zeros(n)
         for task in tasks:
             A = task.A
-            w = np.broadcast_to(np.asarray(task.weight, float), (A.shape[0],))
-            Aw = A * w[:, None]
+            w = task.weight
+            Aw = A * (w[:, None] if np.ndim(w) else w)
             if A.shape[1] == nv:
                 H[:nv, :nv] += A.T @ Aw
                 g[:nv] -= Aw.T @ task.b
             else:
                 H += A.T @ Aw
                 g -= Aw.T @ task.b
-        H[:nv, :nv] += self.reg_qdd * np.eye(nv)
-        H[nv:, nv:] += self.reg_force * np.eye(nf)
+        H[self._diag[:nv], self._diag[:nv]] += self.reg_qdd
+        H[self._diag[nv:n], self._diag[nv:n]] += self.reg_force
         qp = self._qp(contacts, n, A_eq.shape[0], C.shape[0])
         if contacts in self._initialised:
             qp.update(H, g, A_eq, b_eq, C, lo, hi)

@@ -1,0 +1,133 @@
+"""The momentum controller: its QP (statics, torque limits, soles), balance against a
+100 N push on every engine, and auto's switching rule with its record."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.run.runner import EpisodeRunner
+
+pytest.importorskip("proxsuite")
+
+MANAGER = PluginManager()
+ENGINES = [n for n in ("mujoco", "pybullet", "dart")
+           if n in MANAGER.registry("simulator").entries
+           and MANAGER.registry("simulator").get(n).available]
+
+
+def run(engine: str, controllers: list, push_N: float, duration_s: float,
+        angle_deg: float = 0.0) -> dict:
+    sc = Scenario.model_validate(dict(
+        name="t", robot="fullsize", simulators=[engine], controllers=controllers,
+        timestep_s=0.001, settle_s=0.5, duration_s=duration_s,
+        push=dict(duration_s=0.1, magnitudes_N=[push_N], angles_deg=[angle_deg])))
+    runner = EpisodeRunner(sc)
+    return {spec.controller.display: runner.run(spec).row for spec in sc.episodes()}
+
+
+@pytest.fixture(scope="module")
+def wbc(robot):
+    from fallbench.physics.kinematics import kinematics_for
+    from fallbench_controllers.momentum_qp import WholeBodyQP
+
+    kin = kinematics_for(robot)
+    feet = {side: robot.role_links(f"{side}_foot") for side in ("left", "right")}
+    return WholeBodyQP(kin, feet)
+
+
+def test_sole_corners_are_the_foot_box_bottom(wbc):
+    """The full-size sole: box 0.19 x 0.11 x 0.04 at (0.01, 0, -0.05) in the foot frame."""
+    _, corners = wbc.feet["left"]
+    assert np.allclose(sorted(set(np.round(corners[:, 0], 6))), [-0.085, 0.105])
+    assert np.allclose(sorted(set(np.round(corners[:, 1], 6))), [-0.055, 0.055])
+    assert np.allclose(corners[:, 2], -0.07)
+
+
+def test_standing_statics(wbc, robot):
+    """Standing still and asking for no momentum change: the feet carry m g, the
+    accelerations vanish, the torques are inside the limits."""
+    from fallbench_controllers.momentum_qp import Task
+
+    q = wbc.kin.standing_q()
+    v = np.zeros(wbc.nv)
+    wbc.update(q, v)
+    task = Task("momentum", wbc.Ag, -wbc.dAg_v, 1.0)
+    sol = wbc.solve(("left", "right"), [task])
+    assert sol.status == "PROXQP_SOLVED"
+    fz = sum(f[:, 2].sum() for f in sol.forces.values())
+    assert abs(fz - wbc.mass * 9.81) < 1e-3 * wbc.mass * 9.81
+    assert np.abs(sol.qdd).max() < 1e-2  # rad/s^2
+    assert np.all(np.abs(sol.tau) <= wbc.effort * wbc.torque_margin + 1e-6)
+    for f in sol.forces.values():  # inside the friction pyramids
+        assert np.all(np.abs(f[:, :2]) <= wbc.mu * f[:, 2:3] + 1e-6)
+
+
+def test_torque_limits_hold_against_an_impossible_task(wbc, robot):
+    """Asking a shoulder for 1e4 rad/s^2 needs far more than its effort: the QP keeps
+    every torque at or inside its limit (without the limits it asks for more)."""
+    from fallbench_controllers.momentum_qp import Task
+
+    q = wbc.kin.standing_q()
+    wbc.update(q, np.zeros(wbc.nv))
+    joint = robot.joint("left_arm", "shoulder_pitch")
+    A = np.zeros((1, wbc.nv))
+    A[0, 6 + wbc.joint_names.index(joint)] = 1.0
+    tasks = [Task("momentum", wbc.Ag, -wbc.dAg_v, 1.0), Task("arm", A, np.r_[1e4], 1.0)]
+    sol = wbc.solve(("left", "right"), tasks)
+    limit = wbc.effort * wbc.torque_margin
+    assert np.all(np.abs(sol.tau) <= limit * (1 + 1e-4))
+    margin = wbc.torque_margin
+    try:  # the same without the limits asks for more than the effort
+        wbc.torque_margin = 1e6
+        wbc._qps.clear()  # a fresh solver, not one warm-started at the limits
+        wbc._initialised.clear()
+        free = wbc.solve(("left", "right"), tasks)
+    finally:
+        wbc.torque_margin = margin
+        wbc._qps.clear()
+        wbc._initialised.clear()
+    assert np.abs(free.tau / wbc.effort).max() > 1.5
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_balance_survives_a_100N_push(engine):
+    """100 N for 0.1 s from behind: still standing 1 s later, feet only on the ground,
+    balancing without a step, every torque within its effort limit (commanded and
+    applied)."""
+    row = run(engine, [{"name": "momentum", "params": {"mode": "balance"}}], 100.0, 1.0)
+    row = row["momentum"]
+    assert row["status"] == "ok", row["error"]
+    assert row["first_contact_body"] == "", row["contact_order"]
+    assert row["landing_as_intended"] == "yes", row["landing_detail"]
+    assert row["final_com_height_m"] > 0.97 * row["initial_com_height_m"]
+    info = json.loads(row["controller_info"])
+    assert info["modes"] == [["balance", 0.0]]
+    assert info["max_command_torque_fraction"] <= 1.0
+    assert row["peak_joint_torque_fraction"] <= 1.0
+    assert info["qp_status"] == {"PROXQP_SOLVED": info["control_steps"]}
+
+
+def test_auto_records_its_regimes_and_the_rule(robot):
+    """auto at 300 N: the GFPE is beyond the step's reach at the trigger, so the tripod,
+    with the kinematic tripod's learnable key; at 100 N it balances throughout."""
+    rows = run("mujoco", [{"name": "momentum", "label": "auto",
+                           "params": {"mode": "auto", "parameters": "initial"}}], 300.0, 0.2)
+    info = json.loads(rows["auto"]["controller_info"])
+    assert [m for m, _ in info["modes"]][:2] == ["balance", "tripod"]
+    assert info["modes"][1][1] == pytest.approx(0.6)  # the trigger: the push's end
+    assert info["switch"]["chose"] == "tripod"
+    assert info["switch"]["gfpe_from_stance_m"] > info["switch"]["step_reach_m"]
+    assert len(info["key"]) == 2 and set(info["params"]) == set(
+        MANAGER.controller("momentum").learnable.names)
+    assert rows["auto"]["swing_foot"] == robot.link("right_foot")
+
+
+def test_learnable_contract_is_the_tripods():
+    from fallbench_controllers.tripod import SIX
+
+    assert MANAGER.controller("momentum").learnable is SIX
