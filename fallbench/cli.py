@@ -337,14 +337,16 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     from fallbench.fileio import atomic_write_text
 
     atomic_write_text(folder / "learn.json", json.dumps(info, indent=1) + "\n")
+    ctrl_cls = pm.controller(spec.controller)
+    store_name = ctrl_cls.store_name(ctrl_cls.resolved_params(robot, spec.controller_params))
     for sim in scenario.simulators:
         store = store_from_results(robot, sim, spec,
                                    [r for r in results if r.job.engine == sim], manager=pm)
-        name = store_path(folder, spec.controller, robot.name, sim).name
+        name = store_path(folder, store_name, robot.name, sim).name
         store.save(folder / name)
         out.print(f"store: {folder / name}")
         if args.install:
-            target = store_path(robot.root, spec.controller, robot.name, sim)
+            target = store_path(robot.root, store_name, robot.name, sim)
             if args.merge:
                 store = _merged(store, target, scenario.name)
             store.save(target)

@@ -116,8 +116,8 @@ def check_controller_files(cls, robot, params, engine: str, source: str, field: 
                 "`store` unset to use the robot's own)"))
         return  # no store learned for this robot and engine: the initial values run
     store = ParameterStore.load(path)
-    missing = set(cls.learnable.names) - set(store.params)
-    if store.controller != cls.name or missing:
+    foreign = set(store.params) - set(cls.learnable_for(params).names)
+    if store.controller != cls.name or foreign:
         raise InputError.at(source, f"{field}.store", (
             f"{path} holds parameters of controller '{store.controller}' "
             f"({', '.join(store.params)}), not of {cls.name}"))
@@ -161,11 +161,12 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
             f"controller '{name}' declares no learnable parameters (Controller.learnable)"))
     check_controller_params(cls, robot, spec.controller_params, source,
                             "learning.controller_params")
-    unknown = sorted(set(spec.scales) - set(cls.learnable.names))
+    contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
+    unknown = sorted(set(spec.scales) - set(contract.names))
     if unknown:
         raise InputError.at(source, "learning.scales", (
             f"{', '.join(unknown)}: not learnable parameters of {name} (it learns "
-            f"{', '.join(cls.learnable.names)})"))
+            f"{', '.join(contract.names)})"))
     bad = [k for k, v in spec.scales.items() if not v > 0]
     if bad:
         raise InputError.at(source, f"learning.scales.{bad[0]}", "must be a number > 0")
@@ -179,4 +180,4 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
         raise format_validation_error(source, exc, "learning.learner_params / --set") from None
 
     return spec.model_copy(update={"controller": name,
-                                   "scales": {**cls.learnable.scales, **spec.scales}})
+                                   "scales": {**contract.scales, **spec.scales}})

@@ -52,6 +52,9 @@ class Controller(ABC):
     #: The robot joints it needs, as ``(group, function)`` pairs with their signs
     #: (robot.yaml ``joints`` and ``signs``): checked before anything runs.
     needs: ClassVar[tuple[tuple[str, str], ...]] = ()
+    #: Parameters that choose which store is read (:meth:`store_name`): never taken
+    #: from a store's fixed settings.
+    store_selectors: ClassVar[frozenset[str]] = frozenset()
 
     def __init__(self, robot: Robot, params: ControllerParams | dict | None = None):
         self.robot = robot
@@ -115,14 +118,29 @@ class Controller(ABC):
 
     # Learnable parameters ------------------------------------------------------------
     @classmethod
+    def learnable_for(cls, params: ControllerParams) -> LearnableContract | None:
+        """What it learns with these (resolved) parameters: :attr:`learnable` by default.
+        A controller whose settings add learnable parameters (the tripod's compliant arms)
+        returns the larger contract for them."""
+        return cls.learnable
+
+    @classmethod
+    def store_name(cls, params: ControllerParams) -> str:
+        """The name its stores are filed under with these parameters (its name by
+        default; a setting that learns other parameters gets its own stores)."""
+        return cls.name
+
+    @classmethod
     def store_file(cls, robot: Robot, params: ControllerParams, engine: str) -> Path | None:
         """The store a learnable controller with ``params`` reads on ``engine`` (None for a
         controller without learnable parameters, or one told to use its initial values)."""
-        if cls.learnable is None or getattr(params, "parameters", "initial") != "learned":
+        if (cls.learnable_for(params) is None
+                or getattr(params, "parameters", "initial") != "learned"):
             return None
         if params.store:
             return Path(params.store)
-        return store_path(robot.root, cls.name, robot.name, params.store_engine or engine)
+        return store_path(robot.root, cls.store_name(params), robot.name,
+                          params.store_engine or engine)
 
     def resolve_learnable(self, key: Sequence[float], initial: Mapping[str, float],
                           engine: str) -> dict[str, float]:
@@ -131,7 +149,7 @@ class Controller(ABC):
         ``parameters: learned``; the initial values if the robot has no store for this
         engine), then ``initial``. Sets :attr:`params_source` and records the key, the
         values and the fixed settings in :attr:`info` (``fallbench learn`` reads them)."""
-        contract = self.learnable
+        contract = self.learnable_for(self.params)
         if contract is None:
             raise TypeError(f"controller {self.name} declares no learnable parameters")
         p = self.params
@@ -143,24 +161,26 @@ class Controller(ABC):
         if path is not None and len(given) < len(names):
             if path.is_file() or p.store:  # an explicit store must exist (checked up front)
                 store = ParameterStore.load_cached(path)
-                if store.controller != self.name or set(names) - set(store.params):
+                if store.controller != self.name or set(store.params) - set(names):
                     raise InputError.at(str(path), "controller", (
                         f"a store of controller '{store.controller}' with "
                         f"{', '.join(store.params)}; {self.name} learns {', '.join(names)}"))
                 lookup = store.lookup(key)
-                found = lookup.params
+                found = lookup.params  # a store of fewer parameters: the rest are initial
                 sources.append(f"store:{path.name}#{','.join(lookup.ids)}"
                                f"@{store.engine}/{store.robot}")
                 self.info["store_entries"] = lookup.used
                 # The fixed parameters the store was learned with, unless set explicitly.
                 fixed = {k: v for k, v in store.controller_params.items()
-                         if k in type(p).model_fields and k not in self.given_params}
+                         if k in type(p).model_fields and k not in self.given_params
+                         and k not in self.store_selectors}
                 if fixed:
                     self.params = p.model_copy(update=fixed)
                     self.info["store_controller_params"] = fixed
             else:
                 self.info["parameter_note"] = f"no store at {path}: initial values"
-        if len(given) < len(names) and not found:
+        if len(given) + len(found) < len(names) and any(
+                k not in given and k not in found for k in names):
             sources.append(INITIAL)
         values = {k: float(given.get(k, found.get(k, initial[k]))) for k in names}
         self.params_source = "+".join(sources)

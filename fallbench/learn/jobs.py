@@ -321,7 +321,8 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
 
     pm = manager or get_plugin_manager()
     robot = pm.robot(scenario.robot)()
-    contract = pm.controller(spec.controller).learnable
+    cls = pm.controller(spec.controller)
+    contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
     trial0 = ControllerSpec(name=spec.controller,
                             params={**spec.controller_params, "parameters": "initial"})
     sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
@@ -385,7 +386,7 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
 
     pm = manager or get_plugin_manager()
     cls = pm.controller(spec.controller)
-    contract = cls.learnable
+    contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
     # The controller's fixed settings during learning, as it reported them (its defaults
     # included), so the store keeps meaning the same if a default changes later.
     fixed = next((r.trials[0]["info"].get("fixed_params") for r in results

@@ -91,9 +91,10 @@ class DirectionsReport(Report):
         lines = [
             "# Falls in every direction", "",
             f"Push directions in deg (0: from behind, 90: from the robot's left toward its "
-            f"right, 180: from the front; the figure shows where each push drives the "
-            f"robot). Over each direction's magnitudes: the mean 10 ms windowed peak over `{base}`'s; the largest peak joint-torque fraction (torque "
-            "over the effort limit; the engines clip at 1); protected-part hits against "
+            "right, 180: from the front; the figure shows where each push drives the "
+            "robot). Over each direction's magnitudes: the mean 10 ms windowed peak over "
+            f"`{base}`'s; the largest peak joint-torque fraction (torque over the effort "
+            "limit; the engines clip at 1); protected-part hits against "
             f"`{base}`'s; the mean damage score (docs/damage.md). *n/a*: the controller "
             "declares it is not built for that direction.", ""]
         csv_rows = []

@@ -42,7 +42,8 @@ class LearnView:
         self.results, self.spec, self.scenario = results, spec, scenario
         self.robot, self.manager = robot, manager
         self.controller = manager.controller(spec.controller)
-        self.contract = self.controller.learnable
+        self.contract = self.controller.learnable_for(
+            self.controller.resolved_params(robot, spec.controller_params))
 
     @cached_property
     def standing_com_m(self) -> float:

@@ -63,6 +63,18 @@ SIX = LearnableContract(
     "stance (origin between the feet, x forward, z up)")
 
 
+#: The compliant arms' two parameters, learned next to the six (``arms: compliant``).
+ARMS = (
+    Learnable("arm_stiffness_scale", "", 0.1, "compliant arms: stiffness x the arm kp",
+              lower=0.02, upper=2.0),
+    Learnable("arm_damping_scale", "", 0.5, "compliant arms: damping x the arm kd",
+              lower=0.05, upper=4.0),
+)
+ARM_INITIAL = {"arm_stiffness_scale": 0.3, "arm_damping_scale": 1.0}
+SIX_AND_ARMS = LearnableContract(params=SIX.params + ARMS, key=SIX.key,
+                                 key_unit=SIX.key_unit, key_description=SIX.key_description)
+
+
 class TripodParams(LearnableParams):
     """The six parameters (unset ones come from the store or the paper's initial values)."""
 
@@ -108,6 +120,25 @@ class TripodParams(LearnableParams):
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
     touchdown_N: float | None = Field(None, gt=0, description="swing-foot force that counts "
                                       "as its touchdown (N)")
+    # The arms at contact (the paper's future work): stiff (its PD, the default), or an
+    # impedance from the first hand touchdown on (ARMS below).
+    arms: Literal["stiff", "compliant"] = Field(
+        "stiff", description="the arms at hand contact: stiff (their locked PD), or "
+        "compliant (a joint impedance about their targets from the first hand touchdown)")
+    compliant_elbow_deg: float = Field(
+        30.0, ge=0, le=90, description="compliant arms: the elbows reach out bent by this "
+        "much (deg of flexion), so that the load bends them rather than running straight "
+        "along the arm into the shoulder")
+    arm_yield_s: float | None = Field(
+        0.08, gt=0, description="compliant arms: they yield this long after the first hand "
+        "touchdown (s), then hold where they are with the locked gains (None: they yield "
+        "to the end)")
+    arm_stiffness_scale: float | None = Field(
+        None, gt=0, le=2.0, description="compliant arms: their stiffness, times the arm "
+        "joints' kp (learnable; initial 0.3)")
+    arm_damping_scale: float | None = Field(
+        None, gt=0, le=4.0, description="compliant arms: their damping, times the arm "
+        "joints' kd (learnable; initial 1.0)")
 
 
 #: The full-size robot's values of the sized parameters (leg length REF_LEG_M, mass
@@ -161,6 +192,7 @@ class Tripod(Controller):
     Params = TripodParams
     learnable = SIX
     needs = NEEDS
+    store_selectors = frozenset({"arms"})
 
     @classmethod
     def resolved_params(cls, robot, params=None):
@@ -170,6 +202,28 @@ class Tripod(Controller):
         unset = {k: sized(robot, *spec) for k, spec in SIZED.items()
                  if getattr(resolved, k) is None}
         return resolved.model_copy(update=unset) if unset else resolved
+
+    @classmethod
+    def learnable_for(cls, params):
+        """The six, and with compliant arms their stiffness and damping (:data:`ARMS`)."""
+        return SIX_AND_ARMS if params.arms == "compliant" else SIX
+
+    @classmethod
+    def store_name(cls, params):
+        """Compliant arms learn eight parameters: their stores are ``tripod_compliant-*``."""
+        return "tripod_compliant" if params.arms == "compliant" else cls.name
+
+    @classmethod
+    def store_file(cls, robot, params, engine):
+        """Compliant arms read their own store; where the robot has none for the engine
+        yet, the stiff tripod's (its six learned values, the arms at their initial)."""
+        path = super().store_file(robot, params, engine)
+        if (path is not None and not path.is_file() and not params.store
+                and params.arms == "compliant"):
+            stiff = super().store_file(robot, params.model_copy(update={"arms": "stiff"}),
+                                       engine)
+            return stiff if stiff is not None and stiff.is_file() else path
+        return path
 
     def __init__(self, robot, params=None):
         super().__init__(robot, params)
@@ -237,6 +291,7 @@ class Tripod(Controller):
         for side in ("left", "right"):
             initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
             initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
+        initial.update(ARM_INITIAL)
         self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
         step = self._step_target(est.point_W)
         model = self.ik_robot.model
@@ -287,6 +342,7 @@ class Tripod(Controller):
         self.q_des = st.joint_pos_rad.copy()
         self.kp_now, self.kd_now = self.kp.copy(), self.kd.copy()
         self.legs_locked = self.arms_locked = False
+        self.arms_yielding = False  # compliant arms: their impedance has taken over
         self.lifted = False
         self.phase = "swing"
         self.info.update(gfpe_x_m=float(est.point_W[0]), gfpe_y_m=float(est.point_W[1]),
@@ -295,9 +351,14 @@ class Tripod(Controller):
 
     @property
     def holding(self) -> bool:
-        """Standing before the trigger, and once legs and arms are locked, the command
-        stays as it is and nothing is read: those stretches may be stepped in bulk."""
-        return self.phase == "stand" or (self.legs_locked and self.arms_locked)
+        """Standing before the trigger, and once legs and arms are locked (compliant arms:
+        and yielding), the command stays as it is and nothing is read: those stretches
+        may be stepped in bulk."""
+        p = self.params
+        return self.phase == "stand" or (
+            self.legs_locked and self.arms_locked
+            and (p.arms == "stiff" or (self.arms_yielding and (
+                p.arm_yield_s is None or "arms_hold_s" in self.info))))
 
     def command(self, t_s, sim):
         if self.phase == "stand":
@@ -340,9 +401,37 @@ class Tripod(Controller):
                     self.kd_now[self.arm_idx] = self.kd[self.arm_idx] * p.lock_gain_scale
                     self.arms_locked = True
                     self.info["arms_locked_s"] = float(t_s)
+        if p.arms == "compliant" and not self.arms_yielding:
+            changed = self._arms_at_contact(t_s, sim) or changed
+        elif (p.arms == "compliant" and p.arm_yield_s is not None
+              and "arms_hold_s" not in self.info
+              and t_s >= self.info["arms_compliant_s"] + p.arm_yield_s):
+            st = st or sim.state()
+            self.q_des[self.arm_idx] = st.joint_pos_rad[self.arm_idx]
+            self.kp_now[self.arm_idx] = self.kp[self.arm_idx] * p.lock_gain_scale
+            self.kd_now[self.arm_idx] = self.kd[self.arm_idx] * p.lock_gain_scale
+            self.info["arms_hold_s"] = float(t_s)
+            changed = True
         if not changed:
             return None
         return JointCommand(self.q_des.copy(), self.kp_now.copy(), self.kd_now.copy())
+
+    def _arms_at_contact(self, t_s, sim) -> bool:
+        """Compliant arms: from the first hand touchdown (a hand's force over
+        ``touchdown_N``) on, the arm joints follow a joint impedance about their targets,
+        ``tau = s_K kp (q_arm* - q) - s_D kd qd`` with the learnable scales s_K
+        (``arm_stiffness_scale``) and s_D (``arm_damping_scale``) of the robot's arm
+        gains. The targets stay where the arms were sent: the arm yields under the load
+        and springs back, instead of holding its posture against it."""
+        forces = sim.contact_normal_forces()
+        if float(forces[self.hand_links].max()) <= self.params.touchdown_N:
+            return False
+        self.q_des[self.arm_idx] = self.arm_to
+        self.kp_now[self.arm_idx] = self.kp[self.arm_idx] * self.six["arm_stiffness_scale"]
+        self.kd_now[self.arm_idx] = self.kd[self.arm_idx] * self.six["arm_damping_scale"]
+        self.arms_locked = self.arms_yielding = True
+        self.info["arms_compliant_s"] = float(t_s)
+        return True
 
     # Helpers -------------------------------------------------------------------------
     def _step_target(self, gfpe_W: np.ndarray) -> np.ndarray:
@@ -377,6 +466,10 @@ class Tripod(Controller):
                 90.0 + p[f"{side}_shoulder_pitch_deg"])
             targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
                 p[f"{side}_shoulder_roll_deg"])
+            elbow = r.joint(arm, "elbow")
+            if self.params.arms == "compliant" and elbow is not None and r.sign(arm, "elbow"):
+                targets[elbow] = r.straight_arm(elbow) + r.sign(arm, "elbow") * math.radians(
+                    self.params.compliant_elbow_deg)
         return np.array([targets.get(j, r.straight_arm(j)) for j in self.arms])
 
     def _solve_ik(self, t_s: float) -> None:

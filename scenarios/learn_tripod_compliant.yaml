@@ -1,0 +1,36 @@
+# The tripod with compliant arms (the paper's future work, section V: "the remaining
+# impact force is still large enough to cause damage to the robot's hands and arms"):
+# the elbows reach out bent (compliant_elbow_deg), and from the first hand touchdown the
+# arms follow a joint impedance about their targets for arm_yield_s, then hold. Learned
+# per push: the six tripod parameters and the impedance's stiffness and damping (scales
+# of the arm gains), eight in all, into robots/fullsize/stores/tripod_compliant-*.json.
+#   fallbench learn scenarios/learn_tripod_compliant.yaml
+#   fallbench run scenarios/compliant_arms.yaml   # stiff against compliant, 21 pushes
+name: learn_tripod_compliant
+description: Tripod with compliant arms, eight parameters learned per push on three engines
+robot: fullsize
+simulators: [mujoco, pybullet, dart]
+controllers:
+  - {name: tripod, params: {arms: compliant}}
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
+  angles_deg: [0, 20, 30]
+learning:
+  controller: tripod
+  controller_params: {arms: compliant}
+  learner: cma
+  trials: 40
+  warm_start: first_simulator
+  stop: {patience_trials: 10, min_improvement: 0.01, min_trials: 12}
+  cost:
+    peak: 10ms
+    penalty_N: 5000.0
+    # Z_thresh: half the CoM height at the push start (the default)
+    ke_weight_N_per_J: 30.0      # as scenarios/learn_tripod.yaml
+    body_contact_penalty: true   # Gamma also for a trunk, pelvis or head contact
