@@ -58,7 +58,7 @@ def test_standing_statics(wbc, robot):
     wbc.update(q, v)
     task = Task("momentum", wbc.Ag, -wbc.dAg_v, 1.0)
     sol = wbc.solve(("left", "right"), [task])
-    assert sol.status == "PROXQP_SOLVED"
+    assert sol.status == "solved"
     fz = sum(f[:, 2].sum() for f in sol.forces.values())
     assert abs(fz - wbc.mass * 9.81) < 1e-3 * wbc.mass * 9.81
     assert np.abs(sol.qdd).max() < 1e-2  # rad/s^2
@@ -109,7 +109,7 @@ def test_balance_survives_a_100N_push(engine):
     assert info["modes"] == [["balance", 0.0]]
     assert info["max_command_torque_fraction"] <= 1.0
     assert row["peak_joint_torque_fraction"] <= 1.0
-    assert info["qp_status"] == {"PROXQP_SOLVED": info["control_steps"]}
+    assert info["qp_status"] == {"solved": info["control_steps"]}
 
 
 def test_auto_records_its_regimes_and_the_rule(robot):

@@ -16,6 +16,10 @@ def register_controllers(register) -> None:
     register("tripod", "fallbench_controllers.tripod:Tripod", requires=("placo",),
              install_hint="pip install placo==0.10.2 pin==3.8.0",
              description="step, stretch both arms, land on two hands (Yun & Goswami)")
+    register("directional", "fallbench_controllers.directional:Directional",
+             requires=("placo",), install_hint="pip install placo==0.10.2 pin==3.8.0",
+             description="the landing by fall direction: tripod forward, hand and forearm "
+             "sideways, sit-down backward")
     register("momentum", "fallbench_controllers.momentum:Momentum",
              requires=("proxsuite",), install_hint="pip install proxsuite",
              description="momentum-based whole-body control: balance, reactive step, tripod "

@@ -152,6 +152,17 @@ class Momentum(Controller):
         self.legs = [j for j in robot.joint_names if j not in self.arms]
         self.idx = {j: i for i, j in enumerate(robot.joint_names)}
 
+    @property
+    def info(self) -> dict:
+        """What the controller decided and measured (summarised when read)."""
+        if getattr(self, "_n", 0):
+            self._summarise()
+        return self._info
+
+    @info.setter
+    def info(self, value: dict) -> None:
+        self._info = value
+
     # Intent ----------------------------------------------------------------------------
     def intent(self) -> LandingIntent:
         """balance / step: only the feet touch; tripod: the kinematic tripod's (swing foot,
@@ -193,9 +204,10 @@ class Momentum(Controller):
         self.phase = "double"  # double | shift | swing | landed | locked
         self.contacts = ("left", "right")
         self.t_phase = 0.0
+        self._n = 0
         self.info = {"modes": [["balance", 0.0]], "mode": self.params.mode}
         self._peak = np.zeros(len(self.robot.joint_names))
-        self._qp_s, self._n, self._status, self._failed = 0.0, 0, {}, 0
+        self._qp_s, self._cpu_s, self._status, self._failed = 0.0, 0.0, {}, 0
         self._ldot_des, self.shortfall = None, 0.0
         return None
 
@@ -219,7 +231,7 @@ class Momentum(Controller):
     def command(self, t_s, sim):
         if self.phase == "locked":
             return None
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         st = sim.state()
         q, v = self.kin.q_v_of(st)
         w = self.wbc
@@ -238,16 +250,15 @@ class Momentum(Controller):
         self._status[sol.status] = self._status.get(sol.status, 0) + 1
         self._n += 1
         self._qp_s += time.perf_counter() - t0
-        if sol.status != "PROXQP_SOLVED":
+        self._cpu_s += time.thread_time() - c0
+        if sol.status != "solved":
             self._failed += 1
             if self._failed >= MAX_FAILED_STEPS and self.regime != "tripod":
                 # fallen, or the feet have left the floor (the tripod goes on to its lock)
                 self.info["gave_up_s"] = float(t_s)
                 self.info["modes"].append(["hold", float(t_s)])
                 self.phase = "locked"
-                self._summarise()
                 return self.standing_command()
-            self._summarise()
             return None  # keep the last torques
         self._failed = 0
         if self.regime == "balance" and self._ldot_des is not None:
@@ -256,11 +267,10 @@ class Momentum(Controller):
             self.shortfall = float(np.linalg.norm(sol.hdot[:3] - self._ldot_des)
                                    / (w.mass * 9.81))
             if self.triggered_at_s is not None:
-                self.info["max_shortfall"] = max(self.info.get("max_shortfall", 0.0),
-                                                 round(self.shortfall, 4))
+                if self.shortfall > self._info.get("max_shortfall", 0.0):
+                    self._info["max_shortfall"] = round(self.shortfall, 4)
         tau = sol.tau[self._pin_of]
-        self._peak = np.maximum(self._peak, np.abs(tau) / self.effort)
-        self._summarise()
+        np.maximum(self._peak, np.abs(tau) / self.effort, out=self._peak)
         nj = len(tau)
         return JointCommand(st.joint_pos_rad, np.zeros(nj), np.zeros(nj), tau)
 
@@ -392,7 +402,6 @@ class Momentum(Controller):
         q_des[arms] = self.arm_to
         self.info["legs_locked_s"] = float(t_s)
         self.info["modes"].append(["tripod_lock", float(t_s)])
-        self._summarise()
         return JointCommand(q_des, self.kp * p.lock_gain_scale, self.kd * p.lock_gain_scale)
 
     # Tasks -----------------------------------------------------------------------------
@@ -490,14 +499,16 @@ class Momentum(Controller):
 
     def _summarise(self) -> None:
         n = max(self._n, 1)
-        self.info["peak_command_torque_fraction"] = {
+        info = self._info
+        info["peak_command_torque_fraction"] = {
             j: round(float(f), 4) for j, f in zip(self.robot.joint_names, self._peak,
                                                    strict=True)}
-        self.info["max_command_torque_fraction"] = round(float(self._peak.max()), 4)
-        self.info["qp_status"] = dict(self._status)
-        self.info["control_steps"] = self._n
-        self.info["control_step_ms"] = round(1e3 * self._qp_s / n, 4)
-        self.info["regime"] = self.regime
+        info["max_command_torque_fraction"] = round(float(self._peak.max()), 4)
+        info["qp_status"] = dict(self._status)
+        info["control_steps"] = self._n
+        info["control_step_ms"] = round(1e3 * self._qp_s / n, 4)  # wall time
+        info["control_step_cpu_ms"] = round(1e3 * self._cpu_s / n, 4)  # this thread's CPU
+        info["regime"] = self.regime
 
 
 def _outside_m(points_xy: np.ndarray, p: np.ndarray) -> float:

@@ -25,7 +25,10 @@ the centroidal momentum rate ``A_G qdd + Adot_G v = hdot_des`` (``pin.computeCen
 MapTimeVariation``; linear and angular rows weighted separately), joint posture,
 frame accelerations (swing foot, trunk orientation), and a small regularisation of
 ``qdd`` and ``f``. Solver: proxsuite's dense ProxQP, warm-started, one instance per set
-of feet in contact.
+of feet in contact. quadprog's active set was tried and not kept: 0.54 ms against
+0.71 ms on 50 captured QPs with random velocities, but 0.84-1.0 ms against 0.67-0.71 ms
+a solve in the control loop (the machine loaded by other jobs). An unsolved QP reports
+its status (``infeasible``, ``max_iter``, ...).
 
 Units: SI (m, rad, N, N m, s); world frame z up; pinocchio's ``q``/``v`` layout.
 """
@@ -93,8 +96,8 @@ def sole_corners(kin, foot_links: tuple[str, ...]) -> np.ndarray:
 
 @dataclass
 class Task:
-    """One least-squares task ``weight * || A x[:nv] - b ||^2`` on the accelerations
-    (``A`` (k, nv)), or on the whole ``x`` with ``on_forces`` (the QP pads ``A``)."""
+    """One least-squares task ``weight * || A qdd - b ||^2`` on the accelerations
+    (``A`` (k, nv); ``weight`` a number or one per row)."""
 
     name: str
     A: np.ndarray
@@ -146,22 +149,25 @@ class WholeBodyQP:
         self._initialised: set[tuple[str, ...]] = set()
         self._rows: dict = {}
         self._diag = np.arange(self.nv + 12 * len(self.feet))
+        self._zero_v = np.zeros(self.nv)
+        self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
         self._cone = self._friction_rows()
 
     # Per-step model quantities ---------------------------------------------------------
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Compute everything the tasks and the QP need at (q, v)."""
         model, data = self.model, self.data
-        pin.computeAllTerms(model, data, q, v)  # M, nle, J, com, Jcom
-        self.M = np.triu(data.M) + np.triu(data.M, 1).T
-        self.h = data.nle.copy()
-        pin.computeCentroidalMapTimeVariation(model, data, q, v)  # Ag, dAg, hg, com
+        M = pin.crba(model, data, q)
+        self.M = np.triu(M) + np.triu(M, 1).T  # (symmetric whether or not the lower is)
+        self.h = pin.nonLinearEffects(model, data, q, v).copy()
+        pin.computeCentroidalMapTimeVariation(model, data, q, v)  # Ag, dAg, hg, com, oMi
         self.Ag = data.Ag.copy()
         self.dAg_v = data.dAg @ v
-        self.hg = np.r_[data.hg.linear, data.hg.angular]
+        hg = data.hg
+        self.hg = np.concatenate((hg.linear, hg.angular))
         self.com = data.com[0].copy()
-        self.mass = float(data.mass[0])
-        pin.forwardKinematics(model, data, q, v, np.zeros(self.nv))
+        pin.forwardKinematics(model, data, q, v, self._zero_v)  # frame drifts (a = 0)
+        pin.computeJointJacobians(model, data)  # at data.oMi
         pin.updateFramePlacements(model, data)
         self.q, self.v = q, v
 
@@ -263,32 +269,34 @@ class WholeBodyQP:
             top = (fz_max_N or {}).get(foot, 1e20)
             lo[row:row + 4], hi[row:row + 4] = min(self.fz_min, top), top
             row += 4
-        # Objective.
+        # Objective: every task is on qdd; stacked, one product.
+        A = np.vstack([task.A for task in tasks])
+        b = np.concatenate([task.b for task in tasks])
+        w = np.concatenate([np.broadcast_to(task.weight, (len(task.b),)) for task in tasks])
+        AtW = A.T * w
         H = np.zeros((n, n))
         g = np.zeros(n)
-        for task in tasks:
-            A = task.A
-            w = task.weight
-            Aw = A * (w[:, None] if np.ndim(w) else w)
-            if A.shape[1] == nv:
-                H[:nv, :nv] += A.T @ Aw
-                g[:nv] -= Aw.T @ task.b
-            else:
-                H += A.T @ Aw
-                g -= Aw.T @ task.b
+        H[:nv, :nv] = AtW @ A
+        g[:nv] = -(AtW @ b)
         H[self._diag[:nv], self._diag[:nv]] += self.reg_qdd
         H[self._diag[nv:n], self._diag[nv:n]] += self.reg_force
-        qp = self._qp(contacts, n, A_eq.shape[0], C.shape[0])
+        x, status, iterations = self._proxsuite(contacts, H, g, A_eq, b_eq, C, lo, hi)
+        qdd, f = x[:nv], x[nv:]
+        tau = self.M[6:] @ qdd + bias - JtG[6:] @ f
+        forces = {foot: f[12 * i:12 * i + 12].reshape(4, 3) for i, foot in enumerate(contacts)}
+        return Solution(tau, qdd, forces, status, iterations, self.Ag @ qdd + self.dAg_v)
+
+    def _proxsuite(self, contacts, H, g, A_eq, b_eq, C, lo, hi):
+        """proxsuite's dense ProxQP, warm-started from the last solution of the same
+        contact set."""
+        qp = self._qp(contacts, len(g), A_eq.shape[0], C.shape[0])
         if contacts in self._initialised:
             qp.update(H, g, A_eq, b_eq, C, lo, hi)
         else:
             qp.init(H, g, A_eq, b_eq, C, lo, hi)
             self._initialised.add(contacts)
         qp.solve()
-        x = qp.results.x
         status = str(qp.results.info.status).split(".")[-1]
-        qdd, f = x[:nv], x[nv:]
-        tau = self.M[6:] @ qdd + bias - JtG[6:] @ f
-        forces = {foot: f[12 * i:12 * i + 12].reshape(4, 3) for i, foot in enumerate(contacts)}
-        return Solution(tau, qdd, forces, status, int(qp.results.info.iter),
-                        self.Ag @ qdd + self.dAg_v)
+        status = {"PROXQP_SOLVED": "solved", "PROXQP_MAX_ITER_REACHED": "max_iter",
+                  "PROXQP_PRIMAL_INFEASIBLE": "infeasible"}.get(status, status.lower())
+        return qp.results.x.copy(), status, int(qp.results.info.iter)
