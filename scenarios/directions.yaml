@@ -6,7 +6,8 @@
 # in every direction.
 #   fallbench run scenarios/directions.yaml     # compare/directions.md, plots/directions_*.png
 # Controllers built for forward falls (knee, tripod) declare so (their intent's
-# push_angles_deg): elsewhere their landings are `not_applicable`, shown as n/a.
+# push_angles_deg): elsewhere their landings are `not_applicable`, shown as n/a. The
+# `directional` controller chooses its landing from the fall's direction.
 name: directions
 description: pushes from 12 directions on three engines; damage per direction and controller
 robot: fullsize
@@ -16,6 +17,7 @@ controllers:
   - limp
   - knee
   - tripod                # learned parameters (robots/fullsize stores) where it applies
+  - directional           # tripod forward, hand and forearm sideways, hands behind backward
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0

@@ -20,6 +20,7 @@ LAYERS = [
     {"fallbench.config"},
     {"fallbench.run", "fallbench.metrics"},
     {"fallbench.learn"},
+    {"fallbench.envs"},
     {"fallbench.report"},
     {"fallbench.cli", "fallbench.testing"},
 ]

@@ -117,3 +117,30 @@ def test_the_directions_report_marks_what_a_controller_is_not_built_for(tmp_path
     assert {(r["angle_deg"], r["applicable"]) for r in rows} == {
         ("0.0", "True"), ("90.0", "False"), ("180.0", "False"), ("270.0", "False")}
     assert (folder / "plots" / "directions_mujoco.png").stat().st_size > 10_000
+
+
+def test_the_directional_controller_lands_by_the_fall_direction():
+    """Forward a tripod, sideways on the falling side's hand, backward on both hands
+    behind; the head never touches, and each lands well under `none` (MuJoCo, 375 N)."""
+    import json
+
+    from fallbench_controllers.directional import fall_direction_deg
+
+    assert fall_direction_deg([1.0, -1.0], [0.0, 0.0]) == pytest.approx(45.0)
+    assert fall_direction_deg([-1.0, 0.0], [0.0, 0.0]) == pytest.approx(-180.0)
+    scenario = Scenario.model_validate(dict(
+        name="dir", robot="fullsize", simulators=["mujoco"],
+        controllers=["none", "directional"], timestep_s=0.001, settle_s=0.3,
+        duration_s=2.5, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[375.0], angles_deg=[0, 90, 180])))
+    runner = EpisodeRunner(scenario, manager=MANAGER)
+    rows = {(s.controller.display, s.angle_deg): runner.run(s).row
+            for s in scenario.episodes()}
+    for angle, landing in ((0.0, "forward"), (90.0, "side"), (180.0, "backward")):
+        row, base = rows["directional", angle], rows["none", angle]
+        assert json.loads(row["controller_info"])["landing"] == landing
+        assert row["landing_as_intended"] == "yes", row["landing_detail"]
+        assert row["protected_part_hits"] == 0
+        assert row["peak_force_10ms_N"] < 0.6 * base["peak_force_10ms_N"]
+    back = rows["directional", 180.0]["contact_order"].split(";")
+    assert {"l_hand", "r_hand"} <= set(back) and "head" not in back

@@ -117,7 +117,7 @@ def check_controller_files(cls, robot, params, engine: str, source: str, field: 
         return  # no store learned for this robot and engine: the initial values run
     store = ParameterStore.load(path)
     foreign = set(store.params) - set(cls.learnable_for(params).names)
-    if store.controller != cls.name or foreign:
+    if store.controller not in cls.compatible_stores | {cls.name} or foreign:
         raise InputError.at(source, f"{field}.store", (
             f"{path} holds parameters of controller '{store.controller}' "
             f"({', '.join(store.params)}), not of {cls.name}"))

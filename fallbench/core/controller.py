@@ -55,6 +55,9 @@ class Controller(ABC):
     #: Parameters that choose which store is read (:meth:`store_name`): never taken
     #: from a store's fixed settings.
     store_selectors: ClassVar[frozenset[str]] = frozenset()
+    #: Other controllers whose stores this one reads (same learnable parameters, same
+    #: key): a controller that extends another.
+    compatible_stores: ClassVar[frozenset[str]] = frozenset()
 
     def __init__(self, robot: Robot, params: ControllerParams | dict | None = None):
         self.robot = robot
@@ -161,7 +164,8 @@ class Controller(ABC):
         if path is not None and len(given) < len(names):
             if path.is_file() or p.store:  # an explicit store must exist (checked up front)
                 store = ParameterStore.load_cached(path)
-                if store.controller != self.name or set(store.params) - set(names):
+                if (store.controller not in self.compatible_stores | {self.name}
+                        or set(store.params) - set(names)):
                     raise InputError.at(str(path), "controller", (
                         f"a store of controller '{store.controller}' with "
                         f"{', '.join(store.params)}; {self.name} learns {', '.join(names)}"))

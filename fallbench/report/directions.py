@@ -7,7 +7,8 @@ direction's push magnitudes:
 
 - the mean 10 ms windowed peak over the baseline's (``none``) on the same push;
 - the largest peak joint-torque fraction (actuator torque over its effort limit), and
-  the baseline's;
+  the baseline's; the longest time a joint spends at its limit (the engines clip the
+  torque at the limit, so the fraction saturates at 1 and the time tells more);
 - the protected-part hits (the head, by default) against the baseline's;
 - the mean damage score, and the baseline's;
 - the landings as intended (``k/n``).
@@ -61,6 +62,7 @@ def direction_cells(view: RunView, engine: str, label: str, angle_deg: float) ->
         "peak_ratio": _mean([view.ratio(r, "peak_force_10ms_N") for r, _ in pairs]),
         "torque_fraction": _max([num(r, "peak_joint_torque_fraction") for r, _ in pairs]),
         "base_torque_fraction": _max([num(b, "peak_joint_torque_fraction") for _, b in pairs]),
+        "limit_s": _max([num(r, "time_at_effort_limit_s") for r, _ in pairs]),
         "hits": sum(_count(r, "protected_part_hits") for r, _ in pairs),
         "base_hits": sum(_count(b, "protected_part_hits") for _, b in pairs),
         "damage": _mean([num(r, "damage_score") for r, _ in pairs]),
@@ -86,7 +88,6 @@ class DirectionsReport(Report):
         base = view.baseline_label
         angles = sorted({p[1] for p in view.pushes})
         controllers = [c for c in view.labels if c != base]
-        head = "| controller | " + " | ".join(f"{a:g}" for a in angles) + " | mean |"
         rule = "|---|" + "---|" * (len(angles) + 1)
         lines = [
             "# Falls in every direction", "",
@@ -113,8 +114,12 @@ class DirectionsReport(Report):
                       ""]
             for title, key, digits in (("10 ms peak over " + base, "peak_ratio", 2),
                                        ("peak joint-torque fraction", "torque_fraction", 2),
+                                       ("longest time at an effort limit (s)", "limit_s", 2),
                                        ("protected-part hits (" + base + ")", "hits", 0),
                                        ("damage score", "damage", 1)):
+                last = "all" if key == "hits" else "mean"
+                head = ("| controller | " + " | ".join(f"{a:g}" for a in angles)
+                        + f" | {last} |")
                 lines += [f"### {title}", "", head, rule]
                 for c in ([base] if key != "peak_ratio" else []) + controllers:
                     row, vals = [], []

@@ -111,8 +111,10 @@ class EpisodeRunner:
         try:
             sim = self.simulator(spec.simulator, spec.timestep_s)
             controller = self.controller(spec.controller)
-            intent = controller.intent()
             record, status, error = self._simulate(sim, controller, spec)
+            # What it aimed for, asked after the episode: a controller that chooses its
+            # landing when the fall is detected (directional) declares the one it chose.
+            intent = controller.intent()
             push_start_s = record.meta["push_start_s"]
             if status == "ok" and record.n > 1 and record.time_s[-1] > push_start_s:
                 per_link = self._measure(record, sim, controller, intent, row, link_poses)

@@ -1,0 +1,232 @@
+"""A direction-aware fall controller: the tripod, generalised to every push direction.
+
+When the fall is detected, the direction it goes is read from the push's generalized foot
+placement estimator (GFPE, as the tripod reads it): the direction from the point between
+the feet to the GFPE, in the push convention (0 deg forward, positive toward the
+robot's right). It then chooses a landing:
+
+- **forward** (within ``forward_deg`` of straight ahead): the tripod, whole (its step,
+  its two hands, its learned parameters);
+- **sideways** (up to ``side_deg`` either side): the knees and hips bend to lower the
+  CoM, the arm on the falling side reaches out and down with its elbow bent, so that
+  its hand and forearm land first and the hip follows; the other arm comes across the
+  chest, away from the floor;
+- **backward** (beyond that): a sit-down fall caught on both hands behind, a backward
+  tripod: deep hip and knee flexion bring the buttocks down close behind the heels (as
+  in Fujiwara et al.'s backward ukemi) while both arms reach back and down, so that the
+  hands land behind the pelvis and the robot stops sitting on them, its trunk upright,
+  the head far from the floor (the neck bent forward where the robot has a head pitch
+  joint). Measured on the full-size robot (MuJoCo, 300-450 N from 150 and 180 deg): with
+  the arms forward instead, as in a rolling ukemi, the pelvis lands first and the head
+  hits the floor as the robot rolls onto its back in 6 of 6 pushes; with the arms behind,
+  0 of 6, and the 10 ms peak 0.24x of `none` instead of 0.58x.
+
+Every landing is declared (:meth:`intent`, after the trigger: the landing it chose), with
+the head forbidden in all three. The parameters of the sideways and backward landings
+are joint angles by function, the robot's signs mapping them onto its joints; the
+forward one is the tripod's.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from fallbench.core.controller import Controller
+from fallbench.core.intent import LandingIntent, Stage
+from fallbench.core.simulator import JointCommand
+from fallbench.physics.gfpe import gfpe
+from fallbench.physics.kinematics import kinematics_for
+from fallbench_controllers.tripod import NEEDS as TRIPOD_NEEDS
+from fallbench_controllers.tripod import SIX, Tripod, TripodParams
+
+Landing = Literal["forward", "side", "backward"]
+
+
+class DirectionalParams(TripodParams):
+    """The tripod's parameters (the forward landing), the direction sectors, and the
+    joint angles (rad, by function) of the sideways and backward landings."""
+
+    forward_deg: float = Field(50.0, gt=0, lt=180, description="a fall within this of "
+                               "straight ahead lands forward, in a tripod (deg)")
+    side_deg: float = Field(130.0, gt=0, lt=180, description="beyond forward_deg and up to "
+                            "this, sideways; beyond it, backward (deg)")
+    # Backward: the sit-down fall.
+    back_hip_flexion_rad: float = Field(1.4, description="backward: hip flexion")
+    back_knee_rad: float = Field(2.1, description="backward: knee flexion")
+    back_ankle_pitch_rad: float = Field(-0.3, description="backward: ankle (negative: toes "
+                                        "up)")
+    back_shoulder_flexion_rad: float = Field(-1.4, description="backward: shoulder flexion "
+                                             "(negative: the arms reach back and down)")
+    back_elbow_flexion_rad: float = Field(0.1, description="backward: elbows")
+    back_neck_flexion_rad: float = Field(0.5, description="backward: chin tucked (head "
+                                         "pitch), where the robot has the joint")
+    # Sideways: lower, and land on the falling side's hand and forearm.
+    side_hip_flexion_rad: float = Field(0.48, description="sideways: hip flexion")
+    side_knee_rad: float = Field(0.8, description="sideways: knee flexion")
+    side_ankle_pitch_rad: float = Field(-0.3, description="sideways: ankle")
+    side_arm_abduction_rad: float = Field(1.1, description="sideways: the falling side's "
+                                          "shoulder roll outward")
+    side_arm_flexion_rad: float = Field(0.3, description="sideways: its shoulder flexion")
+    side_elbow_flexion_rad: float = Field(0.5, description="sideways: its elbow")
+    side_other_flexion_rad: float = Field(1.2, description="sideways: the other arm "
+                                          "forward, across")
+    side_other_elbow_flexion_rad: float = Field(1.6, description="sideways: the other "
+                                                "elbow, folded")
+
+
+DIRECTIONAL_NEEDS = tuple(dict.fromkeys(TRIPOD_NEEDS + tuple(
+    (f"{side}_{limb}", function) for side in ("left", "right")
+    for limb, function in (("leg", "hip_pitch"), ("leg", "knee"), ("leg", "ankle_pitch"),
+                           ("arm", "shoulder_pitch"), ("arm", "shoulder_roll"),
+                           ("arm", "elbow")))))
+
+
+def fall_direction_deg(point_W: np.ndarray, centre_W: np.ndarray) -> float:
+    """The direction from ``centre_W`` to ``point_W`` on the floor, in the push convention
+    (0: forward, +x; positive toward the robot's right, -y), in [-180, 180)."""
+    d = np.asarray(point_W[:2]) - np.asarray(centre_W[:2])
+    return (math.degrees(math.atan2(-d[1], d[0])) + 180.0) % 360.0 - 180.0
+
+
+class Directional(Tripod):
+    """Choose the landing from the fall's direction: a tripod forward, a hand and
+    forearm sideways, a sit-down backward (see the module docstring)."""
+
+    name = "directional"
+    Params = DirectionalParams
+    learnable = SIX
+    needs = DIRECTIONAL_NEEDS
+    #: Its forward landing is the tripod's: the tripod's stores serve it until it has
+    #: its own (``directional-<robot>-<engine>.json``, learned through its own key).
+    compatible_stores = frozenset({"tripod"})
+
+    @classmethod
+    def store_file(cls, robot, params, engine):
+        path = super().store_file(robot, params, engine)
+        if path is not None and not path.is_file() and not params.store:
+            tripod = Tripod.store_file(robot, params, engine)
+            if tripod is not None and tripod.is_file():
+                return tripod
+        return path
+
+    def __init__(self, robot, params=None):
+        super().__init__(robot, params)
+        self.landing: Landing | None = None
+        self.fall_side: str | None = None
+
+    # The landing ---------------------------------------------------------------------
+    def reset(self, sim):
+        self.landing, self.fall_side = None, None
+        return super().reset(sim)
+
+    def choose(self, direction_deg: float) -> Landing:
+        a = abs(direction_deg)
+        p = self.params
+        return "forward" if a <= p.forward_deg else "side" if a <= p.side_deg else "backward"
+
+    def trigger(self, t_s, sim):
+        st = sim.state()
+        kin = kinematics_for(self.robot)
+        q, v = kin.q_v_of(st)
+        est = gfpe(kin, q, v, gravity_mps2=sim.gravity_mps2)
+        pos, _ = kin.link_poses(q)
+        names = self.robot.link_names
+        feet = [pos[names.index(self.robot.link(f"{s}_foot"))] for s in ("left", "right")]
+        direction = fall_direction_deg(est.point_W, 0.5 * (feet[0] + feet[1]))
+        self.landing = self.choose(direction)
+        self.info.update(landing=self.landing, fall_direction_deg=float(direction))
+        if self.landing == "forward":
+            return super().trigger(t_s, sim)
+        Controller.trigger(self, t_s, sim)  # the bookkeeping, not the tripod's motion
+        self.fall_side = "right" if direction > 0 else "left"
+        self.phase = "joint_targets"
+        q_des = (self._backward_targets() if self.landing == "backward"
+                 else self._side_targets(self.fall_side))
+        self.info["targets_rad"] = {j: float(x) for j, x in zip(self.robot.joint_names, q_des)}
+        return JointCommand(q_des, self.kp.copy(), self.kd.copy())
+
+    @property
+    def holding(self) -> bool:
+        return self.phase == "joint_targets" or super().holding
+
+    def command(self, t_s, sim):
+        if self.phase == "joint_targets":
+            return None
+        return super().command(t_s, sim)
+
+    # Joint targets by function -------------------------------------------------------
+    def _targets(self, angles: dict[tuple[str, str], float]) -> np.ndarray:
+        """The standing posture with the arms straight, then ``(group, function) ->
+        angle`` by the robot's signs (from straight arms for arm joints)."""
+        r = self.robot
+        q = self.q_stand.copy()
+        idx = {j: i for i, j in enumerate(r.joint_names)}
+        for side in ("left", "right"):
+            for joint in r.group(f"{side}_arm"):
+                q[idx[joint]] = r.straight_arm(joint)
+        for (group, function), angle in angles.items():
+            joint = r.joint(group, function)
+            sign = r.sign(group, function) if joint is not None else None
+            if joint is None or sign is None:
+                continue
+            zero = r.straight_arm(joint) if group.endswith("_arm") else 0.0
+            q[idx[joint]] = zero + sign * angle
+        return q
+
+    def _backward_targets(self) -> np.ndarray:
+        p = self.params
+        angles = {}
+        for side in ("left", "right"):
+            angles.update({(f"{side}_leg", "hip_pitch"): p.back_hip_flexion_rad,
+                           (f"{side}_leg", "knee"): p.back_knee_rad,
+                           (f"{side}_leg", "ankle_pitch"): p.back_ankle_pitch_rad,
+                           (f"{side}_arm", "shoulder_pitch"): p.back_shoulder_flexion_rad,
+                           (f"{side}_arm", "elbow"): p.back_elbow_flexion_rad})
+        angles[("head", "pitch")] = p.back_neck_flexion_rad
+        return self._targets(angles)
+
+    def _side_targets(self, fall_side: str) -> np.ndarray:
+        p = self.params
+        other = "left" if fall_side == "right" else "right"
+        angles = {}
+        for side in ("left", "right"):
+            angles.update({(f"{side}_leg", "hip_pitch"): p.side_hip_flexion_rad,
+                           (f"{side}_leg", "knee"): p.side_knee_rad,
+                           (f"{side}_leg", "ankle_pitch"): p.side_ankle_pitch_rad})
+        angles.update({(f"{fall_side}_arm", "shoulder_roll"): p.side_arm_abduction_rad,
+                       (f"{fall_side}_arm", "shoulder_pitch"): p.side_arm_flexion_rad,
+                       (f"{fall_side}_arm", "elbow"): p.side_elbow_flexion_rad,
+                       (f"{other}_arm", "shoulder_pitch"): p.side_other_flexion_rad,
+                       (f"{other}_arm", "elbow"): p.side_other_elbow_flexion_rad})
+        return self._targets(angles)
+
+    # What it aims for ----------------------------------------------------------------
+    def intent(self) -> LandingIntent:
+        """Forward: the tripod's; sideways: the falling side's hand, forearm or hip first;
+        backward: the pelvis first. The head never touches. Before the trigger (no
+        landing chosen yet): the head never touches."""
+        r = self.robot
+        feet = frozenset(r.role_links("left_foot") + r.role_links("right_foot"))
+        head = {"head": r.role_links("head")}
+        if self.landing == "forward":
+            return super().intent()
+        if self.landing == "backward":
+            return LandingIntent(
+                "sit down onto both hands behind; never the head or the trunk",
+                sequence=(Stage({"left_hand": r.role_links("left_hand"),
+                                 "right_hand": r.role_links("right_hand")}),),
+                forbidden={**head, "trunk": r.role_links("trunk")},
+                allowed=feet | frozenset(r.role_links("pelvis")))
+        if self.landing == "side":
+            s = self.fall_side
+            return LandingIntent(
+                f"sideways: the {s} hand, forearm or hip first; never the head",
+                sequence=(Stage({f"{s}_hand": r.role_links(f"{s}_hand"),
+                                 f"{s}_arm": r.chain_links("trunk", f"{s}_hand"),
+                                 "pelvis": r.role_links("pelvis")}, require="any"),),
+                forbidden=head, allowed=feet)
+        return LandingIntent("never the head", forbidden=head, allowed=feet)
