@@ -33,3 +33,6 @@ def register_controllers(register) -> None:
 def register_reports(register) -> None:
     register("tripod_steps", "fallbench_controllers.tripod_report:TripodStepsReport",
              description="the tripod's steps tried and learned, and its shoulder angles")
+    register("momentum", "fallbench_controllers.momentum_report:MomentumReport",
+             description="the momentum controller: outcome against push per regime (Fig. 3), "
+             "auto's checks, joint torques, the Gamma11 trade-off")

@@ -96,6 +96,8 @@ class MomentumParams(TripodParams):
                                   "rate task, per (N m)^2")
     tripod_linear_weight: float = Field(0.0, ge=0, description="tripod: linear weight")
     tripod_angular_weight: float = Field(0.0, ge=0, description="tripod: angular weight")
+    tripod_shift_weight: float = Field(1.0, ge=0, description="tripod: weight of the "
+                                       "sideways CoM shift toward the stance foot")
     posture_weight: float = Field(1.0, ge=0, description="joint posture task weight")
     posture_kp_per_s2: float = Field(100.0, ge=0, description="posture task stiffness")
     posture_kd_per_s: float = Field(20.0, ge=0, description="posture task damping")
@@ -337,6 +339,10 @@ class Momentum(Controller):
             trunk = w.kin.frame_ids[self.robot.link_names.index(self.robot.link("trunk"))]
             self.trunk_fid = trunk
             self.trunk_R0 = w.data.oMf[trunk].rotation.copy()
+            stance_y = float(w.data.oMf[w.feet[self.stance_side][0]].translation[1])
+            toward = math.copysign(1.0, stance_y - float(w.com[1]))
+            self.com_ref = np.array([w.com[0], w.com[1] + toward * p.weight_shift_m,
+                                     self.com_ref[2]])
         else:
             target = est.point_W[:2].copy()
         target = self._clip_step(target)
@@ -418,12 +424,14 @@ class Momentum(Controller):
         ldot = w.mass * (g21 * (0.0 - vcom) + g22 * (self.com_ref - com))
         self._ldot_des = ldot
         kdot = g11 * (0.0 - w.hg[3:])
-        wl, wk = p.linear_weight, p.angular_weight
+        weights = np.r_[[p.linear_weight] * 3, [p.angular_weight] * 3]
         if self.regime == "tripod":
-            wl, wk = p.tripod_linear_weight, p.tripod_angular_weight
-        if wl or wk:
-            tasks.append(Task("momentum", w.Ag, np.r_[ldot, kdot] - w.dAg_v,
-                              np.r_[[wl] * 3, [wk] * 3]))
+            # give both up, but for the kinematic tripod's weight shift: the CoM moves
+            # weight_shift_m sideways toward the stance foot (y only)
+            weights = np.r_[[p.tripod_linear_weight] * 3, [p.tripod_angular_weight] * 3]
+            weights[1] = max(weights[1], p.tripod_shift_weight)
+        if weights.any():
+            tasks.append(Task("momentum", w.Ag, np.r_[ldot, kdot] - w.dAg_v, weights))
         # Posture (fallbench order -> pinocchio v columns).
         q_ref = self.q_ref.copy()
         weight = np.full(len(q_ref), p.posture_weight)
