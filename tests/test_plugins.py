@@ -167,7 +167,8 @@ def test_third_party_plugin_registers_every_kind():
     ctrl = pm.registry("controller").get("test_crouch")
     assert ctrl.provider not in ("controllers", "mujoco", "robots")
     assert ctrl.description == "bends a knee"
-    assert pm.registry("controller").names() == ["knee", "limp", "none", "test_crouch", "tripod"]
+    assert pm.registry("controller").names() == ["directional", "knee", "limp", "momentum",
+                                                 "none", "policy", "test_crouch", "tripod"]
 
     robot = pm.robot("fullsize")()
     controller = pm.controller("test_crouch")(robot, {"knee_rad": 1.3})
