@@ -300,7 +300,8 @@ def test_env_var_selects_plugins(monkeypatch):
     monkeypatch.setenv(ENV_VAR, "controllers")
     pm = PluginManager()
     assert {e.provider for e in pm.entries()} == {"controllers"}
-    assert pm.registry("controller").names() == ["knee", "limp", "none", "tripod"]
+    assert pm.registry("controller").names() == ["directional", "knee", "limp", "momentum",
+                                                 "none", "policy", "tripod"]
     assert pm.registry("simulator").names() == []
     assert pm.registry("robot").names() == []
 
