@@ -48,6 +48,24 @@ def test_sole_corners_are_the_foot_box_bottom(wbc):
     assert np.allclose(corners[:, 2], -0.07)
 
 
+def test_model_quantities_match_pinocchio(wbc):
+    """After update: the centroidal momentum, CoM and mass equal pinocchio's own
+    (a moving, tilted robot; h_G once came about a stale CoM)."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(0)
+    q = wbc.kin.standing_q()
+    q[7:] += rng.normal(0.0, 0.2, wbc.nv - 6)
+    q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(0.1, -0.2, 0.3)).coeffs()
+    v = rng.normal(0.0, 0.5, wbc.nv)
+    wbc.update(q, v)
+    data = wbc.model.createData()
+    h = pin.computeCentroidalMomentum(wbc.model, data, q, v)
+    assert np.allclose(wbc.hg, np.r_[h.linear, h.angular], atol=1e-9)
+    assert np.allclose(wbc.com, data.com[0], atol=1e-12)
+    assert wbc.mass == pytest.approx(55.0, rel=1e-3)
+
+
 def test_standing_statics(wbc, robot):
     """Standing still and asking for no momentum change: the feet carry m g, the
     accelerations vanish, the torques are inside the limits."""

@@ -222,6 +222,7 @@ class Momentum(Controller):
         stance = self.wbc.data.oMf[self.wbc.feet[self.stance_side][0]].translation[:2]
         self.info["trigger_gfpe_from_stance_m"] = round(float(
             np.linalg.norm(est.point_W[:2] - stance)), 4)
+        self.info["trigger_gfpe_distance_m"] = round(float(est.distance_m), 4)
         if mode in ("step", "tripod"):
             self._start(mode, t_s, sim, reason=f"mode {mode}")
         return None

@@ -163,8 +163,9 @@ class WholeBodyQP:
         pin.computeCentroidalMapTimeVariation(model, data, q, v)  # Ag, dAg, hg, com, oMi
         self.Ag = data.Ag.copy()
         self.dAg_v = data.dAg @ v
-        hg = data.hg
-        self.hg = np.concatenate((hg.linear, hg.angular))
+        # h_G = A_G v ([linear; angular], N s and N m s): data.hg here is taken about a
+        # stale CoM unless the CoM was computed first (computeAllTerms did)
+        self.hg = self.Ag @ v
         self.com = data.com[0].copy()
         pin.forwardKinematics(model, data, q, v, self._zero_v)  # frame drifts (a = 0)
         pin.computeJointJacobians(model, data)  # at data.oMi
