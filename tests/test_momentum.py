@@ -139,7 +139,7 @@ def test_auto_records_its_regimes_and_the_rule(robot):
     assert [m for m, _ in info["modes"]][:2] == ["balance", "tripod"]
     assert info["modes"][1][1] == pytest.approx(0.6)  # the trigger: the push's end
     assert info["switch"]["chose"] == "tripod"
-    assert info["switch"]["gfpe_from_stance_m"] > info["switch"]["step_reach_m"]
+    assert info["switch"]["gfpe_distance_m"] > info["switch"]["step_reach_m"]
     assert len(info["key"]) == 2 and set(info["params"]) == set(
         MANAGER.controller("momentum").learnable.names)
     assert rows["auto"]["swing_foot"] == robot.link("right_foot")

@@ -33,13 +33,16 @@ Regimes (``mode``; ``auto`` chooses among the three, once, from the trigger on):
   robot falls past what its feet can hold), the controller gives up and holds the
   standing posture with the robot's PD (``hold``, as ``none`` does); an unsolved step
   keeps the last torques.
-- ``auto``: balance; at the trigger, the tripod if the GFPE lies beyond the step's reach
-  (``step_reach_m`` from the stance foot: measured, :data:`STEP_REACH_M`); then, every
-  step while balancing, the desired ground reaction force and CoP count as not
-  achievable when the QP's linear momentum rate falls short of the desired one by more
-  than ``shortfall_limit`` m g, or the capture point ``xi = r_G + r_dot_G / omega``
-  (``omega = sqrt(g / z_G)``) leaves the support polygon by ``capture_margin_m``: then
-  a step to the GFPE of that moment (or the tripod if it is beyond the reach).
+- ``auto``: balance until the trigger; there the GFPE's distance ``d`` from the CoM's
+  ground projection chooses: balance while ``d <= balance_reach_m`` (the desired ground
+  reaction force and CoP are achievable: the robot can be stopped over its feet), a
+  reactive step while ``d <= step_reach_m``, the tripod beyond (the step cannot capture
+  the fall). Both boundaries are measured (:data:`BALANCE_REACH_M`,
+  :data:`STEP_REACH_M`) and scale with the leg. While balancing after the trigger, a
+  QP whose linear momentum rate misses the desired one by more than
+  ``shortfall_limit`` m g (not achievable after all) switches again by the GFPE of that
+  moment. ``d`` is the 2011 paper's own measure of how far the fall goes, independent
+  of the push direction.
 
 ``info`` records the regime sequence with its switch times (``modes``: list of
 ``[mode, t_s]``), the rule's inputs at the switch, the largest commanded torque over its
@@ -72,10 +75,14 @@ MODES = ("balance", "step", "tripod")
 #: QP failures in a row (infeasible: the robot is falling beyond what its feet can do)
 #: after which the controller holds the standing posture with the robot's PD ("hold").
 MAX_FAILED_STEPS = 20
-#: The full-size robot's step reach for ``auto``: the GFPE's distance from the stance foot
-#: at the trigger was 0.160 m for the largest push ``step`` recovered (240 N, 0 deg, MuJoCo)
-#: and 0.176 m for one it did not (270 N); pushes at 20-30 deg reach farther.
-STEP_REACH_M = 0.165
+#: ``auto``'s boundaries for the full-size robot (scaled by the leg for others): the
+#: GFPE's distance from the CoM's ground projection at the trigger (0.1 s pushes, MuJoCo,
+#: 150-300 N at 0/20/30 deg). ``balance`` recovered every push up to d = 0.106 m (250 N
+#: at 30 deg) and none from 0.112 m (250 N at 20 deg); ``step`` recovered 250 N at 0 and
+#: 20 deg (d = 0.119, 0.112 m) and not 275 N at 30 deg (0.120 m).
+BALANCE_REACH_M = 0.109
+STEP_REACH_M = 0.119
+SIDEWAYS = math.sin(math.radians(10.0))  # a fall direction this far from forward is sideways
 
 
 class MomentumParams(TripodParams):
@@ -108,15 +115,17 @@ class MomentumParams(TripodParams):
     trunk_kp_per_s2: float = Field(200.0, ge=0, description="trunk orientation stiffness")
     trunk_kd_per_s: float = Field(30.0, ge=0, description="trunk orientation damping")
     arm_weight: float = Field(20.0, ge=0, description="tripod: arm joint task weight")
-    capture_margin_m: float = Field(0.0, description="auto: the capture point may lie this "
-                                    "far outside the support polygon before a step")
-    step_reach_m: float | None = Field(None, gt=0, description="auto: a GFPE farther than "
-                                       "this from the stance foot means the tripod (m; "
-                                       "default: 0.165 m scaled by the leg, measured on the "
-                                       "full-size robot, docs/momentum.md)")
-    shortfall_limit: float = Field(0.75, gt=0, description="auto: the momentum rate is not "
-                                   "achievable once the QP's linear momentum rate misses the "
-                                   "desired one by this many m g")
+    balance_reach_m: float | None = Field(
+        None, gt=0, description="auto: balance while the GFPE is at most this far from the "
+        "CoM's ground projection (m; default: BALANCE_REACH_M scaled by the leg)")
+    step_reach_m: float | None = Field(
+        None, gt=0, description="auto: a step up to this GFPE distance, the tripod beyond "
+        "(m; default: STEP_REACH_M scaled by the leg)")
+    shortfall_limit: float = Field(2.0, gt=0, description="auto: while balancing, the "
+                                   "momentum rate is not achievable once the QP's linear "
+                                   "momentum rate misses the desired one by this many m g "
+                                   "(measured: at most 0.77 where balance recovered, 7 or "
+                                   "more where it did not)")
 
 
 class Momentum(Controller):
@@ -133,9 +142,10 @@ class Momentum(Controller):
         unset = {k: sized(robot, *spec) for k, spec in SIZED.items()
                  if getattr(resolved, k) is None}
         resolved = resolved.model_copy(update=unset) if unset else resolved
-        if resolved.step_reach_m is None:
-            resolved = resolved.model_copy(update={"step_reach_m": sized(
-                robot, "length", STEP_REACH_M)})
+        for field, value in (("balance_reach_m", BALANCE_REACH_M),
+                             ("step_reach_m", STEP_REACH_M)):
+            if getattr(resolved, field) is None:
+                resolved = resolved.model_copy(update={field: sized(robot, "length", value)})
         return resolved
 
     def __init__(self, robot, params=None):
@@ -279,36 +289,32 @@ class Momentum(Controller):
 
     # Regimes ---------------------------------------------------------------------------
     def _auto_rule(self, t_s, sim, q, v) -> None:
-        """Balance -> step or tripod (module docstring): the desired ground reaction
-        force and CoP are not achievable when the QP's linear momentum rate falls short
-        of the desired one by more than ``shortfall_limit`` m g, or the capture point lies
-        outside the support polygon; then the GFPE's distance from the stance foot
-        chooses the step (within ``step_reach_m``) or the tripod."""
+        """Balance -> step or tripod by the GFPE's distance (module docstring): at the
+        trigger, and later while balancing if the momentum rate is not achievable."""
         w, p = self.wbc, self.params
+        at_trigger = t_s == self.triggered_at_s
+        if not at_trigger and self.shortfall <= p.shortfall_limit:
+            return
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        d = float(est.distance_m)
         com, vcom = w.com, w.hg[:3] / w.mass
         omega = math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
         xi = com[:2] + vcom[:2] / omega
         outside = _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
-        at_trigger = t_s == self.triggered_at_s
-        if not at_trigger and outside <= p.capture_margin_m and \
-                self.shortfall <= p.shortfall_limit:
+        if at_trigger and d <= p.balance_reach_m:
+            self.info["rule_at_trigger"] = {"gfpe_distance_m": d, "chose": "balance",
+                                            "capture_outside_m": float(outside)}
             return
-        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
-        stance = w.data.oMf[w.feet[self.stance_side][0]].translation[:2]
-        reach = float(np.linalg.norm(est.point_W[:2] - stance))
-        if reach > p.step_reach_m:
-            regime, why = "tripod", "the GFPE beyond the step's reach"
-        elif outside > p.capture_margin_m or self.shortfall > p.shortfall_limit:
-            regime = "step"
-            why = ("the capture point outside the support polygon"
-                   if outside > p.capture_margin_m else "the momentum rate not achievable")
-        else:
-            return  # at the trigger: balancing can go on
-        self.info["switch"] = {"t_s": float(t_s), "capture_point_W": xi.tolist(),
-                               "capture_outside_m": float(outside),
-                               "shortfall": float(self.shortfall),
-                               "gfpe_from_stance_m": reach, "step_reach_m": p.step_reach_m,
-                               "chose": regime, "why": why}
+        regime = "step" if d <= p.step_reach_m else "tripod"
+        why = ("the GFPE beyond the step's reach" if regime == "tripod" else
+               "the GFPE beyond balance's reach" if at_trigger else
+               "the momentum rate not achievable")
+        self.info["switch"] = {"t_s": float(t_s), "gfpe_distance_m": d,
+                               "balance_reach_m": p.balance_reach_m,
+                               "step_reach_m": p.step_reach_m, "shortfall": self.shortfall,
+                               "capture_point_W": xi.tolist(),
+                               "capture_outside_m": float(outside), "chose": regime,
+                               "why": why}
         self._start(regime, t_s, sim, reason=why)
 
     def _start(self, regime: str, t_s: float, sim, reason: str) -> None:
@@ -346,7 +352,7 @@ class Momentum(Controller):
                                      self.com_ref[2]])
         else:
             target = est.point_W[:2].copy()
-        target = self._clip_step(target)
+        target = self._clip_step(target, float(est.fall_direction_W[1]))
         self.swing_from = T_sw.translation.copy()
         self.swing_R = T_sw.rotation.copy()
         _, R0 = self.kin.link_poses(self.kin.standing_q())
@@ -359,16 +365,27 @@ class Momentum(Controller):
         self.phase = "shift" if p.weight_shift_s > 0 else "swing"
         self.lifted = False
 
-    def _clip_step(self, target: np.ndarray) -> np.ndarray:
+    def _clip_step(self, target: np.ndarray, fall_y: float = 0.0) -> np.ndarray:
         """The step point inside the reach: the lateral gap and max_step_m from the
-        stance foot (as the kinematic tripod clips it)."""
+        stance foot (as the kinematic tripod clips it); against a fall toward the swing
+        side (``fall_y``: the fall direction's y, more than :data:`SIDEWAYS` outward) a
+        reactive step keeps at least the feet's lateral distance at its start (MuJoCo:
+        150 N at 20 deg fell stepping inward to the gap, recovered keeping it; at 0 deg
+        the narrower step recovers 250 N, the wider one does not)."""
         p, w = self.params, self.wbc
         stance = w.data.oMf[w.feet[self.stance_side][0]].translation[:2]
         asked = target.copy()
+        gap = p.min_feet_gap_m
+        outward = -fall_y if self.swing_side == "right" else fall_y
+        if self.regime == "step" and outward > SIDEWAYS:
+            # a reactive step against a sideways fall toward the swing side keeps the
+            # feet's lateral distance (the GFPE lies inward of the swing foot)
+            swing = w.data.oMf[w.feet[self.swing_side][0]].translation[:2]
+            gap = max(gap, abs(float(swing[1] - stance[1])))
         if self.swing_side == "right":
-            target[1] = min(target[1], stance[1] - p.min_feet_gap_m)
+            target[1] = min(target[1], stance[1] - gap)
         else:
-            target[1] = max(target[1], stance[1] + p.min_feet_gap_m)
+            target[1] = max(target[1], stance[1] + gap)
         offset = target - stance
         if np.linalg.norm(offset) > p.max_step_m:
             target = stance + offset / np.linalg.norm(offset) * p.max_step_m
