@@ -26,6 +26,11 @@ learning:
   controller_params: {arms: compliant}
   learner: cma
   trials: 40
+  # Trial 0 of each push: the robot's stores (without tripod_compliant stores yet: the
+  # stiff tripod's learned six, the arms at their initial stiffness and damping). From
+  # the initial six, 9 of 63 pushes ended still paying Gamma (a body contact or the CoM
+  # too low).
+  start: store
   warm_start: first_simulator
   stop: {patience_trials: 10, min_improvement: 0.01, min_trials: 12}
   cost:

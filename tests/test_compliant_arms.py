@@ -82,3 +82,40 @@ learning: {learner: cma, trials: 3, controller_params: {arms: compliant}}
     (entry,) = store["entries"]
     assert 0.02 <= entry["params"]["arm_stiffness_scale"] <= 2.0
     assert store["controller_params"]["arms"] == "compliant"
+
+
+def test_learning_can_start_from_the_robots_store(tmp_path: Path):
+    """``learning.start: store``: trial 0 runs what the robot's store gives (for the
+    compliant arms without a store of their own: the stiff tripod's six, the arms'
+    initial gains), and the learner searches around it."""
+    from fallbench.cli import main
+
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("""
+name: s
+robot: fullsize
+simulators: [mujoco]
+controllers: [{name: tripod, params: {arms: compliant}}]
+timestep_s: 0.002
+settle_s: 0.2
+duration_s: 1.6
+push: {body: trunk, duration_s: 0.1, magnitudes_N: [300], angles_deg: [0]}
+learning: {learner: cma, trials: 2, start: store, controller_params: {arms: compliant}}
+""")
+    out = tmp_path / "out"
+    assert main(["learn", str(scenario), "--out", str(out), "--workers", "1",
+                 "--no-install"]) == 0
+    lines = [json.loads(x) for x in
+             (out / "learn_cma" / "mujoco__300N_0deg.jsonl").read_text().splitlines()]
+    trial0 = next(x for x in lines if x.get("trial") == 0)
+    assert trial0["metrics"]["params_source"].startswith("store:tripod")
+    robot = MANAGER.robot("fullsize")()
+    params = TRIPOD.resolved_params(robot, {"arms": "compliant", "parameters": "learned"})
+    from fallbench.core.store import ParameterStore
+
+    store = ParameterStore.load(TRIPOD.store_file(robot, params, "mujoco"))
+    if store.controller_params.get("arms") != "compliant":  # the stiff store served it
+        assert trial0["params"]["arm_stiffness_scale"] == 0.3
+    looked_up = store.lookup(trial0["info"]["key"]).params
+    assert trial0["params"]["left_shoulder_pitch_deg"] == pytest.approx(
+        looked_up["left_shoulder_pitch_deg"])

@@ -75,6 +75,10 @@ class LearningSpec(StrictModel):
         "as the step point's moved with the job's own key); the search goes on around it")
     warm_scale: float = Field(
         0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
+    start: Literal["initial", "store"] = Field(
+        "initial", description="trial 0 of every push: the controller's initial values, or "
+        "the values the robot's store gives it (parameters: learned), to refine a store or "
+        "to start a setting from another one's (compliant arms from the stiff tripod's)")
 
 
 class ReportSpec(StrictModel):

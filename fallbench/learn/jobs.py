@@ -316,7 +316,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     """
     from fallbench.core.executor import Dispatcher
     from fallbench.core.plugins import get_plugin_manager
-    from fallbench.learn.tasks import run_trial
+    from fallbench.learn.tasks import run_trial, trial0_parameters
     from fallbench.run.cache import episode_config
 
     pm = manager or get_plugin_manager()
@@ -324,7 +324,8 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     cls = pm.controller(spec.controller)
     contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
     trial0 = ControllerSpec(name=spec.controller,
-                            params={**spec.controller_params, "parameters": "initial"})
+                            params={**spec.controller_params,
+                                    "parameters": trial0_parameters(spec)})
     sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
     states = {}
     seeds = {source.key for source in sources.values()}

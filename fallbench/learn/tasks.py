@@ -5,6 +5,12 @@ from __future__ import annotations
 import json
 
 
+def trial0_parameters(spec) -> str:
+    """What trial 0 runs (``learning.start``): ``initial`` values, or ``learned`` ones
+    (the robot's store); later trials give every learnable value explicitly."""
+    return "learned" if spec.start == "store" else "initial"
+
+
 def run_trial(args) -> dict:
     """``(scenario, learning spec, job, params)`` -> the trial's cost, its parts, metrics.
 
@@ -17,7 +23,7 @@ def run_trial(args) -> dict:
     scenario, spec, job, params = args
     runner = runner_for(scenario)
     ctrl = ControllerSpec(name=spec.controller, params={
-        **spec.controller_params, "parameters": "initial", **params})
+        **spec.controller_params, "parameters": trial0_parameters(spec), **params})
     ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg, scenario.timesteps_s[0])
     result = runner.run(ep, link_poses=False)  # no recording: no link poses
     cost, parts = trial_cost(result.row, result.per_link, runner.robot, spec.cost,
