@@ -2,9 +2,12 @@
 episode speed of both (MuJoCo, full-size robot, a 280 N push, 3 s).
 
 The control step is the wall time of ``Controller.command`` (state read, QP or IK,
-command), the mean over an episode; the episode time includes the engine. Both are
-measured in the same run, so their ratio holds on any machine; the goal for the
-momentum controller's step is at most 0.5 ms (docs/momentum.md).
+command), the mean over an episode, and for the momentum controller also its thread's
+CPU time (less sensitive to other jobs on the machine); the episode time includes the
+engine. Both controllers run in the same test, so their ratio holds on any machine; the
+goal for the momentum controller's step is at most 0.5 ms (docs/momentum.md). The
+kinematic tripod's ``command`` returns at once between its 5 ms IK updates and stops
+being called once it locks (492 calls against the momentum tripod's 939).
 """
 
 from __future__ import annotations
@@ -61,7 +64,9 @@ def test_momentum_control_step_against_the_tripod(benchmark):
             out[spec.controller.display] = {
                 "episode_s": time.perf_counter() - t0,
                 "command_ms": 1e3 * c.command_s / max(c.calls, 1),
-                "commands": c.calls, "status": row["status"]}
+                "commands": c.calls, "status": row["status"],
+                # the momentum controller's own count: its thread's CPU time a step
+                "control_step_cpu_ms": c.info.get("control_step_cpu_ms")}
 
     benchmark.pedantic(episodes, rounds=1, iterations=1)
     tripod, momentum = out["tripod"], out["momentum"]
@@ -71,6 +76,8 @@ def test_momentum_control_step_against_the_tripod(benchmark):
     benchmark.extra_info["episode_ratio_momentum_to_tripod"] = (
         momentum["episode_s"] / tripod["episode_s"])
     for name, values in out.items():
+        cpu = values["control_step_cpu_ms"]
         print(f"{name}: {values['command_ms']:.3f} ms a control step over "
-              f"{values['commands']} calls, episode {values['episode_s']:.2f} s")
+              f"{values['commands']} calls (QP step CPU {cpu} ms), episode "
+              f"{values['episode_s']:.2f} s")
     assert all(v["status"] == "ok" for v in out.values())
