@@ -208,6 +208,7 @@ class Momentum(Controller):
     def reset(self, sim):
         super().reset(sim)
         self.wbc = _wbc_for(self.kin, self.feet_roles, sim.settings.friction, sim.gravity_mps2)
+        self.wbc.reset()  # no warm start from another episode: its result is its own
         w = self.wbc
         self._pin_of = np.array([w.joint_names.index(j) for j in self.robot.joint_names])
         self._v_of = 6 + self._pin_of  # fallbench joint -> pinocchio v index

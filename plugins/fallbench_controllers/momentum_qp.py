@@ -153,6 +153,15 @@ class WholeBodyQP:
         self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
         self._cone = self._friction_rows()
 
+    def reset(self) -> None:
+        """Start an episode cold: new solvers (no warm start), new constraint rows and a
+        new pinocchio data, so that its result does not depend on the episodes the
+        process ran before."""
+        self._qps.clear()
+        self._initialised.clear()
+        self._rows.clear()
+        self.data = self.model.createData()  # pinocchio keeps quantities between calls
+
     # Per-step model quantities ---------------------------------------------------------
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Compute everything the tasks and the QP need at (q, v)."""
