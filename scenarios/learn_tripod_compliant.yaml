@@ -30,9 +30,13 @@ learning:
   # stiff tripod's learned six, the arms at their initial stiffness and damping). From
   # the initial six, 9 of 63 pushes ended still paying Gamma (a body contact or the CoM
   # too low).
+  # With the tripod_compliant stores installed, trial 0 reads them instead: a rerun
+  # refines them. To reproduce them, move robots/fullsize/stores/tripod_compliant-*
+  # aside first.
   start: store
   warm_start: first_simulator
-  stop: {patience_trials: 10, min_improvement: 0.01, min_trials: 12}
+  # No stopping rule: with it (10 trials under 1 %), 15 of 63 pushes stopped on a plateau
+  # of Gamma (the CoM too low, or a body contact) before the search left it.
   cost:
     peak: 10ms
     penalty_N: 5000.0
