@@ -80,12 +80,16 @@ def _run_and_learn(tmp_path: Path, name: str, *extra: str):
     return rows, json.loads((out / "learn_cma" / "tripod-fullsize-mujoco.json").read_text())
 
 
-def test_a_two_node_cluster_gives_the_local_results(cluster, tmp_path):
+def test_a_two_node_cluster_gives_the_local_results(cluster, tmp_path, monkeypatch):
+    """On a node of the cluster, ``--address auto`` finds it (as Ray does: RAY_ADDRESS,
+    then the head's address file), as a user on the head node would run it; ``auto``
+    never falls back to a local instance: without a cluster it fails."""
     import ray
 
     local = _run_and_learn(tmp_path, "local", "--workers", "1")
+    monkeypatch.setenv("RAY_ADDRESS", cluster)
     on_cluster = _run_and_learn(tmp_path, "cluster", "--executor", "ray", "--address",
-                                cluster, "--workers", "2")
+                                "auto", "--workers", "2")
     if ray.is_initialized():
         ray.shutdown()
     assert on_cluster[0] == local[0] and len(local[0]) == 4
