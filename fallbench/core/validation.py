@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
@@ -25,6 +26,10 @@ def _loc(loc: tuple) -> str:
 def _shown(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+#: Numbers YAML 1.1 reads as text: an exponent without a sign or without a point (1e9).
+_YAML_TEXT_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE]\d+$")
 
 
 def format_validation_error(source: str, exc: ValidationError, prefix: str = "") -> InputError:
@@ -54,6 +59,8 @@ def format_validation_error(source: str, exc: ValidationError, prefix: str = "")
                    f" (got {_shown(err.get('input'))})")
         elif "input" in err and err["type"] not in ("missing",) and not unset:
             msg = f"{msg} (got {_shown(err['input'])})"
+            if isinstance(err["input"], str) and _YAML_TEXT_NUMBER.match(err["input"]):
+                msg += "; YAML reads an exponent without its sign as text: write 1.0e+9"
         lines.append(f"{source}: {field}: {msg}")
     # One line per field: a union of str|model reports each branch; keep the first.
     seen, unique = set(), []
