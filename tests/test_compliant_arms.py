@@ -59,24 +59,33 @@ def test_compliant_arms_yield_at_contact_and_lower_the_hand_force():
     assert compliant.row["final_com_height_m"] > 0.5 * compliant.row["initial_com_height_m"]
 
 
-def test_fallbench_learn_learns_the_compliant_arms(tmp_path: Path):
-    from fallbench.cli import main
-
-    scenario = tmp_path / "c.yaml"
-    scenario.write_text("""
+LEARN = """
 name: c
 robot: fullsize
 simulators: [mujoco]
-controllers: [{name: tripod, params: {arms: compliant}}]
+controllers: [{{name: tripod, params: {{arms: compliant}}}}]
 timestep_s: 0.002
 settle_s: 0.2
 duration_s: 1.6
-push: {body: trunk, duration_s: 0.1, magnitudes_N: [300], angles_deg: [0]}
-learning: {learner: cma, trials: 3, controller_params: {arms: compliant}}
-""")
+push: {{body: trunk, duration_s: 0.1, magnitudes_N: [300], angles_deg: [0]}}
+learning: {{learner: cma, {learning}, controller_params: {{arms: compliant}}}}
+"""
+
+
+def _learn(tmp_path: Path, learning: str) -> Path:
+    """``fallbench learn`` of the compliant arms on one MuJoCo push; its results folder."""
+    from fallbench.cli import main
+
+    scenario = tmp_path / "c.yaml"
+    scenario.write_text(LEARN.format(learning=learning))
     out = tmp_path / "out"
     assert main(["learn", str(scenario), "--out", str(out), "--workers", "1",
                  "--no-install"]) == 0
+    return out
+
+
+def test_fallbench_learn_learns_the_compliant_arms(tmp_path: Path):
+    out = _learn(tmp_path, "trials: 3")
     store = json.loads((out / "learn_cma" / "tripod_compliant-fullsize-mujoco.json").read_text())
     assert store["params"][6:] == ["arm_stiffness_scale", "arm_damping_scale"]
     (entry,) = store["entries"]
@@ -88,23 +97,7 @@ def test_learning_can_start_from_the_robots_store(tmp_path: Path):
     """``learning.start: store``: trial 0 runs what the robot's store gives (for the
     compliant arms without a store of their own: the stiff tripod's six, the arms'
     initial gains), and the learner searches around it."""
-    from fallbench.cli import main
-
-    scenario = tmp_path / "s.yaml"
-    scenario.write_text("""
-name: s
-robot: fullsize
-simulators: [mujoco]
-controllers: [{name: tripod, params: {arms: compliant}}]
-timestep_s: 0.002
-settle_s: 0.2
-duration_s: 1.6
-push: {body: trunk, duration_s: 0.1, magnitudes_N: [300], angles_deg: [0]}
-learning: {learner: cma, trials: 2, start: store, controller_params: {arms: compliant}}
-""")
-    out = tmp_path / "out"
-    assert main(["learn", str(scenario), "--out", str(out), "--workers", "1",
-                 "--no-install"]) == 0
+    out = _learn(tmp_path, "trials: 2, start: store")
     lines = [json.loads(x) for x in
              (out / "learn_cma" / "mujoco__300N_0deg.jsonl").read_text().splitlines()]
     trial0 = next(x for x in lines if x.get("trial") == 0)

@@ -35,6 +35,20 @@ class Limp(Controller):
         return None
 
 
+def set_by_function(q: np.ndarray, robot, angles) -> None:
+    """Set ``q`` (``robot.joint_names`` order) from ``(group, function) -> angle`` by the
+    robot's signs: an arm joint's angle from its straight-arm value, a leg's from 0. A
+    function the robot has no joint or sign for is left as it is."""
+    idx = {j: i for i, j in enumerate(robot.joint_names)}
+    for (group, function), angle in angles.items():
+        joint = robot.joint(group, function)
+        sign = robot.sign(group, function) if joint is not None else None
+        if joint is None or sign is None:
+            continue
+        zero = robot.straight_arm(joint) if group.endswith("_arm") else 0.0
+        q[idx[joint]] = zero + sign * angle
+
+
 class KneeParams(ControllerParams):
     """Joint angles by function (the robot's signs map them onto its joints)."""
 
@@ -87,12 +101,9 @@ class KneeFall(Controller):
                   ("leg", "ankle_pitch"): p.ankle_pitch_rad,
                   ("arm", "shoulder_pitch"): p.shoulder_flexion_rad,
                   ("arm", "elbow"): p.elbow_flexion_rad}
-        for side in ("left", "right"):
-            for (limb, function), angle in angles.items():
-                group = f"{side}_{limb}"
-                joint = r.joint(group, function)
-                zero = r.straight_arm(joint) if limb == "arm" else 0.0
-                q[idx[joint]] = zero + r.sign(group, function) * angle
+        set_by_function(q, r, {(f"{side}_{limb}", function): angle
+                               for side in ("left", "right")
+                               for (limb, function), angle in angles.items()})
         self.info["targets_rad"] = {j: float(q[idx[j]]) for j in r.joint_names}
         return JointCommand(q, self.kp.copy(), self.kd.copy())
 

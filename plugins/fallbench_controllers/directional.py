@@ -40,6 +40,7 @@ from fallbench.core.intent import LandingIntent, Stage
 from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
+from fallbench_controllers.baselines import set_by_function
 from fallbench_controllers.tripod import NEEDS as TRIPOD_NEEDS
 from fallbench_controllers.tripod import SIX, Tripod, TripodParams
 
@@ -168,13 +169,7 @@ class Directional(Tripod):
         for side in ("left", "right"):
             for joint in r.group(f"{side}_arm"):
                 q[idx[joint]] = r.straight_arm(joint)
-        for (group, function), angle in angles.items():
-            joint = r.joint(group, function)
-            sign = r.sign(group, function) if joint is not None else None
-            if joint is None or sign is None:
-                continue
-            zero = r.straight_arm(joint) if group.endswith("_arm") else 0.0
-            q[idx[joint]] = zero + sign * angle
+        set_by_function(q, r, angles)
         return q
 
     def _backward_targets(self) -> np.ndarray:

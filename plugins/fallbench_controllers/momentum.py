@@ -69,7 +69,15 @@ from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
 from fallbench_controllers.momentum_qp import Task, WholeBodyQP
-from fallbench_controllers.tripod import NEEDS, SIX, SIZED, TripodParams, sized, smoothstep
+from fallbench_controllers.tripod import (
+    NEEDS,
+    SIX,
+    SIZED,
+    TripodParams,
+    shoulder_targets,
+    sized,
+    smoothstep,
+)
 
 MODES = ("balance", "step", "tripod")
 #: QP failures in a row (infeasible: the robot is falling beyond what its feet can do)
@@ -516,15 +524,8 @@ class Momentum(Controller):
 
     def _arm_targets(self) -> np.ndarray:
         """Straight arms at the shoulder angles of the six (the kinematic tripod's)."""
-        r, p = self.robot, self.six
-        targets = {}
-        for side in ("left", "right"):
-            arm = f"{side}_arm"
-            pitch, roll = r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll")
-            targets[pitch] = r.straight_arm(pitch) + r.sign(arm, "shoulder_pitch") * math.radians(
-                90.0 + p[f"{side}_shoulder_pitch_deg"])
-            targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
-                p[f"{side}_shoulder_roll_deg"])
+        r = self.robot
+        targets = shoulder_targets(r, self.six)
         return np.array([targets.get(j, r.straight_arm(j)) for j in self.arms])
 
     def _summarise(self) -> None:

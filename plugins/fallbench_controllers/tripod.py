@@ -180,6 +180,23 @@ def _ik_robot(urdf_path: str):
     return _IK_ROBOTS[urdf_path]
 
 
+def shoulder_targets(robot, six) -> dict[str, float]:
+    """Both arms' shoulder pitch and roll joints (rad) at the six's shoulder angles.
+
+    Paper convention: pitch 0 points the straight arm forward, perpendicular to the trunk
+    (a shoulder flexion of 90 deg), a positive pitch raises it further; roll is abduction.
+    The robot's signs map both onto its joints, from its straight-arm posture."""
+    r, targets = robot, {}
+    for side in ("left", "right"):
+        arm = f"{side}_arm"
+        pitch, roll = r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll")
+        targets[pitch] = r.straight_arm(pitch) + r.sign(arm, "shoulder_pitch") * math.radians(
+            90.0 + six[f"{side}_shoulder_pitch_deg"])
+        targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
+            six[f"{side}_shoulder_roll_deg"])
+    return targets
+
+
 def smoothstep(s: float) -> float:
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10 - 15 * s + 6 * s * s)  # quintic: zero velocity and acceleration
@@ -452,20 +469,12 @@ class Tripod(Controller):
         return target
 
     def _arm_targets(self) -> np.ndarray:
-        """Straight arms (the robot's straight-arm posture) at the shoulder angles.
-
-        Paper convention: pitch 0 points the straight arm forward, perpendicular to the
-        trunk (a shoulder flexion of 90 deg), a positive pitch raises it further; roll is
-        abduction. The robot's signs map both onto its joints."""
-        r, p = self.robot, self.six
-        targets = {}
+        """Straight arms (the robot's straight-arm posture) at the shoulder angles
+        (:func:`shoulder_targets`); with compliant arms, the elbows bent."""
+        r = self.robot
+        targets = shoulder_targets(r, self.six)
         for side in ("left", "right"):
             arm = f"{side}_arm"
-            pitch, roll = r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll")
-            targets[pitch] = r.straight_arm(pitch) + r.sign(arm, "shoulder_pitch") * math.radians(
-                90.0 + p[f"{side}_shoulder_pitch_deg"])
-            targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
-                p[f"{side}_shoulder_roll_deg"])
             elbow = r.joint(arm, "elbow")
             if self.params.arms == "compliant" and elbow is not None and r.sign(arm, "elbow"):
                 targets[elbow] = r.straight_arm(elbow) + r.sign(arm, "elbow") * math.radians(
