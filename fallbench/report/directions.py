@@ -170,22 +170,27 @@ class DirectionsReport(Report):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        fig = plt.figure(figsize=(5.2, 5.2))
+        fig = plt.figure(figsize=(7.0, 5.2))
         ax = fig.add_subplot(projection="polar")
         # The direction the push drives the robot, seen from the top: 0 deg forward (up),
         # positive toward the robot's right (clockwise), as the pushes are given.
         ax.set_theta_zero_location("N")
         ax.set_theta_direction(-1)
         closed = [*angles, angles[0]]
-        for c in controllers:
+        # Earlier controllers drawn larger, so a later one on the same values (the
+        # directional controller is the tripod forward) leaves them visible.
+        for k, c in enumerate(controllers):
             ys = [cells[c, a]["peak_ratio"] if cells[c, a] and cells[c, a]["applicable"]
                   else math.nan for a in angles]
-            ax.plot([math.radians(a) for a in closed], [*ys, ys[0]], marker="o", label=c)
+            ax.plot([math.radians(a) for a in closed], [*ys, ys[0]], marker="o",
+                    markersize=max(3.0, 9.0 - 2.0 * k), lw=max(1.0, 3.0 - 0.6 * k), label=c)
         ax.plot([math.radians(a) for a in closed], [1.0] * len(closed), "k--", lw=0.8,
                 label=view.baseline_label)
         ax.set_title(f"{engine}: 10 ms peak over {view.baseline_label}, by push direction",
                      fontsize=9)
-        ax.legend(loc="lower left", bbox_to_anchor=(0.85, -0.05), fontsize=8)
+        ax.legend(loc="center left", bbox_to_anchor=(1.1, 0.5), fontsize=8,
+                  title="n/a: no point", title_fontsize=7)
+        fig.subplots_adjust(left=0.04, right=0.72)
         path = view.save_figure(fig, f"plots/directions_{engine}.png")
         plt.close(fig)
         return path
