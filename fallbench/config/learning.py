@@ -26,6 +26,9 @@ class CostSpec(StrictModel):
     com_threshold_fraction: float = Field(
         0.5, gt=0, lt=1, description="Z_thresh as a fraction of the standing CoM height, when "
         "com_threshold_m is not given")
+    com_penalty: bool = Field(
+        True, description="add Gamma when the final CoM is below Z_thresh (false: a landing "
+        "that ends on the floor by design, such as a sideways or a sit-down fall)")
     body_contact_penalty: bool = Field(
         False, description="add Gamma also when the trunk, pelvis or head touches the ground")
     intent_penalty: bool = Field(

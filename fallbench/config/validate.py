@@ -106,21 +106,22 @@ def check_controller_files(cls, robot, params, engine: str, source: str, field: 
     exist; any one must be a valid store (finite numbers) of this controller."""
     from fallbench.core.store import ParameterStore
 
-    path = cls.store_file(robot, params, engine)
-    if path is None:
-        return
-    if not path.is_file():
-        if params.store:
+    for setting in cls.store_settings(params):
+        path = cls.store_file(robot, setting, engine)
+        if path is None:
+            continue
+        if not path.is_file():
+            if setting.store:
+                raise InputError.at(source, f"{field}.store", (
+                    f"no store file {path} (a store written by `fallbench learn`, or "
+                    "leave `store` unset to use the robot's own)"))
+            continue  # no store learned for this robot and engine: the initial values run
+        store = ParameterStore.load(path)
+        foreign = set(store.params) - set(cls.learnable_for(setting).names)
+        if store.controller not in cls.compatible_stores | {cls.name} or foreign:
             raise InputError.at(source, f"{field}.store", (
-                f"no store file {path} (a store written by `fallbench learn`, or leave "
-                "`store` unset to use the robot's own)"))
-        return  # no store learned for this robot and engine: the initial values run
-    store = ParameterStore.load(path)
-    foreign = set(store.params) - set(cls.learnable_for(params).names)
-    if store.controller not in cls.compatible_stores | {cls.name} or foreign:
-        raise InputError.at(source, f"{field}.store", (
-            f"{path} holds parameters of controller '{store.controller}' "
-            f"({', '.join(store.params)}), not of {cls.name}"))
+                f"{path} holds parameters of controller '{store.controller}' "
+                f"({', '.join(store.params)}), not of {cls.name}"))
 
 
 def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):

@@ -134,6 +134,13 @@ class Controller(ABC):
         return cls.name
 
     @classmethod
+    def store_settings(cls, params: ControllerParams) -> list[ControllerParams]:
+        """Every setting whose store a run with ``params`` may read (``params`` itself by
+        default; a controller that picks among landings with their own stores lists
+        each), so that ``fallbench validate`` checks them all before anything runs."""
+        return [params]
+
+    @classmethod
     def store_file(cls, robot: Robot, params: ControllerParams, engine: str) -> Path | None:
         """The store a learnable controller with ``params`` reads on ``engine`` (None for a
         controller without learnable parameters, or one told to use its initial values)."""

@@ -11,7 +11,8 @@ on any other link (knees, forearms, trunk, ...): landing on the forearms or the 
 is not a tripod, and costs what it hits. ``F`` is the 10 ms windowed peak by default
 (``peak: raw`` uses the per-step peak, as the paper does). ``Z_thresh`` is
 ``com_threshold_m``, or by default half the CoM height at the push start (the robot
-standing, settled on its engine; ``com_threshold_fraction``). A diverged or failed
+standing, settled on its engine; ``com_threshold_fraction``); ``com_penalty: false``
+drops that term (a landing that ends on the floor by design). A diverged or failed
 trial costs ``diverged_cost_N``.
 
 With ``body_contact_penalty`` (off by default), Gamma is also added when the trunk,
@@ -60,7 +61,8 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec, standing_com_m:
         parts[key] = max(parts[key], float(getattr(imp, attr)))
         if key == "other_N":
             other_links.append(imp.link)
-    low = float(row["final_com_height_m"]) < com_threshold_m(cost, _standing(row, standing_com_m))
+    low = cost.com_penalty and float(row["final_com_height_m"]) < com_threshold_m(
+        cost, _standing(row, standing_com_m))
     touched = cost.body_contact_penalty and bool(body & set(other_links))
     unintended = cost.intent_penalty and row.get("landing_as_intended") == "no"
     parts["penalty_N"] = cost.penalty_N if low or touched or unintended else 0.0

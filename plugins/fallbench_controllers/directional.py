@@ -30,6 +30,7 @@ forward one is the tripod's.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -37,7 +38,9 @@ from pydantic import Field
 
 from fallbench.core.controller import Controller
 from fallbench.core.intent import LandingIntent, Stage
+from fallbench.core.learnable import Learnable, LearnableContract
 from fallbench.core.simulator import JointCommand
+from fallbench.core.store import ParameterStore
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
 from fallbench_controllers.baselines import set_by_function
@@ -55,28 +58,63 @@ class DirectionalParams(TripodParams):
                                "straight ahead lands forward, in a tripod (deg)")
     side_deg: float = Field(130.0, gt=0, lt=180, description="beyond forward_deg and up to "
                             "this, sideways; beyond it, backward (deg)")
-    # Backward: the sit-down fall.
-    back_hip_flexion_rad: float = Field(1.4, description="backward: hip flexion")
-    back_knee_rad: float = Field(2.1, description="backward: knee flexion")
+    learn_landing: Landing = Field(
+        "forward", description="the landing whose parameters `fallbench learn` learns: "
+        "forward, the tripod's six (read from the tripod's stores until the directional "
+        "controller has its own); side or backward, their joint angles (LANDINGS), stored "
+        "as directional_side-* and directional_backward-*. A run reads each landing's "
+        "parameters from that landing's store, whatever this says")
+    # Backward: the sit-down fall. Unset (None) learnable angles come from the
+    # landing's store (parameters: learned) or their initial values (BACK_INITIAL).
+    back_hip_flexion_rad: float | None = Field(None, description="backward: hip flexion")
+    back_knee_rad: float | None = Field(None, description="backward: knee flexion")
     back_ankle_pitch_rad: float = Field(-0.3, description="backward: ankle (negative: toes "
                                         "up)")
-    back_shoulder_flexion_rad: float = Field(-1.4, description="backward: shoulder flexion "
-                                             "(negative: the arms reach back and down)")
-    back_elbow_flexion_rad: float = Field(0.1, description="backward: elbows")
+    back_shoulder_flexion_rad: float | None = Field(
+        None, description="backward: shoulder flexion (negative: the arms reach back and "
+        "down)")
+    back_elbow_flexion_rad: float | None = Field(None, description="backward: elbows")
     back_neck_flexion_rad: float = Field(0.5, description="backward: chin tucked (head "
                                          "pitch), where the robot has the joint")
     # Sideways: lower, and land on the falling side's hand and forearm.
-    side_hip_flexion_rad: float = Field(0.48, description="sideways: hip flexion")
-    side_knee_rad: float = Field(0.8, description="sideways: knee flexion")
+    side_hip_flexion_rad: float | None = Field(None, description="sideways: hip flexion")
+    side_knee_rad: float | None = Field(None, description="sideways: knee flexion")
     side_ankle_pitch_rad: float = Field(-0.3, description="sideways: ankle")
-    side_arm_abduction_rad: float = Field(1.1, description="sideways: the falling side's "
-                                          "shoulder roll outward")
+    side_arm_abduction_rad: float | None = Field(
+        None, description="sideways: the falling side's shoulder roll outward")
     side_arm_flexion_rad: float = Field(0.3, description="sideways: its shoulder flexion")
-    side_elbow_flexion_rad: float = Field(0.5, description="sideways: its elbow")
+    side_elbow_flexion_rad: float | None = Field(None, description="sideways: its elbow")
     side_other_flexion_rad: float = Field(1.2, description="sideways: the other arm "
                                           "forward, across")
     side_other_elbow_flexion_rad: float = Field(1.6, description="sideways: the other "
                                                 "elbow, folded")
+
+
+def _angles(prefix: str, initial: dict[str, float], bounds: dict[str, tuple[float, float]],
+            what: str) -> LearnableContract:
+    return LearnableContract(
+        params=tuple(Learnable(name, "rad", 0.2, f"{what}: {name[len(prefix):-4]}",
+                               lower=bounds[name][0], upper=bounds[name][1])
+                     for name in initial),
+        key=SIX.key, key_unit=SIX.key_unit, key_description=SIX.key_description)
+
+
+#: The sideways and backward landings' learnable joint angles (rad, by function), their
+#: initial values (measured on the full-size robot: module docstring) and bounds.
+SIDE_INITIAL = {"side_hip_flexion_rad": 0.48, "side_knee_rad": 0.8,
+                "side_arm_abduction_rad": 1.1, "side_elbow_flexion_rad": 0.5}
+BACK_INITIAL = {"back_hip_flexion_rad": 1.4, "back_knee_rad": 2.1,
+                "back_shoulder_flexion_rad": -1.4, "back_elbow_flexion_rad": 0.1}
+SIDE = _angles("side_", SIDE_INITIAL, {
+    "side_hip_flexion_rad": (0.0, 2.0), "side_knee_rad": (0.0, 2.4),
+    "side_arm_abduction_rad": (0.0, 1.8), "side_elbow_flexion_rad": (0.0, 1.6)}, "sideways")
+BACK = _angles("back_", BACK_INITIAL, {
+    "back_hip_flexion_rad": (0.0, 2.2), "back_knee_rad": (0.0, 2.4),
+    "back_shoulder_flexion_rad": (-2.5, 0.5), "back_elbow_flexion_rad": (0.0, 1.6)},
+    "backward")
+#: What each landing learns, and its initial values (forward: the tripod's, at trigger).
+LANDINGS: dict[str, LearnableContract] = {"forward": SIX, "side": SIDE, "backward": BACK}
+LANDING_INITIAL = {"side": SIDE_INITIAL, "backward": BACK_INITIAL}
 
 
 DIRECTIONAL_NEEDS = tuple(dict.fromkeys(TRIPOD_NEEDS + tuple(
@@ -106,9 +144,30 @@ class Directional(Tripod):
     compatible_stores = frozenset({"tripod"})
 
     @classmethod
+    def learnable_for(cls, params):
+        return LANDINGS[params.learn_landing]
+
+    @classmethod
+    def store_name(cls, params):
+        landing = params.learn_landing
+        return cls.name if landing == "forward" else f"{cls.name}_{landing}"
+
+    @classmethod
+    def store_settings(cls, params):
+        """Each landing reads its own store."""
+        return [params.model_copy(update={"learn_landing": landing}) for landing in LANDINGS]
+
+    @classmethod
     def store_file(cls, robot, params, engine):
+        if params.store and params.parameters == "learned" and Path(params.store).is_file():
+            # An explicit store serves the landing whose parameters it holds; the other
+            # landings read the robot's own.
+            held = set(ParameterStore.load_cached(params.store).params)
+            if not held <= set(LANDINGS[params.learn_landing].names):
+                params = params.model_copy(update={"store": None})
         path = super().store_file(robot, params, engine)
-        if path is not None and not path.is_file() and not params.store:
+        if (path is not None and not path.is_file() and not params.store
+                and params.learn_landing == "forward"):
             tripod = Tripod.store_file(robot, params, engine)
             if tripod is not None and tripod.is_file():
                 return tripod
@@ -140,9 +199,14 @@ class Directional(Tripod):
         direction = fall_direction_deg(est.point_W, 0.5 * (feet[0] + feet[1]))
         self.landing = self.choose(direction)
         self.info.update(landing=self.landing, fall_direction_deg=float(direction))
+        # This landing's parameters: from its own store (or explicit, or initial).
+        self.params = self.params.model_copy(update={"learn_landing": self.landing})
         if self.landing == "forward":
             return super().trigger(t_s, sim)
         Controller.trigger(self, t_s, sim)  # the bookkeeping, not the tripod's motion
+        values = self.resolve_learnable(est.point_W[:2], LANDING_INITIAL[self.landing],
+                                        sim.name)
+        self.params = self.params.model_copy(update=values)
         self.fall_side = "right" if direction > 0 else "left"
         self.phase = "joint_targets"
         q_des = (self._backward_targets() if self.landing == "backward"

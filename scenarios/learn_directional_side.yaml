@@ -1,0 +1,38 @@
+# The directional controller's sideways landing, learned per push direction (issue: falls in
+# every direction): the pushes of scenarios/directions.yaml that fall sideways, with the
+# landing's four joint angles (plugins/fallbench_controllers/directional.py, LANDINGS)
+# learned per push by CMA-ES and stored by the push's GFPE, as the tripod's six are.
+#   fallbench learn scenarios/learn_directional_side.yaml   # robots/fullsize/stores/directional_side-*
+# The cost: the 10 ms windowed peak of every link's impact force (the hand, forearm, hip
+# or pelvis landings all count), 30 N per J of peak kinetic energy, and Gamma when the
+# landing is not the declared one (the head, or the trunk backward, touched). No CoM
+# term: these landings end on the floor by design.
+name: learn_directional_side
+description: the directional controller's sideways landing learned per push direction
+robot: fullsize
+simulators: [mujoco, pybullet, dart]
+controllers: [directional]
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+mcap: false
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [300, 375, 450]
+  angles_deg: [60, 90, 120, 240, 270, 300]
+learning:
+  controller: directional
+  controller_params: {learn_landing: side}
+  learner: cma
+  trials: 24
+  # Each push is learned on MuJoCo first; PyBullet and DART start from its best values;
+  # a push stops when 8 trials bring under 1 % (after at least 10).
+  warm_start: first_simulator
+  stop: {patience_trials: 8, min_improvement: 0.01, min_trials: 10}
+  cost:
+    peak: 10ms
+    ke_weight_N_per_J: 30.0
+    intent_penalty: true
+    com_penalty: false

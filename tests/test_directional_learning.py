@@ -1,0 +1,117 @@
+"""The directional controller's sideways and backward landings learn their own joint
+angles per push (``learning.controller_params: {learn_landing: side}``), into stores of
+their own looked up by the GFPE, and a run reads each landing's angles from its store."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fallbench.config.scenario import Scenario
+from fallbench.core.plugins import PluginManager
+from fallbench.errors import InputError
+from fallbench.run.runner import EpisodeRunner
+
+MANAGER = PluginManager()
+DIRECTIONAL = MANAGER.controller("directional")
+
+
+def test_each_landing_has_its_own_contract_and_store():
+    from fallbench_controllers.directional import BACK, SIDE, SIX
+
+    robot = MANAGER.robot("fullsize")()
+    for landing, contract, store in (("forward", SIX, "directional"),
+                                     ("side", SIDE, "directional_side"),
+                                     ("backward", BACK, "directional_backward")):
+        params = DIRECTIONAL.resolved_params(robot, {"learn_landing": landing})
+        assert DIRECTIONAL.learnable_for(params) is contract
+        assert DIRECTIONAL.store_name(params) == store
+    assert SIDE.names == ("side_hip_flexion_rad", "side_knee_rad", "side_arm_abduction_rad",
+                          "side_elbow_flexion_rad")
+    # A run may read all three landings' stores: validate checks every one.
+    settings = DIRECTIONAL.store_settings(DIRECTIONAL.resolved_params(robot, {}))
+    assert [s.learn_landing for s in settings] == ["forward", "side", "backward"]
+
+
+LEARN = """name: side
+robot: fullsize
+simulators: [mujoco]
+controllers: [directional]
+timestep_s: 0.001
+settle_s: 0.3
+duration_s: 2.0
+mcap: false
+push: {body: trunk, duration_s: 0.1, magnitudes_N: [375], angles_deg: [90]}
+learning:
+  controller: directional
+  controller_params: {learn_landing: side}
+  learner: cma
+  trials: 3
+  cost: {intent_penalty: true, com_penalty: false}
+"""
+
+
+def _side_rows(store: Path | None, angles_deg: list[float]) -> dict:
+    params = {"store": str(store)} if store else {}
+    scenario = Scenario.model_validate(dict(
+        name="dir", robot="fullsize", simulators=["mujoco"],
+        controllers=[{"name": "directional", "params": params}], timestep_s=0.001,
+        settle_s=0.3, duration_s=2.0, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[375.0], angles_deg=angles_deg)))
+    runner = EpisodeRunner(scenario, manager=MANAGER)
+    return {s.angle_deg: runner.run(s).row for s in scenario.episodes()}
+
+
+def test_fallbench_learn_learns_the_sideways_landing(tmp_path: Path):
+    from fallbench.cli import main
+
+    scenario = tmp_path / "side.yaml"
+    scenario.write_text(LEARN)
+    out = tmp_path / "out"
+    assert main(["learn", str(scenario), "--out", str(out), "--workers", "1",
+                 "--no-install"]) == 0
+    path = out / "learn_cma" / "directional_side-fullsize-mujoco.json"
+    store = json.loads(path.read_text())
+    assert store["controller"] == "directional"
+    assert store["params"] == ["side_hip_flexion_rad", "side_knee_rad",
+                               "side_arm_abduction_rad", "side_elbow_flexion_rad"]
+    (entry,) = store["entries"]
+    assert entry["key"][1] < -0.05  # pushed from its left (90 deg): the GFPE on its right
+    lines = [json.loads(x) for x in
+             (out / "learn_cma" / "mujoco__375N_90deg.jsonl").read_text().splitlines()]
+    trials = [x for x in lines if "trial" in x]
+    assert {x["info"]["landing"] for x in trials} == {"side"}
+    assert len({json.dumps(x["params"], sort_keys=True) for x in trials}) >= 3
+
+    # A run with that store: the sideways push reads the side store; the forward push
+    # (which the store has nothing for) reads the robot's tripod store.
+    rows = _side_rows(path, [0.0, 90.0])
+    side = json.loads(rows[90.0]["controller_info"])
+    assert rows[90.0]["params_source"].startswith("store:directional_side-fullsize-mujoco")
+    assert side["params"] == pytest.approx(entry["params"])
+    assert side["targets_rad"]  # the learned angles went into its joint targets
+    assert rows[0.0]["params_source"].startswith("store:tripod-fullsize-mujoco")
+
+
+def test_validate_checks_every_landings_store(tmp_path: Path):
+    """A sideways store that holds another controller's parameters is refused up front,
+    naming the file, even though the scenario never names the side landing."""
+    from fallbench.config.validate import check_controller_files
+
+    robot = MANAGER.robot("fullsize")()
+    params = DIRECTIONAL.resolved_params(robot, {"parameters": "learned"})
+    good = DIRECTIONAL.store_settings(params)
+    check_controller_files(DIRECTIONAL, robot, params, "mujoco", "s.yaml", "controllers[0]")
+    side = DIRECTIONAL.store_file(robot, good[1], "mujoco")
+    assert side.name == "directional_side-fullsize-mujoco.json"
+    # The same robot read from a copy of its folder whose side store is a tripod store.
+    tripod_store = DIRECTIONAL.store_file(robot, good[0], "mujoco")
+    robot.root = tmp_path
+    bad = side.relative_to(side.parents[1])  # stores/<file>
+    (tmp_path / bad).parent.mkdir(parents=True)
+    (tmp_path / bad).write_text(tripod_store.read_text())
+    with pytest.raises(InputError, match="directional_side-fullsize-mujoco.json"):
+        check_controller_files(DIRECTIONAL, robot, params, "mujoco", "s.yaml",
+                               "controllers[0]")
