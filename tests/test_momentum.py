@@ -112,6 +112,53 @@ def test_torque_limits_hold_against_an_impossible_task(wbc, robot):
     assert np.abs(free.tau / wbc.effort).max() > 1.5
 
 
+def test_reset_empties_the_solvers_instead_of_rebuilding_them(wbc):
+    """Issue 15: a new proxsuite solver (AVX builds) rounds differently depending on
+    where its buffers lie in memory, so ``reset`` keeps the solvers and empties them:
+    after it, the same QPs give the same solutions, bit for bit, as from new solvers."""
+    from fallbench_controllers.momentum_qp import Task
+
+    rng = np.random.default_rng(1)
+    q = wbc.kin.standing_q()
+    v = rng.normal(0.0, 0.3, wbc.nv)
+    wbc.reset()
+    wbc._qps.clear()  # new solvers: the reference
+    wbc.update(q, v)
+
+    def episode():
+        out = []
+        for k in range(4):  # warm-started from the one before
+            task = Task("momentum", wbc.Ag, -wbc.dAg_v + 10.0 * k, 1.0)
+            out.append(wbc.solve(("left", "right"), [task]).qdd)
+        return out
+
+    first = episode()
+    solvers = dict(wbc._qps)
+    wbc.reset()
+    wbc.update(q, v)
+    assert all(wbc._qps.get(c) is qp for c, qp in solvers.items())
+    again = episode()
+    assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))
+
+
+def test_every_episode_of_a_process_is_the_same_the_first_too():
+    """Issue 15: the same stepping push four times in one process, memory allocated in
+    between (new solvers landed elsewhere and rounded differently: the first episode
+    of a process differed from the later ones), gives the same motion."""
+    sc = Scenario.model_validate(dict(
+        name="t", robot="fullsize", simulators=["mujoco"],
+        controllers=[{"name": "momentum", "params": {"mode": "step"}}],
+        timestep_s=0.001, settle_s=0.5, duration_s=0.2,
+        push=dict(duration_s=0.1, magnitudes_N=[260.0], angles_deg=[20.0])))
+    runner = EpisodeRunner(sc)
+    spec = sc.episodes()[0]
+    keep, runs = [], []
+    for i in range(4):
+        keep += [np.empty(3 + 5 * i + 2 * j) for j in range(40 * i)]  # move the heap on
+        runs.append(runner.run(spec, link_poses=False).record["joint_pos_rad"])
+    assert all(np.array_equal(runs[0], r) for r in runs[1:])
+
+
 @pytest.mark.parametrize("engine", ENGINES)
 def test_balance_survives_a_100N_push(engine):
     """100 N for 0.1 s from behind: still standing 1 s later, feet only on the ground,

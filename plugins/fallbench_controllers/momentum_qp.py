@@ -25,10 +25,11 @@ the centroidal momentum rate ``A_G qdd + Adot_G v = hdot_des`` (``pin.computeCen
 MapTimeVariation``; linear and angular rows weighted separately), joint posture,
 frame accelerations (swing foot, trunk orientation), and a small regularisation of
 ``qdd`` and ``f``. Solver: proxsuite's dense ProxQP, warm-started, one instance per set
-of feet in contact. quadprog's active set was tried and not kept: 0.54 ms against
-0.71 ms on 50 captured QPs with random velocities, but 0.84-1.0 ms against 0.67-0.71 ms
-a solve in the control loop (the machine loaded by other jobs). An unsolved QP reports
-its status (``infeasible``, ``max_iter``, ...).
+of feet in contact, kept for the process and emptied at each episode's start
+(:meth:`WholeBodyQP.reset`). quadprog's active set was tried and not kept: 0.54 ms
+against 0.71 ms on 50 captured QPs with random velocities, but 0.84-1.0 ms against
+0.67-0.71 ms a solve in the control loop (the machine loaded by other jobs). An
+unsolved QP reports its status (``infeasible``, ``max_iter``, ...).
 
 Units: SI (m, rad, N, N m, s); world frame z up; pinocchio's ``q``/``v`` layout.
 """
@@ -154,10 +155,18 @@ class WholeBodyQP:
         self._cone = self._friction_rows()
 
     def reset(self) -> None:
-        """Start an episode cold: new solvers (no warm start), new constraint rows and a
-        new pinocchio data, so that its result does not depend on the episodes the
-        process ran before."""
-        self._qps.clear()
+        """Start an episode cold: the solvers emptied (no warm start), new constraint rows
+        and a new pinocchio data, so that its result does not depend on the episodes the
+        process ran before.
+
+        The solvers are kept, not rebuilt: proxsuite's AVX2/AVX-512 builds (0.8.0) give
+        results that depend, in the last bits, on where their internal buffers lie in
+        memory (its LDLT storage asks for 16-byte alignment only), so a
+        new solver at another address made the first episode of a process differ from
+        the later ones (docs/momentum.md, determinism). ``cleanup`` (then ``init`` at the
+        next solve) gives the state of a new solver, bit for bit."""
+        for qp in self._qps.values():
+            qp.cleanup()  # zero warm start and proximal parameters
         self._initialised.clear()
         self._rows.clear()
         self.data = self.model.createData()  # pinocchio keeps quantities between calls
