@@ -115,3 +115,17 @@ def test_validate_checks_every_landings_store(tmp_path: Path):
     with pytest.raises(InputError, match="directional_side-fullsize-mujoco.json"):
         check_controller_files(DIRECTIONAL, robot, params, "mujoco", "s.yaml",
                                "controllers[0]")
+
+
+def test_a_push_that_lands_otherwise_is_a_one_line_error(tmp_path: Path, capsys):
+    """Learning the sideways angles on a push that falls forward (the tripod lands it):
+    the push does not use them, and `fallbench learn` says so in one line."""
+    from fallbench.cli import main
+
+    scenario = tmp_path / "fwd.yaml"
+    scenario.write_text(LEARN.replace("angles_deg: [90]", "angles_deg: [0]"))
+    assert main(["learn", str(scenario), "--out", str(tmp_path / "out"), "--workers", "1",
+                 "--no-install"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "mujoco__375N_0deg: this push does not use side_hip_flexion_rad" in err
+    assert "leave this push out of the learning scenario" in err

@@ -196,8 +196,13 @@ class JobState:
         params = centre["params"]
         missing = [k for k in self.names if k not in params]
         if missing:
-            raise LearningFailed(f"{self.job.key}: trial 0 did not report its initial "
-                                 f"{', '.join(missing)} (Controller.resolve_learnable)")
+            used = sorted(params)
+            raise LearningFailed(
+                f"{self.job.key}: this push does not use {', '.join(missing)}" + (
+                    f" (trial 0 looked up {', '.join(used)} instead: a landing other than "
+                    "the learned one? leave this push out of the learning scenario)"
+                    if used else " (trial 0 did not report them: "
+                    "Controller.resolve_learnable)"))
         self.x0 = np.array([params[k] for k in self.names])
         cls = self.manager.learner(self.spec.learner)
         seed = job_seed(self.scenario.seed, self.job.engine, self.job.push_N,
