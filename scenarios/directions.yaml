@@ -18,6 +18,13 @@ controllers:
   - knee
   - tripod                # learned parameters (robots/fullsize stores) where it applies
   - directional           # tripod forward, hand and forearm sideways, hands behind backward
+  # The same with the sideways and backward angles at their initial values (not learned:
+  # scenarios/learn_directional_side.yaml and _backward.yaml learn them).
+  - name: directional
+    label: directional_fixed
+    params: {side_hip_flexion_rad: 0.48, side_knee_rad: 0.8, side_arm_abduction_rad: 1.1,
+             side_elbow_flexion_rad: 0.5, back_hip_flexion_rad: 1.4, back_knee_rad: 2.1,
+             back_shoulder_flexion_rad: -1.4, back_elbow_flexion_rad: 0.1}
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0

@@ -5,8 +5,9 @@
 #   fallbench learn scenarios/learn_directional_backward.yaml   # robots/fullsize/stores/directional_backward-*
 # The cost: the 10 ms windowed peak of every link's impact force (the hand, forearm, hip
 # or pelvis landings all count), 30 N per J of peak kinetic energy, and Gamma when the
-# landing is not the declared one (the head, or the trunk backward, touched). No CoM
-# term: these landings end on the floor by design.
+# landing is not the declared one (the head, or the trunk backward, touched), and 2000 N
+# per second that a joint is held at its effort limit (a learned sit-down held the hip
+# saturated for 2.9 s without it). No CoM term: these landings end on the floor by design.
 name: learn_directional_backward
 description: the directional controller's backward landing learned per push direction
 robot: fullsize
@@ -34,5 +35,6 @@ learning:
   cost:
     peak: 10ms
     ke_weight_N_per_J: 30.0
+    effort_limit_weight_N_per_s: 2000.0
     intent_penalty: true
     com_penalty: false

@@ -129,3 +129,23 @@ def test_a_push_that_lands_otherwise_is_a_one_line_error(tmp_path: Path, capsys)
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert "mujoco__375N_0deg: this push does not use side_hip_flexion_rad" in err
     assert "leave this push out of the learning scenario" in err
+
+
+def test_the_cost_can_count_time_at_the_effort_limit():
+    """``effort_limit_weight_N_per_s``: a posture held against a saturated motor costs
+    per second (a diverged joint-load metric, NaN, counts nothing); ``com_penalty: false``
+    drops the low-CoM Gamma."""
+    from fallbench.config.learning import CostSpec
+    from fallbench.learn.cost import trial_cost
+
+    robot = MANAGER.robot("fullsize")()
+    row = {"status": "ok", "final_com_height_m": 0.1, "max_kinetic_energy_J": 0.0,
+           "time_at_effort_limit_s": 2.5, "initial_com_height_m": 0.7}
+    plain, _ = trial_cost(row, [], robot, CostSpec(), 0.7)
+    assert plain == 5000.0  # the CoM ended low
+    spec = CostSpec(effort_limit_weight_N_per_s=1000.0, com_penalty=False)
+    cost, parts = trial_cost(row, [], robot, spec, 0.7)
+    assert parts["effort_limit_N"] == 2500.0 and parts["penalty_N"] == 0.0
+    assert cost == 2500.0
+    cost, _ = trial_cost({**row, "time_at_effort_limit_s": float("nan")}, [], robot, spec, 0.7)
+    assert cost == 0.0

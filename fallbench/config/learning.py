@@ -36,6 +36,10 @@ class CostSpec(StrictModel):
         "declares it aims for (landing_as_intended = no)")
     ke_weight_N_per_J: float = Field(
         0.0, ge=0, description="weight of the peak kinetic energy (0: the paper's cost)")
+    effort_limit_weight_N_per_s: float = Field(
+        0.0, ge=0, description="weight of the longest time a joint spends at its effort "
+        "limit (time_at_effort_limit_s): a posture held against a saturated motor costs "
+        "this per second (0: not counted)")
     diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
 
 

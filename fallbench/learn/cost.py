@@ -4,6 +4,7 @@
 
     cost = alpha F_foot + beta F_hand + other_weight F_other
            + Gamma [final CoM height < Z_thresh] + ke_weight max KE
+           + effort_limit_weight (longest time a joint spends at its effort limit)
 
 ``F_foot`` is the largest impact force on either foot (the swing foot's landing, or the
 stance foot's if it lifts and lands again), ``F_hand`` on either hand and ``F_other``
@@ -23,6 +24,8 @@ it aims for (``landing_as_intended`` is ``no``).
 """
 
 from __future__ import annotations
+
+import math
 
 from fallbench.config.learning import CostSpec
 from fallbench.core.robot import BODY_ROLES
@@ -68,6 +71,10 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec, standing_com_m:
     parts["penalty_N"] = cost.penalty_N if low or touched or unintended else 0.0
     parts["other_links"] = ";".join(other_links)
     parts["ke_N"] = cost.ke_weight_N_per_J * float(row.get("max_kinetic_energy_J") or 0.0)
+    at_limit_s = float(row.get("time_at_effort_limit_s") or 0.0)
+    parts["effort_limit_N"] = cost.effort_limit_weight_N_per_s * (
+        at_limit_s if math.isfinite(at_limit_s) else 0.0)
     total = (cost.alpha * parts["foot_N"] + cost.beta * parts["hand_N"]
-             + cost.other_weight * parts["other_N"] + parts["penalty_N"] + parts["ke_N"])
+             + cost.other_weight * parts["other_N"] + parts["penalty_N"] + parts["ke_N"]
+             + parts["effort_limit_N"])
     return float(total), parts

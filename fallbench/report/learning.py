@@ -150,11 +150,14 @@ class LearningReport(Report):
             f"F_other ({cost.peak} peak)"
             + (f" + {cost.ke_weight_N_per_J:g} N/J x peak KE" if cost.ke_weight_N_per_J
                else "")
-            + f" + Gamma = {cost.penalty_N:g} N if the final CoM height < {z:g} m"
-            + (" or the trunk, pelvis or head touches the ground" if cost.body_contact_penalty
-               else "")
-            + (" or the landing is not as the controller intends" if cost.intent_penalty
-               else "")
+            + (f" + {cost.effort_limit_weight_N_per_s:g} N/s x the longest time a joint "
+               "spends at its effort limit" if cost.effort_limit_weight_N_per_s else "")
+            + f" + Gamma = {cost.penalty_N:g} N if "
+            + " or ".join(([f"the final CoM height < {z:g} m"] if cost.com_penalty else [])
+                          + (["the trunk, pelvis or head touches the ground"]
+                             if cost.body_contact_penalty else [])
+                          + (["the landing is not as the controller intends"]
+                             if cost.intent_penalty else []) or ["never"])
             + f". Learner settings: `{json.dumps(spec.learner_params)}`.",
             "",
             _rules(spec),
