@@ -149,3 +149,30 @@ def test_the_cost_can_count_time_at_the_effort_limit():
     assert cost == 2500.0
     cost, _ = trial_cost({**row, "time_at_effort_limit_s": float("nan")}, [], robot, spec, 0.7)
     assert cost == 0.0
+
+
+def test_a_new_sideways_store_reruns_the_cached_episodes(tmp_path: Path):
+    """The results cache keys an episode by every store its controller may read: a
+    changed sideways store reruns the directional episodes, the others stay cached."""
+    import shutil
+
+    from fallbench.run.cache import episode_key
+
+    robot = MANAGER.robot("fullsize")()
+    shutil.copytree(robot.root, tmp_path / "fullsize")
+    robot.root = tmp_path / "fullsize"
+    scenario = Scenario.model_validate(dict(
+        name="dir", robot="fullsize", simulators=["mujoco"],
+        controllers=["none", "directional"], timestep_s=0.001, settle_s=0.3, duration_s=2.0,
+        push=dict(duration_s=0.1, magnitudes_N=[375], angles_deg=[90])))
+    specs = {s.controller.display: s for s in scenario.episodes()}
+
+    def hashes():
+        return {k: episode_key(scenario, s, MANAGER, robot) for k, s in specs.items()}
+
+    before = hashes()
+    side = robot.root / "stores" / "directional_side-fullsize-mujoco.json"
+    side.write_text(side.read_text() + "\n" if side.is_file() else "{}")
+    after = hashes()
+    assert after["none"] == before["none"]
+    assert after["directional"] != before["directional"]

@@ -58,7 +58,9 @@ def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dic
     controller = ctrl_entry.load()
     settings = sim_entry.load().Settings.model_validate(scenario.engine.get(spec.simulator, {}))
     params = controller.resolved_params(robot, spec.controller.params)
-    store = controller.store_file(robot, params, spec.simulator)
+    # Every store the run may read (a directional controller: one per landing).
+    stores = [controller.store_file(robot, setting, spec.simulator)
+              for setting in controller.store_settings(params)]
     providers = {e.provider for e in manager.registry("metric").entries.values()}
     providers |= {sim_entry.provider, ctrl_entry.provider} | robot_provider
     relevant = {
@@ -72,7 +74,8 @@ def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dic
         "timestep_s": spec.timestep_s,
         "controller": {"name": spec.controller.name, "label": spec.controller.display,
                        "params": params.model_dump(mode="json")},
-        "controller_files": {str(store): file_hash(store)} if store is not None else {},
+        "controller_files": {str(store): file_hash(store) for store in stores
+                             if store is not None},
         "settle_s": scenario.settle_s, "duration_s": scenario.duration_s,
         "seed": scenario.seed,
         "damage": scenario.damage.model_dump(mode="json"),
