@@ -176,3 +176,17 @@ def test_a_new_sideways_store_reruns_the_cached_episodes(tmp_path: Path):
     after = hashes()
     assert after["none"] == before["none"]
     assert after["directional"] != before["directional"]
+
+
+def test_a_forward_landing_is_judged_whatever_the_push_angle():
+    """The directional controller lands forward when the fall goes within 50 deg of
+    ahead, whatever the push's angle: its verdict is the tripod's landing, never
+    'not applicable' (the G1 at 181.86 N from 60 deg falls 48.6 deg off ahead)."""
+    scenario = Scenario.model_validate(dict(
+        name="g1", robot="g1", simulators=["mujoco"], controllers=["directional"],
+        timestep_s=0.001, settle_s=0.5, duration_s=3.0, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[181.86], angles_deg=[60])))
+    runner = EpisodeRunner(scenario, manager=MANAGER)
+    row = runner.run(scenario.episodes()[0], link_poses=False).row
+    assert json.loads(row["controller_info"])["landing"] == "forward"
+    assert row["landing_as_intended"] in ("yes", "no")

@@ -29,6 +29,7 @@ forward one is the tripod's.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 from typing import Literal
@@ -271,8 +272,8 @@ class Directional(Tripod):
         r = self.robot
         feet = frozenset(r.role_links("left_foot") + r.role_links("right_foot"))
         head = {"head": r.role_links("head")}
-        if self.landing == "forward":
-            return super().intent()
+        if self.landing == "forward":  # the tripod's, for whatever push it chose it for
+            return dataclasses.replace(super().intent(), push_angles_deg=None)
         if self.landing == "backward":
             return LandingIntent(
                 "sit down onto both hands behind; never the head or the trunk",
