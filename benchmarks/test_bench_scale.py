@@ -155,11 +155,14 @@ def test_memory_of_a_full_push_sweep(benchmark, tmp_path):
     assert peak_MB < 1024.0, f"peak resident memory {peak_MB:.0f} MB"
 
 
-def test_ray_nodes(benchmark, tmp_path):
+def test_ray_nodes(benchmark, tmp_path_factory):
     """Episodes per second on a real Ray cluster of separate node processes (`ray start`,
     one CPU each): the head alone, then with a worker node; the same 42 episodes."""
     import shutil
     import socket
+
+    # Ray's socket paths live under its temp dir and may not exceed 107 bytes: a short one.
+    tmp_path = tmp_path_factory.mktemp("ray")
 
     pytest.importorskip("ray")
     import ray
