@@ -340,8 +340,14 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     ctrl_cls = pm.controller(spec.controller)
     store_name = ctrl_cls.store_name(ctrl_cls.resolved_params(robot, spec.controller_params))
     for sim in scenario.simulators:
-        store = store_from_results(robot, sim, spec,
-                                   [r for r in results if r.job.engine == sim], manager=pm)
+        mine = [r for r in results if r.job.engine == sim]
+        for res in mine:
+            if res.unused is not None:
+                out.print(f"not learned: {res.job.key} {res.unused}", markup=False)
+        store = store_from_results(robot, sim, spec, mine, manager=pm)
+        if not store.entries:
+            out.print(f"no store for {sim}: none of its pushes used the parameters")
+            continue
         name = store_path(folder, store_name, robot.name, sim).name
         store.save(folder / name)
         out.print(f"store: {folder / name}")

@@ -117,18 +117,27 @@ def test_validate_checks_every_landings_store(tmp_path: Path):
                                "controllers[0]")
 
 
-def test_a_push_that_lands_otherwise_is_a_one_line_error(tmp_path: Path, capsys):
-    """Learning the sideways angles on a push that falls forward (the tripod lands it):
-    the push does not use them, and `fallbench learn` says so in one line."""
+def test_a_push_that_lands_otherwise_is_not_learned(tmp_path: Path, capsys):
+    """Learning the sideways angles on pushes of which one falls forward (the tripod lands
+    it): that push does not use them; it is left out with one line, and the others are
+    learned and stored."""
     from fallbench.cli import main
 
     scenario = tmp_path / "fwd.yaml"
-    scenario.write_text(LEARN.replace("angles_deg: [90]", "angles_deg: [0]"))
-    assert main(["learn", str(scenario), "--out", str(tmp_path / "out"), "--workers", "1",
-                 "--no-install"]) == 1
-    err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert "mujoco__375N_0deg: this push does not use side_hip_flexion_rad" in err
-    assert "leave this push out of the learning scenario" in err
+    scenario.write_text(LEARN.replace("angles_deg: [90]", "angles_deg: [0, 90]"))
+    out = tmp_path / "out"
+    assert main(["learn", str(scenario), "--out", str(out), "--workers", "1",
+                 "--no-install"]) == 0
+    printed = capsys.readouterr().out
+    assert "not learned: mujoco__375N_0deg does not use side_hip_flexion_rad" in printed
+    assert "(it landed forward)" in printed
+    store = json.loads((out / "learn_cma" / "directional_side-fullsize-mujoco.json"
+                        ).read_text())
+    assert [e["id"] for e in store["entries"]] == ["375N_90deg"]
+    report = (out / "learn_cma" / "learning.md").read_text()
+    assert "- not learned: mujoco__375N_0deg" in report
+    lines = (out / "learn_cma" / "mujoco__375N_0deg.jsonl").read_text().splitlines()
+    assert len(lines) == 2  # the header and trial 0: nothing more was run
 
 
 def test_the_cost_can_count_time_at_the_effort_limit():
@@ -190,3 +199,45 @@ def test_a_forward_landing_is_judged_whatever_the_push_angle():
     row = runner.run(scenario.episodes()[0], link_poses=False).row
     assert json.loads(row["controller_info"])["landing"] == "forward"
     assert row["landing_as_intended"] in ("yes", "no")
+
+
+def test_a_warm_start_from_a_push_that_was_not_learned_starts_cold(tmp_path: Path):
+    """With ``warm_start: first_simulator``, a push whose first-engine job did not use the
+    parameters (it landed otherwise there) is learned cold on the other engine."""
+    import yaml
+
+    from fallbench.config.scenario import ControllerSpec, EpisodeSpec
+    from fallbench.learn.jobs import Job, JobState
+    from fallbench.run.cache import episode_config
+    from fallbench_controllers.directional import SIDE, SIDE_INITIAL
+
+    sc = Scenario.model_validate(yaml.safe_load(LEARN))
+    spec = sc.learning.model_copy(update={"scales": dict.fromkeys(SIDE.names, 0.2),
+                                          "warm_start": "first_simulator"})
+    robot = MANAGER.robot("fullsize")()
+
+    def state(engine, warm_from=None):
+        ep = EpisodeSpec(engine, ControllerSpec(name="directional"), 375.0, 90.0, 0.001)
+        return JobState(sc, spec, SIDE, Job(engine, 375.0, 90.0), tmp_path / f"{engine}.jsonl",
+                        episode_config(sc, ep, MANAGER, robot), MANAGER, warm_from)
+
+    source = state("mujoco")
+    dependent = state("pybullet", warm_from=source)
+    assert dependent.first_learned == 2
+    six = {"step_x_m": 0.3, "step_y_m": 0.0, "left_shoulder_pitch_deg": 0.0,
+           "left_shoulder_roll_deg": 20.0, "right_shoulder_pitch_deg": 0.0,
+           "right_shoulder_roll_deg": 20.0}
+    trial0 = {"cost": 1000.0, "parts": {}, "metrics": {},
+              "info": {"key": [0.2, 0.0], "landing": "forward", "params": six}}
+    source.record(trial0)
+    assert source.done and source.unused.startswith("does not use side_hip_flexion_rad")
+    assert source.result().unused == source.unused
+    side0 = {**trial0, "info": {"key": [0.0, -0.2], "landing": "side",
+                                "params": dict(SIDE_INITIAL)}}
+    dependent.record(side0)
+    assert dependent.unused is None and dependent.ready
+    _, _, _, params = dependent.next_task()  # cold: the learner's first proposal
+    assert dependent.first_learned == 1 and dependent.warm_from is None
+    assert set(params) == set(SIDE.names) and params != SIDE_INITIAL
+    for s in (source, dependent):
+        s.close()

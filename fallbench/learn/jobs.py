@@ -70,6 +70,9 @@ class JobResult:
     header: dict = field(default_factory=dict)
     warm_from: str | None = None  # the job whose best values trial 1 started from
     stopped: bool = False  # stopped by the stopping rule before the budget
+    #: why the push was not learned: its trial 0 did not use the learned parameters (a
+    #: landing other than the learned one); None for a learned push
+    unused: str | None = None
 
     @property
     def best(self) -> dict:
@@ -156,6 +159,8 @@ class JobState:
                  checkpoint: Path, episode: dict, manager, warm_from: JobState | None = None):
         self.scenario, self.spec, self.job, self.path = scenario, spec, job, checkpoint
         self.contract, self.names, self.manager = contract, contract.names, manager
+        if warm_from is not None and warm_from.unused is not None:
+            warm_from = None  # its source did not use the parameters: start cold
         self.warm_from = warm_from
         #: the first trial the learner proposes (trial 0, and a warm start's trial 1, not)
         self.first_learned = 2 if warm_from is not None else 1
@@ -178,7 +183,7 @@ class JobState:
                 raise InputError.at(str(checkpoint), "trial 1", (
                     f"its warm start is not the best of {warm_from.job.key} any more (that "
                     "push was relearned); delete it or run `fallbench learn --restart`"))
-        if len(self.trials) >= self.first_learned:
+        if len(self.trials) >= self.first_learned and self.unused is None:
             self._start_learner()
             for k, record in enumerate(self.trials[self.first_learned: spec.trials + 1],
                                        start=self.first_learned):
@@ -196,13 +201,8 @@ class JobState:
         params = centre["params"]
         missing = [k for k in self.names if k not in params]
         if missing:
-            used = sorted(params)
-            raise LearningFailed(
-                f"{self.job.key}: this push does not use {', '.join(missing)}" + (
-                    f" (trial 0 looked up {', '.join(used)} instead: a landing other than "
-                    "the learned one? leave this push out of the learning scenario)"
-                    if used else " (trial 0 did not report them: "
-                    "Controller.resolve_learnable)"))
+            raise LearningFailed(f"{self.job.key}: trial 0 did not report its initial "
+                                 f"{', '.join(missing)} (Controller.resolve_learnable)")
         self.x0 = np.array([params[k] for k in self.names])
         cls = self.manager.learner(self.spec.learner)
         seed = job_seed(self.scenario.seed, self.job.engine, self.job.push_N,
@@ -233,8 +233,23 @@ class JobState:
         return before - now < rule.min_improvement * abs(before)
 
     @property
+    def unused(self) -> str | None:
+        """Why this push is not learned: its trial 0 looked up other parameters than the
+        learned ones (a directional push that lands otherwise than the learned landing),
+        so no trial could change it. None otherwise (or before trial 0)."""
+        if not self.trials:
+            return None
+        params = self.trials[0]["params"]
+        if not params or all(k in params for k in self.names):
+            return None  # (a controller that reports nothing fails in _start_learner)
+        landing = self.trials[0].get("info", {}).get("landing")
+        return (f"does not use {', '.join(self.names)}"
+                + (f" (it landed {landing})" if landing else "")
+                + f": its trial 0 looked up {', '.join(sorted(params))}")
+
+    @property
     def done(self) -> bool:
-        return len(self.trials) > self.spec.trials or self.stopped
+        return len(self.trials) > self.spec.trials or self.stopped or self.unused is not None
 
     @property
     def ready(self) -> bool:
@@ -250,6 +265,11 @@ class JobState:
         """The argument of :func:`fallbench.learn.tasks.run_trial` for the next trial."""
         if not self.trials:  # trial 0: the initial parameters
             return (self.scenario, self.spec, self.job, {})
+        if self.warm_from is not None and self.warm_from.unused is not None:
+            # The source did not use the parameters: this push starts cold after all.
+            self.warm_from, self.first_learned = None, 1
+            self.scales = self.scales / self.spec.warm_scale
+            self._start_learner()
         if len(self.trials) < self.first_learned:  # trial 1 of a warm start
             self._asked = np.zeros(len(self.names))
             self._asked_params = self.warm_point()
@@ -271,7 +291,8 @@ class JobState:
         _append(self._file, record)
         self.trials.append(record)
         if k == self.first_learned - 1:
-            self._start_learner()
+            if self.unused is None:
+                self._start_learner()
         elif k >= self.first_learned:
             self.learner.tell(self._asked, record["cost"])
         self._asked = None
@@ -283,7 +304,7 @@ class JobState:
     def result(self) -> JobResult:
         return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header,
                          self.warm_from.job.key if self.warm_from is not None else None,
-                         self.stopped)
+                         self.stopped, self.unused)
 
 
 def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job]:
@@ -406,6 +427,8 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
                            key_unit=contract.key_unit, key_description=contract.key_description,
                            controller_params=fixed)
     for res in results:
+        if res.unused is not None:
+            continue  # not learned: nothing to store
         first, best = res.trials[0], res.best
         store.add(f"{res.job.push_N:g}N_{res.job.angle_deg:g}deg", first["info"]["key"],
                   best["params"], push_N=res.job.push_N, angle_deg=res.job.angle_deg,

@@ -82,6 +82,8 @@ class LearnView:
 def summary_rows(view: LearnView) -> list[dict]:
     rows = []
     for res in view.results:
+        if res.unused is not None:
+            continue  # not learned (listed under the table)
         costs = [t["cost"] for t in res.trials]
         first, best = res.trials[0], res.best
         rows.append({
@@ -175,6 +177,9 @@ class LearningReport(Report):
                 f"{r['best_trial']} | {r['trials_to_5pct']} | {r['peak_10ms_initial_N']:.0f} | "
                 f"{r['peak_10ms_learned_N']:.0f} | {r['final_com_learned_m']:.3f} |")
         lines.append("")
+        for res in view.results:
+            if res.unused is not None:
+                lines.append(f"- not learned: {res.job.key} {res.unused}")
         for engine in dict.fromkeys(r["engine"] for r in rows):
             mine = [r for r in rows if r["engine"] == engine]
             ratio = np.mean([r["ratio"] for r in mine])
