@@ -9,9 +9,9 @@
 # per second that a joint is held at its effort limit (a learned sit-down held the hip
 # saturated for 2.9 s without it). No CoM term: these landings end on the floor by design.
 name: talos_learn_directional_side
-description: on the PAL Talos (MuJoCo), the directional controller's sideways landing learned per push direction
+description: on the PAL Talos, the directional controller's sideways landing learned per push direction
 robot: talos
-simulators: [mujoco]
+simulators: [mujoco, pybullet, dart]
 controllers: [directional]
 timestep_s: 0.001
 settle_s: 0.5
@@ -28,8 +28,9 @@ learning:
   controller_params: {learn_landing: side}
   learner: cma
   trials: 24
-  # MuJoCo only (not yet the others: a Talos episode takes about 1 s on PyBullet, 3 s on DART);
+  # Each push is learned on MuJoCo first; PyBullet and DART start from its best values;
   # a push stops when 8 trials bring under 1 % (after at least 10).
+  warm_start: first_simulator
   stop: {patience_trials: 8, min_improvement: 0.01, min_trials: 10}
   cost:
     peak: 10ms
