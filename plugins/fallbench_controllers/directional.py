@@ -43,7 +43,6 @@ from fallbench.core.learnable import Learnable, LearnableContract
 from fallbench.core.simulator import JointCommand
 from fallbench.core.store import ParameterStore
 from fallbench.physics.gfpe import gfpe
-from fallbench.physics.kinematics import kinematics_for
 from fallbench_controllers.baselines import set_by_function
 from fallbench_controllers.tripod import NEEDS as TRIPOD_NEEDS
 from fallbench_controllers.tripod import SIX, Tripod, TripodParams
@@ -190,11 +189,9 @@ class Directional(Tripod):
         return "forward" if a <= p.forward_deg else "side" if a <= p.side_deg else "backward"
 
     def trigger(self, t_s, sim):
-        st = sim.state()
-        kin = kinematics_for(self.robot)
-        q, v = kin.q_v_of(st)
-        est = gfpe(kin, q, v, gravity_mps2=sim.gravity_mps2)
-        pos, _ = kin.link_poses(q)
+        q, v = self.kin.q_v_of(sim.state())
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        pos, _ = self.kin.link_poses(q)
         names = self.robot.link_names
         feet = [pos[names.index(self.robot.link(f"{s}_foot"))] for s in ("left", "right")]
         direction = fall_direction_deg(est.point_W, 0.5 * (feet[0] + feet[1]))
@@ -203,7 +200,7 @@ class Directional(Tripod):
         # This landing's parameters: from its own store (or explicit, or initial).
         self.params = self.params.model_copy(update={"learn_landing": self.landing})
         if self.landing == "forward":
-            return super().trigger(t_s, sim)
+            return super().trigger(t_s, sim, est=est)
         Controller.trigger(self, t_s, sim)  # the bookkeeping, not the tripod's motion
         values = self.resolve_learnable(est.point_W[:2], LANDING_INITIAL[self.landing],
                                         sim.name)

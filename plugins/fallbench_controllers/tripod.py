@@ -293,13 +293,15 @@ class Tripod(Controller):
         self.info = {}
         return cmd
 
-    def trigger(self, t_s, sim):
+    def trigger(self, t_s, sim, est=None):
+        """``est``: the GFPE of the state now, where the caller has it already."""
         super().trigger(t_s, sim)
         import placo
 
         st = sim.state()
         q, v = self.kin.q_v_of(st)
-        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        if est is None:
+            est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
         p = self.params
         fx, fy = p.initial_step_fraction_x, p.initial_step_fraction_y
         start, end = self.swing_foot_stand_W[:2], est.point_W[:2]
