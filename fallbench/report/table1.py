@@ -168,9 +168,13 @@ def summary_lines(view: RunView, engine: str, recs: list[dict]) -> list[str]:
         x = x[np.isfinite(x)]
         return (float(x.mean()), float(x.max())) if len(x) else (math.nan, math.nan)
 
+    # Only the variants the scenario ran (a run without the tripod's initial values has
+    # no initial/none ratio, and no "learned below initial" to count).
+    labels = [label for label in ("initial", "learned")
+              if any(np.isfinite(r[f"{label}_10ms_N"]) for r in recs)]
     out = []
     for tag in ("10ms", "raw"):
-        for label in ("initial", "learned"):
+        for label in labels:
             mean, worst = stats(f"{label}_{tag}_ratio")
             out.append(f"- {engine}, {tag} peak, {label}/none: mean {mean:.3f}, worst "
                        f"{worst:.3f}")
@@ -178,7 +182,7 @@ def summary_lines(view: RunView, engine: str, recs: list[dict]) -> list[str]:
         pm, pw = stats("paper_learned_ratio")
         out.append(f"- paper, learned/none: mean {pm:.3f}, worst {pw:.3f}")
     else:
-        for label in ("initial", "learned"):
+        for label in labels:
             mean, worst = stats(f"{label}_imu_ratio")
             out.append(f"- {engine}, peak IMU acceleration, {label}/none: mean {mean:.3f}, "
                        f"worst {worst:.3f}")
@@ -187,8 +191,10 @@ def summary_lines(view: RunView, engine: str, recs: list[dict]) -> list[str]:
     if still:
         out.append(f"- without fall control the robot does not fall from {len(still)} "
                    f"push(es): {'; '.join(still)} (no ratio there)")
-    beats = [r for r in recs if r["learned_10ms_N"] < r["initial_10ms_N"]]
-    out.append(f"- learned below initial (10 ms peak) on {len(beats)} of {len(recs)} pushes")
+    if labels == ["initial", "learned"]:
+        beats = [r for r in recs if r["learned_10ms_N"] < r["initial_10ms_N"]]
+        out.append(f"- learned below initial (10 ms peak) on {len(beats)} of {len(recs)} "
+                   "pushes")
     missing = [f"{r['push_N']:g} N {r['angle_deg']:g} deg" for r in recs
                if not np.isfinite(r["learned_10ms_N"])]
     if missing:
