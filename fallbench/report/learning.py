@@ -102,6 +102,16 @@ def summary_rows(view: LearnView) -> list[dict]:
     return rows
 
 
+def _gamma(cost, z_m: float) -> str:
+    """The cost's Gamma term in words (nothing where no condition adds it)."""
+    when = (([f"the final CoM height < {z_m:g} m"] if cost.com_penalty else [])
+            + (["the trunk, pelvis or head touches the ground"]
+               if cost.body_contact_penalty else [])
+            + (["the landing is not as the controller intends"] if cost.intent_penalty
+               else []))
+    return f" + Gamma = {cost.penalty_N:g} N if {' or '.join(when)}" if when else ""
+
+
 def _rules(spec) -> str:
     """The stopping rule and the warm start, in one sentence."""
     stop = spec.stop
@@ -154,12 +164,7 @@ class LearningReport(Report):
                else "")
             + (f" + {cost.effort_limit_weight_N_per_s:g} N/s x the longest time a joint "
                "spends at its effort limit" if cost.effort_limit_weight_N_per_s else "")
-            + f" + Gamma = {cost.penalty_N:g} N if "
-            + " or ".join(([f"the final CoM height < {z:g} m"] if cost.com_penalty else [])
-                          + (["the trunk, pelvis or head touches the ground"]
-                             if cost.body_contact_penalty else [])
-                          + (["the landing is not as the controller intends"]
-                             if cost.intent_penalty else []) or ["never"])
+            + _gamma(cost, z)
             + f". Learner settings: `{json.dumps(spec.learner_params)}`.",
             "",
             _rules(spec),
