@@ -65,6 +65,30 @@ def _nodes_figure(rates: dict[str, float], workers: dict[int, float] | None,
     return path
 
 
+def _env_figure(rates: dict[int, float], folder: Path) -> Path:
+    """Environment steps per second of ``fallbench/Fall-v0`` against processes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ks = sorted(rates)
+    fig, ax = plt.subplots(figsize=(4.2, 3.2), dpi=120)
+    bars = ax.bar([f"{k} process{'es' if k > 1 else ''}" for k in ks], [rates[k] for k in ks],
+                  color="tab:blue", width=0.5)
+    for bar, k in zip(bars, ks, strict=True):
+        ax.text(bar.get_x() + bar.get_width() / 2, rates[k] * 0.9, f"{rates[k]:.0f}",
+                ha="center", color="white", fontweight="bold")
+    ax.set_ylabel("environment steps per second")
+    ax.set_title("fallbench/Fall-v0, MuJoCo (vector env, 1 env each)", fontsize=9)
+    fig.tight_layout()
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "env_throughput.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     session = getattr(config, "_benchmarksession", None)
     if session is None or not session.benchmarks:
@@ -144,6 +168,13 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         per_worker = ({w: 42 / t for w, t in sweeps.items()} if sweeps else None)
         path = _nodes_figure(rates, per_worker, Path(config.rootpath) / "results" / "benchmarks")
         tr.write_line(f"scaling figure: {path}")
+    envs = {b.extra_info["processes"]: b.extra_info["env_steps_per_s"]
+            for b in session.benchmarks if b.group == "fall-env-vector"}
+    if envs:
+        path = _env_figure(envs, Path(config.rootpath) / "results" / "benchmarks")
+        tr.write_sep("-", "fallbench/Fall-v0: environment steps per second")
+        tr.write_line(", ".join(f"{k} process(es) {v:.0f}/s" for k, v in sorted(envs.items()))
+                      + f"; figure: {path}")
     for b in session.benchmarks:
         if b.group == "memory" and "peak_rss_MB" in b.extra_info:
             tr.write_sep("-", "memory")
