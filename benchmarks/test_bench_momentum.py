@@ -19,7 +19,12 @@ import pytest
 from fallbench.config.scenario import Scenario
 from fallbench.run.runner import EpisodeRunner
 
-pytest.importorskip("proxsuite")
+try:  # its generic build, as the controller loads it (momentum_qp.proxsuite_module)
+    from fallbench_controllers.momentum_qp import proxsuite_module
+
+    proxsuite_module()
+except ImportError:
+    pytest.skip("proxsuite is not installed", allow_module_level=True)
 pytest.importorskip("placo")
 
 CONTROLLERS = [{"name": "tripod", "params": {"parameters": "initial"}},

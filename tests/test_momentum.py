@@ -12,7 +12,12 @@ from fallbench.config.scenario import Scenario
 from fallbench.core.plugins import PluginManager
 from fallbench.run.runner import EpisodeRunner
 
-pytest.importorskip("proxsuite")
+try:  # its generic build, as the controller loads it (momentum_qp.proxsuite_module)
+    from fallbench_controllers.momentum_qp import proxsuite_module
+
+    proxsuite_module()
+except ImportError:
+    pytest.skip("proxsuite is not installed", allow_module_level=True)
 
 MANAGER = PluginManager()
 ENGINES = [n for n in ("mujoco", "pybullet", "dart")
@@ -157,6 +162,36 @@ def test_every_episode_of_a_process_is_the_same_the_first_too():
         keep += [np.empty(3 + 5 * i + 2 * j) for j in range(40 * i)]  # move the heap on
         runs.append(runner.run(spec, link_poses=False).record["joint_pos_rad"])
     assert all(np.array_equal(runs[0], r) for r in runs[1:])
+
+
+_ONE_EPISODE = """
+import hashlib, sys
+import numpy as np
+from fallbench.config.scenario import Scenario
+from fallbench.run.runner import EpisodeRunner
+from fallbench_controllers.momentum_qp import proxsuite_build
+keep = [np.empty(int(sys.argv[1]) + 7 * j) for j in range(int(sys.argv[1]))]  # the heap
+sc = Scenario.model_validate(dict(
+    name="t", robot="fullsize", simulators=["mujoco"],
+    controllers=[{"name": "momentum", "params": {"mode": "step"}}],
+    timestep_s=0.001, settle_s=0.5, duration_s=0.3,
+    push=dict(duration_s=0.1, magnitudes_N=[260.0], angles_deg=[20.0])))
+q = EpisodeRunner(sc).run(sc.episodes()[0], link_poses=False).record["joint_pos_rad"]
+print(proxsuite_build(), hashlib.sha256(q.tobytes()).hexdigest())
+"""
+
+
+def test_two_processes_give_the_same_episode():
+    """Issue 15: proxsuite's vectorised builds rounded by the addresses of a solver's
+    buffers, so two processes (two workers, a sweep run twice) could disagree on a
+    stepping push; the controller loads its generic build, the same bits anywhere."""
+    import subprocess
+    import sys
+
+    outs = {subprocess.run([sys.executable, "-c", _ONE_EPISODE, str(n)], check=True,
+                           capture_output=True, text=True).stdout.split()[-2:][1]
+            for n in (0, 311)}
+    assert len(outs) == 1
 
 
 @pytest.mark.parametrize("engine", ENGINES)

@@ -68,7 +68,7 @@ from fallbench.core.intent import LandingIntent, Stage
 from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
-from fallbench_controllers.momentum_qp import Task, WholeBodyQP
+from fallbench_controllers.momentum_qp import Task, WholeBodyQP, proxsuite_build
 from fallbench_controllers.tripod import (
     NEEDS,
     SIX,
@@ -220,6 +220,9 @@ class Momentum(Controller):
         w = self.wbc
         self._pin_of = np.array([w.joint_names.index(j) for j in self.robot.joint_names])
         self._v_of = 6 + self._pin_of  # fallbench joint -> pinocchio v index
+        #: the posture task's matrix: each joint's own acceleration (constant)
+        self._posture_A = np.zeros((len(self._v_of), self.wbc.nv))
+        self._posture_A[np.arange(len(self._v_of)), self._v_of] = 1.0
         self.effort = w.effort[self._pin_of]
         q_stand = self.kin.standing_q()
         self.com_ref = self.kin.com(q_stand)
@@ -443,7 +446,6 @@ class Momentum(Controller):
     # Tasks -----------------------------------------------------------------------------
     def _tasks(self, t_s, st) -> tuple[list[Task], dict | None]:
         p, w = self.params, self.wbc
-        nv = w.nv
         tasks = []
         gains = "step" if self.regime == "step" and self.phase in ("shift", "swing") \
             else "balance"
@@ -470,8 +472,7 @@ class Momentum(Controller):
             s_arm = smoothstep((t_s - self.t_phase) / p.arm_s)
             q_ref[arms] = self.arm_from + s_arm * (self.arm_to - self.arm_from)
             weight[arms] = p.arm_weight
-        A = np.zeros((len(q_ref), nv))
-        A[np.arange(len(q_ref)), self._v_of] = 1.0
+        A = self._posture_A
         b = p.posture_kp_per_s2 * (q_ref - st.joint_pos_rad) - p.posture_kd_per_s * \
             st.joint_vel_radps
         tasks.append(Task("posture", A, b, weight))
@@ -540,6 +541,7 @@ class Momentum(Controller):
         info["control_step_ms"] = round(1e3 * self._qp_s / n, 4)  # wall time
         info["control_step_cpu_ms"] = round(1e3 * self._cpu_s / n, 4)  # this thread's CPU
         info["regime"] = self.regime
+        info["qp_solver_build"] = proxsuite_build()  # the generic one: the same bits anywhere
 
 
 def _outside_m(points_xy: np.ndarray, p: np.ndarray) -> float:

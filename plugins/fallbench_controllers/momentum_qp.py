@@ -46,6 +46,47 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SOLE_TOL_M = 0.005  # collision points this close to the lowest one are on the sole
 
 
+#: proxsuite's build without vectorisation (its Python extension module)
+GENERIC_BUILD = "proxsuite.proxsuite_pywrap"
+
+
+def proxsuite_module():
+    """proxsuite, loaded as its generic (not vectorised) build where it is not loaded yet.
+
+    proxsuite 0.8 chooses its build when it is imported, from the CPU's instruction
+    sets. Its AVX2 and AVX-512 builds round in the last bits depending on where a
+    solver's buffers lie in memory (docs/momentum.md, determinism), so two processes
+    could disagree on a marginal push; the generic build gives the same bits in every
+    process, and is as fast on this QP (0.141 against 0.150 ms a solve of 2000 QPs
+    captured from a balancing episode, CPU time, the same run). Here the instruction
+    set checks answer no while proxsuite is imported. If other code imported proxsuite
+    first, its build stays (:func:`proxsuite_build` tells which)."""
+    import sys
+    import types
+
+    if "proxsuite" not in sys.modules:
+        checks = types.ModuleType("proxsuite.instructionset")
+        checks.has_AVX512F = checks.has_AVX2 = lambda: False
+        real = sys.modules.get("proxsuite.instructionset")
+        sys.modules["proxsuite.instructionset"] = checks
+        try:
+            import proxsuite
+        finally:
+            if real is None:
+                sys.modules.pop("proxsuite.instructionset", None)
+            else:
+                sys.modules["proxsuite.instructionset"] = real
+    import proxsuite
+
+    return proxsuite
+
+
+def proxsuite_build() -> str:
+    """The name of the proxsuite build this process uses (after :func:`proxsuite_module`)."""
+    module = getattr(proxsuite_module(), "_submodule", None)
+    return getattr(module, "__name__", "unknown")
+
+
 def sole_corners(kin, foot_links: tuple[str, ...]) -> np.ndarray:
     """The sole rectangle of a foot, four corners (4, 3) in the first link's frame.
 
@@ -149,7 +190,9 @@ class WholeBodyQP:
         self._qps: dict[tuple[str, ...], object] = {}
         self._initialised: set[tuple[str, ...]] = set()
         self._rows: dict = {}
+        self._bufs: dict = {}
         self._diag = np.arange(self.nv + 12 * len(self.feet))
+        self._lower = np.tril_indices(self.nv, -1)
         self._zero_v = np.zeros(self.nv)
         self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
         self._cone = self._friction_rows()
@@ -175,8 +218,9 @@ class WholeBodyQP:
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Compute everything the tasks and the QP need at (q, v)."""
         model, data = self.model, self.data
-        M = pin.crba(model, data, q)
-        self.M = np.triu(M) + np.triu(M, 1).T  # (symmetric whether or not the lower is)
+        M = pin.crba(model, data, q)  # (its upper triangle; the lower one is mirrored)
+        M[self._lower] = M.T[self._lower]
+        self.M = M
         self.h = pin.nonLinearEffects(model, data, q, v).copy()
         pin.computeCentroidalMapTimeVariation(model, data, q, v)  # Ag, dAg, hg, com, oMi
         self.Ag = data.Ag.copy()
@@ -231,8 +275,7 @@ class WholeBodyQP:
         return self._rows[contacts]
 
     def _qp(self, contacts: tuple[str, ...], n: int, n_eq: int, n_in: int):
-        import proxsuite
-
+        proxsuite = proxsuite_module()
         qp = self._qps.get(contacts)
         if qp is None:
             qp = proxsuite.proxqp.dense.QP(n, n_eq, n_in)
@@ -244,20 +287,28 @@ class WholeBodyQP:
             self._qps[contacts] = qp
         return qp
 
+    def _buffers(self, contacts: tuple[str, ...]) -> dict:
+        """The per-step arrays of a contact set, allocated once and filled in place."""
+        if contacts not in self._bufs:
+            nv, nc = self.nv, len(contacts)
+            n = nv + 12 * nc
+            G = np.zeros((6, 12))
+            G[:3] = np.tile(np.eye(3), 4)  # the corner forces' sum; moments set per step
+            self._bufs[contacts] = {
+                "JtG": np.empty((nv, 12 * nc)), "A_c": np.empty((6 * nc, nv)),
+                "b_c": np.empty(6 * nc), "A_eq": np.empty((6, n)), "H": np.zeros((n, n)),
+                "g": np.zeros(n), "G": G}
+        return self._bufs[contacts]
+
     def solve(self, contacts: tuple[str, ...], tasks: list[Task],
               fz_max_N: dict[str, float] | None = None) -> Solution:
         """Solve with the feet ``contacts`` held and the ``tasks`` (after :meth:`update`)."""
         nv, na = self.nv, self.nv - 6
         nc = len(contacts)
-        nf = 12 * nc
-        n = nv + nf
         C, lo, hi = self._constant_rows(contacts)
+        buf = self._buffers(contacts)
         # Contact maps: generalised force of the corner forces, J_c^T G_c (nv, 12) a foot.
-        JtG = np.empty((nv, nf))
-        A_c = np.empty((6 * nc, nv))
-        b_c = np.empty(6 * nc)
-        G = np.zeros((6, 12))
-        G[:3] = np.tile(np.eye(3), 4)
+        JtG, A_c, b_c, G = buf["JtG"], buf["A_c"], buf["b_c"], buf["G"]
         for i, foot in enumerate(contacts):
             fid, corners = self.feet[foot]
             T, J, vel, drift = self.frame(fid)
@@ -272,7 +323,7 @@ class WholeBodyQP:
         # Equality: the floating base dynamics. The contacts are a task of weight
         # contact_weight (hard, the QP turns infeasible once the torque limits cannot
         # hold the feet; soft, it always has a solution).
-        A_eq = np.empty((6, n))
+        A_eq = buf["A_eq"]
         A_eq[:, :nv] = self.M[:6]
         A_eq[:, nv:] = -JtG[:6]
         b_eq = -self.h[:6]
@@ -293,12 +344,14 @@ class WholeBodyQP:
         b = np.concatenate([task.b for task in tasks])
         w = np.concatenate([np.broadcast_to(task.weight, (len(task.b),)) for task in tasks])
         AtW = A.T * w
-        H = np.zeros((n, n))
-        g = np.zeros(n)
-        H[:nv, :nv] = AtW @ A
-        g[:nv] = -(AtW @ b)
-        H[self._diag[:nv], self._diag[:nv]] += self.reg_qdd
-        H[self._diag[nv:n], self._diag[nv:n]] += self.reg_force
+        H, g = buf["H"], buf["g"]
+        np.matmul(AtW, A, out=H[:nv, :nv])
+        np.matmul(AtW, b, out=g[:nv])
+        np.negative(g[:nv], out=g[:nv])
+        diag = self._diag
+        n = len(g)
+        H[diag[:nv], diag[:nv]] += self.reg_qdd
+        H[diag[nv:n], diag[nv:n]] = self.reg_force  # (the force block is otherwise zero)
         x, status, iterations = self._proxsuite(contacts, H, g, A_eq, b_eq, C, lo, hi)
         qdd, f = x[:nv], x[nv:]
         tau = self.M[6:] @ qdd + bias - JtG[6:] @ f
