@@ -456,14 +456,15 @@ class Momentum(Controller):
         ldot = w.mass * (g21 * (0.0 - vcom) + g22 * (self.com_ref - com))
         self._ldot_des = ldot
         kdot = g11 * (0.0 - w.hg[3:])
-        weights = np.r_[[p.linear_weight] * 3, [p.angular_weight] * 3]
+        weights = np.array([p.linear_weight] * 3 + [p.angular_weight] * 3)
         if self.regime == "tripod":
             # give both up, but for the kinematic tripod's weight shift: the CoM moves
             # weight_shift_m sideways toward the stance foot (y only)
-            weights = np.r_[[p.tripod_linear_weight] * 3, [p.tripod_angular_weight] * 3]
+            weights = np.array([p.tripod_linear_weight] * 3 + [p.tripod_angular_weight] * 3)
             weights[1] = max(weights[1], p.tripod_shift_weight)
         if weights.any():
-            tasks.append(Task("momentum", w.Ag, np.r_[ldot, kdot] - w.dAg_v, weights))
+            tasks.append(Task("momentum", w.Ag, np.concatenate((ldot, kdot)) - w.dAg_v,
+                              weights))
         # Posture (fallbench order -> pinocchio v columns).
         q_ref = self.q_ref.copy()
         weight = np.full(len(q_ref), p.posture_weight)
@@ -490,7 +491,8 @@ class Momentum(Controller):
             err = pin.log3(self.swing_R @ T.rotation.T)
             a_ang = p.swing_kp_per_s2 * err - p.swing_kd_per_s * fv[3:]
             if self.phase == "swing":
-                tasks.append(Task("swing", J, np.r_[a_lin, a_ang] - drift, p.swing_weight))
+                tasks.append(Task("swing", J, np.concatenate((a_lin, a_ang)) - drift,
+                                  p.swing_weight))
             if self.regime == "tripod":
                 self._trunk_task(tasks, s)
         elif self.regime == "tripod":

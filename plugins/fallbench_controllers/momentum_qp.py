@@ -342,7 +342,8 @@ class WholeBodyQP:
         # Objective: every task is on qdd; stacked, one product.
         A = np.vstack([task.A for task in tasks])
         b = np.concatenate([task.b for task in tasks])
-        w = np.concatenate([np.broadcast_to(task.weight, (len(task.b),)) for task in tasks])
+        w = np.concatenate([task.weight if np.ndim(task.weight) else
+                            np.full(len(task.b), task.weight) for task in tasks])
         AtW = A.T * w
         H, g = buf["H"], buf["g"]
         np.matmul(AtW, A, out=H[:nv, :nv])
