@@ -1,5 +1,7 @@
 """The momentum controller's control step against the kinematic tripod's, and the
-episode speed of both (MuJoCo, full-size robot, a 280 N push, 3 s).
+episode speed of both (MuJoCo, full-size robot, a 280 N push, 3 s), and the momentum
+controller balancing: at 150 N, a push it holds, and at 280 N, one it falls from (its QP
+then works against torque limits and a lifting foot until it gives up).
 
 The control step is the wall time of ``Controller.command`` (state read, QP or IK,
 command), the mean over an episode, and for the momentum controller also its thread's
@@ -33,7 +35,10 @@ CONTROLLERS = [{"name": "tripod", "params": {"parameters": "initial"}},
 SCENARIO = Scenario.model_validate(dict(
     name="bench", robot="fullsize", simulators=["mujoco"], controllers=CONTROLLERS,
     timestep_s=0.001, settle_s=0.5, duration_s=3.0,
-    push=dict(duration_s=0.1, magnitudes_N=[280], angles_deg=[0])))
+    push=dict(duration_s=0.1, magnitudes_N=[150, 280], angles_deg=[0])))
+#: which controller runs at which push
+RUNS = {("tripod", 280.0), ("momentum", 280.0), ("momentum_balance", 150.0),
+        ("momentum_balance", 280.0)}
 
 
 def _timed_controller(runner, controller_spec):
@@ -63,10 +68,13 @@ def test_momentum_control_step_against_the_tripod(benchmark):
     def episodes():
         made.clear()
         for spec in SCENARIO.episodes():
+            if (spec.controller.display, spec.push_N) not in RUNS:
+                continue
+            made.pop(spec.controller.display, None)
             t0 = time.perf_counter()
             row = runner.run(spec, link_poses=False).row
             c = made[spec.controller.display]
-            out[spec.controller.display] = {
+            out[f"{spec.controller.display} {spec.push_N:g} N"] = {
                 "episode_s": time.perf_counter() - t0,
                 "command_ms": 1e3 * c.command_s / max(c.calls, 1),
                 "commands": c.calls, "status": row["status"],
@@ -74,7 +82,7 @@ def test_momentum_control_step_against_the_tripod(benchmark):
                 "control_step_cpu_ms": c.info.get("control_step_cpu_ms")}
 
     benchmark.pedantic(episodes, rounds=1, iterations=1)
-    tripod, momentum = out["tripod"], out["momentum"]
+    tripod, momentum = out["tripod 280 N"], out["momentum 280 N"]
     benchmark.extra_info.update(out)
     benchmark.extra_info["command_ratio_momentum_to_tripod"] = (
         momentum["command_ms"] / tripod["command_ms"])
