@@ -9,6 +9,8 @@ velocity) and :mod:`fallbench.metrics.imu` (trunk acceleration).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 import fallbench
@@ -209,21 +211,24 @@ def damage(ep: EpisodeData) -> dict:
     """Protected-part hits and the damage score (:mod:`fallbench.metrics.damage`); the
     score's terms are recomputed here from the same functions as their own columns."""
     hits = protected_hits(ep)
-    values = {**impacts(ep), **joints(ep), **energy(ep), **hits}
+    values = {**ep.once(impacts), **ep.once(joints), **ep.once(energy), **hits}
     return {**hits, **damage_score(ep, values)}
 
 
 @fallbench.hookimpl
 def register_metrics(register) -> None:
-    register("impacts", impacts, columns=IMPACT_COLUMNS,
+    def cached(compute):  # the damage score reads these providers' values again
+        return functools.wraps(compute)(lambda ep: ep.once(compute))
+
+    register("impacts", cached(impacts), columns=IMPACT_COLUMNS,
              description="peak, 10 ms and impulse of the impact links; contact order")
     register("limbs", limbs, columns=LIMB_COLUMNS,
              description="peak forces on the hands and the controller's swing foot")
-    register("energy", energy, columns=ENERGY_COLUMNS,
+    register("energy", cached(energy), columns=ENERGY_COLUMNS,
              description="kinetic and potential energy, CoM height")
     register("trunk", trunk, columns=TRUNK_COLUMNS,
              description="trunk (IMU link) acceleration and accelerometer")
-    register("joints", joints, columns=JOINT_COLUMNS,
+    register("joints", cached(joints), columns=JOINT_COLUMNS,
              description="actuator torque against the effort limits, and time at them")
     register("push", push, columns=PUSH_COLUMNS, description="the push and the trigger")
     register("damage", damage, columns=DAMAGE_COLUMNS,

@@ -34,6 +34,15 @@ class EpisodeData:
     #: a landing stops high when the final CoM is at least this fraction of standing
     min_final_com_fraction: float = 0.5
 
+    def once(self, compute):
+        """``compute(self)``, computed once for this episode: a metric that reads
+        another's values (the damage score) calls it through here, and so does that
+        metric's own provider."""
+        cache = self.__dict__.setdefault("_once", {})
+        if compute not in cache:
+            cache[compute] = compute(self)
+        return cache[compute]
+
     @property
     def dt(self) -> float:
         return self.record.timestep_s

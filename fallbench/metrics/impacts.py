@@ -78,21 +78,22 @@ def link_impacts(rec: EpisodeRecord, start: int, support: list[int], kin=None
     """Impact metrics of every link that hit the ground after sample ``start``."""
     dt = rec.timestep_s
     forces = impact_forces(rec["contact_force_N"][start:], support, dt)
-    windowed = moving_average(forces, int(round(WINDOW_S / dt)))
+    touched = forces > CONTACT_THRESHOLD_N
+    hit_links = np.flatnonzero(touched.any(axis=0))  # the links that ever touched
+    first = touched.argmax(axis=0)  # their first contact sample
+    windowed = moving_average(forces[:, hit_links], int(round(WINDOW_S / dt)))
     t = rec.time_s[start:]
     impulse_steps = int(round(IMPULSE_WINDOW_S / dt))
     out = []
-    for i, link in enumerate(rec.link_names):
-        hit = np.flatnonzero(forces[:, i] > CONTACT_THRESHOLD_N)
-        if not len(hit):
-            continue
-        k0 = hit[0]
+    for col, i in enumerate(hit_links):
+        link = rec.link_names[i]
+        k0 = first[i]
         velocity = float("nan")
         if kin is not None:
             q, v = kin.record_q_v(rec, max(start + k0 - 1, 0))
             velocity = float(-kin.lowest_point_velocity_W(q, v, link)[2])
         impulse_Ns = forces[k0:k0 + impulse_steps, i].sum() * dt
-        out.append(LinkImpact(link, float(forces[:, i].max()), float(windowed[:, i].max()),
+        out.append(LinkImpact(link, float(forces[:, i].max()), float(windowed[:, col].max()),
                               float(impulse_Ns), float(forces[:, i].sum() * dt), float(t[k0]),
                               velocity))
     return out
