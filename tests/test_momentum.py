@@ -227,6 +227,35 @@ def test_auto_records_its_regimes_and_the_rule(robot):
     assert rows["auto"]["swing_foot"] == robot.link("right_foot")
 
 
+def test_auto_sends_an_angled_fall_to_the_tripod_not_a_step():
+    """260 N at 30 deg: the GFPE is within the step's reach, but the fall runs 22 deg
+    off straight ahead, where the step regime recovered nothing: the tripod, a real one."""
+    rows = run("mujoco", [{"name": "momentum", "label": "auto",
+                           "params": {"mode": "auto", "parameters": "initial"}}],
+               260.0, 2.0, angle_deg=30.0)
+    row = rows["auto"]
+    info = json.loads(row["controller_info"])
+    switch = info["switch"]
+    assert switch["gfpe_distance_m"] <= switch["step_reach_m"]
+    assert switch["fall_direction_deg"] > 18.0 and switch["chose"] == "tripod"
+    assert row["landing_as_intended"] == "yes", row["landing_detail"]
+    assert row["final_com_height_m"] > 0.5 * row["initial_com_height_m"]
+
+
+def test_an_uncaptured_step_braces_on_the_arms():
+    """After a reactive step, a capture point outside the new support polygon by more
+    than brace_capture_outside_m: the arms go out and the joints lock (here forced with
+    a limit below anything a landing gives, on a 250 N push that steps)."""
+    rows = run("mujoco", [{"name": "momentum", "label": "auto", "params": {
+        "mode": "auto", "parameters": "initial", "brace_capture_outside_m": 1e-9}}],
+        250.0, 1.2)
+    info = json.loads(rows["auto"]["controller_info"])
+    modes = [m for m, _ in info["modes"]]
+    assert modes == ["balance", "step", "brace", "tripod_lock"], modes
+    assert info["brace"]["capture_outside_m"] > 1e-9
+    assert info["regime"] == "tripod"
+
+
 def test_learnable_contract_is_the_tripods():
     from fallbench_controllers.tripod import SIX
 

@@ -68,6 +68,7 @@ from fallbench.core.intent import LandingIntent, Stage
 from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
+from fallbench_controllers.directional import fall_direction_deg
 from fallbench_controllers.momentum_qp import Task, WholeBodyQP, proxsuite_build
 from fallbench_controllers.tripod import (
     NEEDS,
@@ -91,6 +92,17 @@ MAX_FAILED_STEPS = 20
 BALANCE_REACH_M = 0.109
 STEP_REACH_M = 0.119
 SIDEWAYS = math.sin(math.radians(10.0))  # a fall direction this far from forward is sideways
+#: ``auto``: after a reactive step, the capture point this far outside the feet's support
+#: polygon (full-size robot, scaled by the leg) means the step did not capture the fall
+#: (MuJoCo, the 240-260 N pushes that stepped: at most +0.002 m where the step recovered,
+#: +0.04 m within 0.2 s of the touchdown and growing where the robot fell).
+BRACE_CAPTURE_OUTSIDE_M = 0.03
+#: ``auto``: a reactive step only for a fall (the GFPE's direction from the feet's
+#: midpoint) at most this far from straight ahead (deg); beyond, a fall balance cannot
+#: hold goes to the tripod. The ``step`` regime recovered the 225-250 N pushes at 0 and
+#: 20 deg and none at 30 deg (MuJoCo sweep, docs/momentum.md); at the trigger those fall
+#: 12-14 deg (20 deg pushes) and 22-24 deg (30 deg) off straight ahead.
+STEP_MAX_FALL_DEG = 18.0
 
 
 class MomentumParams(TripodParams):
@@ -132,6 +144,15 @@ class MomentumParams(TripodParams):
     step_reach_m: float | None = Field(
         None, gt=0, description="auto: a step up to this GFPE distance, the tripod beyond "
         "(m; default: STEP_REACH_M scaled by the leg)")
+    step_max_fall_deg: float = Field(
+        STEP_MAX_FALL_DEG, ge=0, le=180, description="auto: a reactive step only for a "
+        "fall (the GFPE's direction from the feet's midpoint) at most this far from "
+        "straight ahead (deg); beyond, the tripod")
+    brace_capture_outside_m: float | None = Field(
+        None, gt=0, description="auto: after a reactive step, once the capture point is "
+        "this far outside the feet's support polygon the step has not captured the fall, "
+        "and the arms reach out as the tripod's and the joints lock ('brace'; m; default: "
+        "BRACE_CAPTURE_OUTSIDE_M scaled by the leg)")
     shortfall_limit: float = Field(2.0, gt=0, description="auto: while balancing, the "
                                    "momentum rate is not achievable once the QP's linear "
                                    "momentum rate misses the desired one by this many m g "
@@ -154,7 +175,8 @@ class Momentum(Controller):
                  if getattr(resolved, k) is None}
         resolved = resolved.model_copy(update=unset) if unset else resolved
         for field, value in (("balance_reach_m", BALANCE_REACH_M),
-                             ("step_reach_m", STEP_REACH_M)):
+                             ("step_reach_m", STEP_REACH_M),
+                             ("brace_capture_outside_m", BRACE_CAPTURE_OUTSIDE_M)):
             if getattr(resolved, field) is None:
                 resolved = resolved.model_copy(update={field: sized(robot, "length", value)})
         return resolved
@@ -273,6 +295,8 @@ class Momentum(Controller):
             self._advance_step(t_s, sim, forces, st)
             if self.phase == "locked":
                 return self._lock(t_s, st)
+        elif self.phase == "landed" and self.params.mode == "auto" and self._uncaptured(sim):
+            return self._brace(t_s, sim, st)
         tasks, fz_max = self._tasks(t_s, st)
         sol = w.solve(self.contacts, tasks, fz_max)
         self._status[sol.status] = self._status.get(sol.status, 0) + 1
@@ -320,15 +344,20 @@ class Momentum(Controller):
             self.info["rule_at_trigger"] = {"gfpe_distance_m": d, "chose": "balance",
                                             "capture_outside_m": float(outside)}
             return
-        regime = "step" if d <= p.step_reach_m else "tripod"
-        why = ("the GFPE beyond the step's reach" if regime == "tripod" else
+        mid = 0.5 * (w.corners_W("left").mean(axis=0) + w.corners_W("right").mean(axis=0))
+        fall_deg = fall_direction_deg(est.point_W, mid)
+        steppable = abs(fall_deg) <= p.step_max_fall_deg
+        regime = "step" if d <= p.step_reach_m and steppable else "tripod"
+        why = ("the GFPE beyond the step's reach" if d > p.step_reach_m else
+               "a fall too far from straight ahead to step" if not steppable else
                "the GFPE beyond balance's reach" if at_trigger else
                "the momentum rate not achievable")
         self.info["switch"] = {"t_s": float(t_s), "gfpe_distance_m": d,
                                "balance_reach_m": p.balance_reach_m,
                                "step_reach_m": p.step_reach_m, "shortfall": self.shortfall,
                                "capture_point_W": xi.tolist(),
-                               "capture_outside_m": float(outside), "chose": regime,
+                               "capture_outside_m": float(outside),
+                               "fall_direction_deg": float(fall_deg), "chose": regime,
                                "why": why}
         self._start(regime, t_s, sim, reason=why)
 
@@ -379,6 +408,37 @@ class Momentum(Controller):
         self.t_phase = t_s
         self.phase = "shift" if p.weight_shift_s > 0 else "swing"
         self.lifted = False
+
+    def _uncaptured(self, sim) -> bool:
+        """After a reactive step: is the capture point further outside the feet's support
+        polygon than ``brace_capture_outside_m``?"""
+        w = self.wbc
+        com, vcom = w.com, w.hg[:3] / w.mass
+        xi = com[:2] + vcom[:2] / math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
+        outside = _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
+        if outside <= self.params.brace_capture_outside_m:
+            return False
+        self.info["brace"] = {"capture_point_W": xi.tolist(),
+                              "capture_outside_m": float(outside)}
+        return True
+
+    def _brace(self, t_s, sim, st) -> JointCommand:
+        """The step did not capture the fall: the tripod without its step. The arms go to
+        the tripod's targets (the six's shoulder angles: the store's at the GFPE of now,
+        else the initial ones), and every joint locks at once (the tripod's lock)."""
+        p = self.params
+        q, v = self.kin.q_v_of(st)
+        est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
+        initial = {"step_x_m": float(est.point_W[0]), "step_y_m": float(est.point_W[1])}
+        for side in ("left", "right"):
+            initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
+            initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
+        self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
+        self.arm_to = self._arm_targets()
+        self.regime = "tripod"
+        self.info["modes"].append(["brace", float(t_s)])
+        self.phase = "locked"
+        return self._lock(t_s, st)
 
     def _clip_step(self, target: np.ndarray, fall_y: float = 0.0) -> np.ndarray:
         """The step point inside the reach: the lateral gap and max_step_m from the

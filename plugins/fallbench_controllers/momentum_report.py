@@ -72,7 +72,7 @@ def outcome(view, row: dict) -> str:
 def chosen(row: dict) -> str:
     """The letter of the regime auto ended in: B(alance), S(tep), T(ripod), H(old)."""
     modes = [m for m in regimes(row) if m != "tripod_lock"]
-    return {"balance": "B", "step": "S", "tripod": "T", "hold": "H"}.get(
+    return {"balance": "B", "step": "S", "tripod": "T", "brace": "T", "hold": "H"}.get(
         modes[-1] if modes else "", "")
 
 
