@@ -69,6 +69,12 @@ def outcome(view, row: dict) -> str:
     return "fell"
 
 
+def _up_to(push_N: float, smallest_N: float, what: str) -> str:
+    """'every push up to X N <what>', or that the smallest push was not."""
+    return (f"every push up to {push_N:g} N {what}" if push_N else
+            f"not every push of the smallest ({smallest_N:g} N) {what}")
+
+
 def chosen(row: dict) -> str:
     """The letter of the regime auto ended in: B(alance), S(tep), T(ripod), H(old)."""
     modes = [m for m in regimes(row) if m != "tripod_lock"]
@@ -193,8 +199,10 @@ class MomentumReport(Report):
             ratios = [view.ratio(r, "peak_force_10ms_N") for r in tripods]
             ratios = [x for x in ratios if math.isfinite(x)]
             mean = f"{np.mean(ratios):.3f}" if ratios else "-"
-            out += [f"**{label}**: every push up to {balance_to:g} N balanced; up to "
-                    f"{recover_to:g} N recovered (balance or step); among the {len(paper)} "
+            smallest = min(by_push)
+            out += [f"**{label}**: {_up_to(balance_to, smallest, 'balanced')}; "
+                    f"{_up_to(recover_to, smallest, 'recovered (balance or step)')}; "
+                    f"among the {len(paper)} "
                     f"pushes of {PAPER_PUSHES_N[0]:g}-{PAPER_PUSHES_N[1]:g} N, "
                     f"{len(tripods)} real tripods, 10 ms peak / none's {mean} on average "
                     f"(parameters: {sorted({r.get('params_source', '') for r in paper})})."]
