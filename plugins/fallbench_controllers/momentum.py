@@ -378,12 +378,8 @@ class Momentum(Controller):
             pos, _ = self.kin.link_poses(self.kin.standing_q())
             start = pos[self.robot.link_names.index(self.feet_roles[self.swing_side][0])][:2]
             fx, fy = p.initial_step_fraction_x, p.initial_step_fraction_y
-            initial = {"step_x_m": float((1 - fx) * start[0] + fx * est.point_W[0]),
-                       "step_y_m": float((1 - fy) * start[1] + fy * est.point_W[1])}
-            for side in ("left", "right"):
-                initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
-                initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
-            self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
+            self._resolve_six(est, sim, (1 - fx) * start[0] + fx * est.point_W[0],
+                              (1 - fy) * start[1] + fy * est.point_W[1])
             target = np.array([self.six["step_x_m"], self.six["step_y_m"]])
             self.arm_from = st.joint_pos_rad[[self.idx[j] for j in self.arms]].copy()
             self.arm_to = self._arm_targets()
@@ -409,6 +405,16 @@ class Momentum(Controller):
         self.phase = "shift" if p.weight_shift_s > 0 else "swing"
         self.lifted = False
 
+    def _resolve_six(self, est, sim, step_x_m: float, step_y_m: float) -> None:
+        """The six at the GFPE ``est``: the store's, else the initial ones (this step
+        point and the initial shoulder angles)."""
+        p = self.params
+        initial = {"step_x_m": float(step_x_m), "step_y_m": float(step_y_m)}
+        for side in ("left", "right"):
+            initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
+            initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
+        self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
+
     def _uncaptured(self, sim) -> bool:
         """After a reactive step: is the capture point further outside the feet's support
         polygon than ``brace_capture_outside_m``?"""
@@ -426,14 +432,9 @@ class Momentum(Controller):
         """The step did not capture the fall: the tripod without its step. The arms go to
         the tripod's targets (the six's shoulder angles: the store's at the GFPE of now,
         else the initial ones), and every joint locks at once (the tripod's lock)."""
-        p = self.params
         q, v = self.kin.q_v_of(st)
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
-        initial = {"step_x_m": float(est.point_W[0]), "step_y_m": float(est.point_W[1])}
-        for side in ("left", "right"):
-            initial[f"{side}_shoulder_pitch_deg"] = p.initial_shoulder_pitch_deg
-            initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
-        self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
+        self._resolve_six(est, sim, est.point_W[0], est.point_W[1])
         self.arm_to = self._arm_targets()
         self.regime = "tripod"
         self.info["modes"].append(["brace", float(t_s)])
