@@ -69,6 +69,16 @@ def outcome(view, row: dict) -> str:
     return "fell"
 
 
+def _sources(rows: list[dict]) -> str:
+    """Where the episodes' parameters came from, counted: 'store file (17), initial (4)'
+    (a store entry's own push after '#' is left out)."""
+    counts: dict[str, int] = {}
+    for r in rows:
+        source = (r.get("params_source") or "none").split("#")[0]
+        counts[source] = counts.get(source, 0) + 1
+    return ", ".join(f"{k} ({n})" for k, n in sorted(counts.items()))
+
+
 def _up_to(push_N: float, smallest_N: float, what: str) -> str:
     """'every push up to X N <what>', or that the smallest push was not."""
     return (f"every push up to {push_N:g} N {what}" if push_N else
@@ -205,7 +215,7 @@ class MomentumReport(Report):
                     f"among the {len(paper)} "
                     f"pushes of {PAPER_PUSHES_N[0]:g}-{PAPER_PUSHES_N[1]:g} N, "
                     f"{len(tripods)} real tripods, 10 ms peak / none's {mean} on average "
-                    f"(parameters: {sorted({r.get('params_source', '') for r in paper})})."]
+                    f"(parameters: {_sources(paper)})."]
         return out
 
     def _joint_table(self, view, engine: str) -> list[str]:
