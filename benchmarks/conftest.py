@@ -4,21 +4,31 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from fallbench.fileio import save_figure
+
+
+def _axes(size_in: tuple[float, float]):
+    """A figure (no pyplot: nothing global) and its one axes."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size_in, dpi=120)
+    return fig, fig.subplots()
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    return save_figure(fig, path)
+
 
 def _scaling_figure(sweeps: dict[int, float], plain: dict | None, folder: Path) -> Path:
     """Bars of the 2-worker speed-up over 1 worker, beside the machine's own 2-process
     speed-up and the ideal 2x."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     labels = ["fallbench run,\n2 workers vs 1\n(episodes + files)"]
     values = [sweeps[1] / sweeps[2]]
     if plain:
         labels.append("2 plain processes\nvs 1 (episodes only,\nno executor)")
         values.append(plain["speedup"])
-    fig, ax = plt.subplots(figsize=(5.0, 3.4), dpi=120)
+    fig, ax = _axes((5.0, 3.4))
     bars = ax.bar(labels, values, color=["tab:blue", "tab:gray"][: len(values)], width=0.5)
     ax.axhline(2.0, color="k", ls="--", lw=1, label="ideal on 2 cores")
     ax.axhline(1.8, color="tab:red", ls=":", lw=1, label="aim (1.8x)")
@@ -29,23 +39,13 @@ def _scaling_figure(sweeps: dict[int, float], plain: dict | None, folder: Path) 
     ax.set_ylabel("speed-up")
     ax.set_title("21-push sweep, 42 episodes (MuJoCo)", fontsize=10)
     ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "scaling.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _save(fig, folder / "scaling.png")
 
 
 def _nodes_figure(rates: dict[str, float], workers: dict[int, float] | None,
                   folder: Path) -> Path:
     """Episodes per second against local workers and against Ray nodes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.0, 3.4), dpi=120)
+    fig, ax = _axes((5.0, 3.4))
     if workers:
         ax.plot(sorted(workers), [workers[k] for k in sorted(workers)], "o-",
                 label="local executor, workers")
@@ -57,23 +57,13 @@ def _nodes_figure(rates: dict[str, float], workers: dict[int, float] | None,
     ax.set_title("42 MuJoCo episodes (none and tripod, 21 pushes)", fontsize=10)
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "scaling_nodes.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _save(fig, folder / "scaling_nodes.png")
 
 
 def _env_figure(rates: dict[int, float], folder: Path) -> Path:
     """Environment steps per second of ``fallbench/Fall-v0`` against processes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     ks = sorted(rates)
-    fig, ax = plt.subplots(figsize=(4.2, 3.2), dpi=120)
+    fig, ax = _axes((4.2, 3.2))
     bars = ax.bar([f"{k} process{'es' if k > 1 else ''}" for k in ks], [rates[k] for k in ks],
                   color="tab:blue", width=0.5)
     for bar, k in zip(bars, ks, strict=True):
@@ -81,12 +71,7 @@ def _env_figure(rates: dict[int, float], folder: Path) -> Path:
                 ha="center", color="white", fontweight="bold")
     ax.set_ylabel("environment steps per second")
     ax.set_title("fallbench/Fall-v0, MuJoCo (vector env, 1 env each)", fontsize=9)
-    fig.tight_layout()
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "env_throughput.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _save(fig, folder / "env_throughput.png")
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):

@@ -159,29 +159,25 @@ class JobState:
                  checkpoint: Path, episode: dict, manager, warm_from: JobState | None = None):
         self.scenario, self.spec, self.job, self.path = scenario, spec, job, checkpoint
         self.contract, self.names, self.manager = contract, contract.names, manager
-        if warm_from is not None and warm_from.unused is not None:
-            warm_from = None  # its source did not use the parameters: start cold
         self.warm_from = warm_from
-        #: the first trial the learner proposes (trial 0, and a warm start's trial 1, not)
-        self.first_learned = 2 if warm_from is not None else 1
+        self._cold_if_source_unused()
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
                        "learning": spec.model_dump(mode="json", exclude={"trials", "stop"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
-        scales = np.array([spec.scales[k] for k in self.names])
-        self.scales = scales * (spec.warm_scale if warm_from is not None else 1.0)
+        self._scales = np.array([spec.scales[k] for k in self.names])
         checkpoint.parent.mkdir(parents=True, exist_ok=True)
         self._file = checkpoint.open("a")
         if checkpoint.stat().st_size == 0:
             _append(self._file, {"header": self.header})
         self.learner = None
         self._asked: np.ndarray | None = None
-        if warm_from is not None and len(self.trials) >= 2:
+        if self.warm_from is not None and len(self.trials) >= 2:
             expected = self.warm_point()
             got = self.trials[1]["params"]
             if any(abs(got.get(k, np.nan) - v) > 1e-12 for k, v in expected.items()):
                 raise InputError.at(str(checkpoint), "trial 1", (
-                    f"its warm start is not the best of {warm_from.job.key} any more (that "
+                    f"its warm start is not the best of {self.warm_from.job.key} any more (that "
                     "push was relearned); delete it or run `fallbench learn --restart`"))
         if len(self.trials) >= self.first_learned and self.unused is None:
             self._start_learner()
@@ -193,6 +189,24 @@ class JobState:
                         "the learner does not replay this checkpoint (other code or "
                         "settings); delete it or run `fallbench learn --restart`"))
                 self.learner.tell(u, record["cost"])
+
+    @property
+    def first_learned(self) -> int:
+        """The first trial the learner proposes (trial 0, and a warm start's trial 1, not)."""
+        return 2 if self.warm_from is not None else 1
+
+    @property
+    def scales(self) -> np.ndarray:
+        """Each parameter's learner unit: its scale, times ``warm_scale`` for a warm start."""
+        return self._scales * (self.spec.warm_scale if self.warm_from is not None else 1.0)
+
+    def _cold_if_source_unused(self) -> bool:
+        """A warm start from a push that did not use the parameters starts cold instead;
+        True if it just did."""
+        if self.warm_from is None or self.warm_from.unused is None:
+            return False
+        self.warm_from = None
+        return True
 
     def _start_learner(self) -> None:
         """The learner, centred on trial 0 (or a warm start's trial 1) and primed with its
@@ -265,10 +279,7 @@ class JobState:
         """The argument of :func:`fallbench.learn.tasks.run_trial` for the next trial."""
         if not self.trials:  # trial 0: the initial parameters
             return (self.scenario, self.spec, self.job, {})
-        if self.warm_from is not None and self.warm_from.unused is not None:
-            # The source did not use the parameters: this push starts cold after all.
-            self.warm_from, self.first_learned = None, 1
-            self.scales = self.scales / self.spec.warm_scale
+        if self._cold_if_source_unused():  # known only now: this push starts cold after all
             self._start_learner()
         if len(self.trials) < self.first_learned:  # trial 1 of a warm start
             self._asked = np.zeros(len(self.names))

@@ -336,16 +336,12 @@ class Momentum(Controller):
             return
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
         d = float(est.distance_m)
-        com, vcom = w.com, w.hg[:3] / w.mass
-        omega = math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
-        xi = com[:2] + vcom[:2] / omega
-        outside = _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
+        xi, outside = self._capture(sim)
         if at_trigger and d <= p.balance_reach_m:
             self.info["rule_at_trigger"] = {"gfpe_distance_m": d, "chose": "balance",
                                             "capture_outside_m": float(outside)}
             return
-        mid = 0.5 * (w.corners_W("left").mean(axis=0) + w.corners_W("right").mean(axis=0))
-        fall_deg = fall_direction_deg(est.point_W, mid)
+        fall_deg = fall_direction_deg(est.point_W, w.soles_mid_W())
         steppable = abs(fall_deg) <= p.step_max_fall_deg
         regime = "step" if d <= p.step_reach_m and steppable else "tripod"
         why = ("the GFPE beyond the step's reach" if d > p.step_reach_m else
@@ -415,13 +411,18 @@ class Momentum(Controller):
             initial[f"{side}_shoulder_roll_deg"] = p.initial_shoulder_roll_deg
         self.six = self.resolve_learnable(est.point_W[:2], initial, sim.name)
 
-    def _uncaptured(self, sim) -> bool:
-        """After a reactive step: is the capture point further outside the feet's support
-        polygon than ``brace_capture_outside_m``?"""
+    def _capture(self, sim) -> tuple[np.ndarray, float]:
+        """The instantaneous capture point (world xy, m) and its signed distance outside
+        the support polygon of the feet in contact (m; < 0 inside), after ``update``."""
         w = self.wbc
         com, vcom = w.com, w.hg[:3] / w.mass
         xi = com[:2] + vcom[:2] / math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
-        outside = _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
+        return xi, _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
+
+    def _uncaptured(self, sim) -> bool:
+        """After a reactive step: is the capture point further outside the feet's support
+        polygon than ``brace_capture_outside_m``?"""
+        xi, outside = self._capture(sim)
         if outside <= self.params.brace_capture_outside_m:
             return False
         self.info["brace"] = {"capture_point_W": xi.tolist(),
@@ -487,8 +488,7 @@ class Momentum(Controller):
                 return
             self.phase = "landed"
             self.contacts = ("left", "right")
-            w = self.wbc
-            mid = 0.5 * (w.corners_W("left").mean(axis=0) + w.corners_W("right").mean(axis=0))
+            mid = self.wbc.soles_mid_W()
             self.com_ref = np.array([mid[0], mid[1], self.com_ref[2]])
             legs = [self.idx[j] for j in self.legs]
             self.q_ref[legs] = st.joint_pos_rad[legs]

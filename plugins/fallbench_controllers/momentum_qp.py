@@ -248,6 +248,10 @@ class WholeBodyQP:
         T = self.data.oMf[fid]
         return corners @ T.rotation.T + T.translation
 
+    def soles_mid_W(self) -> np.ndarray:
+        """The midpoint between the two soles' centres (world, m)."""
+        return 0.5 * (self.corners_W("left").mean(axis=0) + self.corners_W("right").mean(axis=0))
+
     # The QP ----------------------------------------------------------------------------
     def _friction_rows(self) -> np.ndarray:
         """Per corner: fx - mu fz <= 0, -fx - mu fz <= 0, the same for y (4, 3)."""
