@@ -145,6 +145,7 @@ def test_schema_and_validate(tmp_path, capsys):
 def test_an_episode_without_link_poses_has_the_same_metrics():
     """Learning trials skip the 100 Hz link poses; no summary value may depend on them."""
     import math
+    import pickle
 
     import numpy as np
 
@@ -159,7 +160,17 @@ def test_an_episode_without_link_poses_has_the_same_metrics():
     spec = sc.episodes()[0]
     full, lean = runner.run(spec), runner.run(spec, link_poses=False)
     assert full.status == lean.status == "ok"
+    # No metric read the link poses: they are built only now, when first read.
+    assert {"link_pos_W", "link_quat_xyzw", "link_vel_W"} <= set(full.record.lazy)
+    assert "link_pos_W" in full.record and "link_pos_W" not in full.record.arrays
     assert not math.isnan(full.record["link_pos_W"][0, 0, 0])
+    assert "link_pos_W" in full.record.arrays and "link_pos_W" not in full.record.lazy
+    imu = full.record.link_index(runner.robot.link("imu"))
+    assert np.array_equal(full.record["link_vel_W"][:, imu], full.record["imu_vel_W"])
+    # A record sent to another process takes them along, built.
+    sent = pickle.loads(pickle.dumps(full.record))
+    assert not sent.lazy and np.array_equal(sent["link_quat_xyzw"], full.record["link_quat_xyzw"],
+                                            equal_nan=True)
     assert np.isnan(lean.record["link_pos_W"]).all()
     for key, value in full.row.items():
         other = lean.row[key]

@@ -15,6 +15,9 @@ Conventions (the same for every engine):
 
 Derived quantities (CoM, energies, link poses) are filled in afterwards from the joint
 state by :mod:`fallbench.physics.kinematics`, so they mean the same on every engine.
+The bulky ones that no metric reads (every link's pose and velocity, one row per step,
+NaN between the 100 Hz pose rows) are *lazy*: computed the first time they are read or
+saved, so a learning trial or a metrics-only run never builds them.
 """
 
 from __future__ import annotations
@@ -50,6 +53,7 @@ DERIVED_FIELDS = (
     "link_pos_W",
     "link_quat_xyzw",
     "link_vel_W",
+    "imu_vel_W",  # m/s, IMU link origin, world frame (every step; link_vel_W has it too)
     "imu_acc_W",  # m/s^2, IMU link origin, world frame, gravity excluded (10 ms average)
     "imu_specific_force_B",  # m/s^2, the accelerometer reading, IMU frame, +g up at rest
     "imu_tilt_deg",  # deg, angle between the IMU's z axis and world z
@@ -67,6 +71,8 @@ class EpisodeRecord:
     meta: dict = field(default_factory=dict)
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
     n: int = 0
+    #: Derived arrays not built yet: key -> a function that builds it (see the module).
+    lazy: dict = field(default_factory=dict, repr=False, compare=False)
 
     @classmethod
     def allocate(
@@ -91,10 +97,28 @@ class EpisodeRecord:
                    arrays, 0)
 
     def __getitem__(self, key: str) -> np.ndarray:
-        return self.arrays[key][: self.n] if key in RAW_FIELDS else self.arrays[key]
+        if key in RAW_FIELDS:
+            return self.arrays[key][: self.n]
+        if key not in self.arrays and key in self.lazy:
+            self.arrays[key] = self.lazy.pop(key)()
+        return self.arrays[key]
 
     def __contains__(self, key: str) -> bool:
-        return key in self.arrays
+        return key in self.arrays or key in self.lazy
+
+    def set_lazy(self, key: str, build) -> None:
+        """Register a derived array that ``build()`` computes when it is first read."""
+        self.arrays.pop(key, None)
+        self.lazy[key] = build
+
+    def materialise(self) -> None:
+        """Build every lazy array now (before saving, or sending to another process)."""
+        for key in list(self.lazy):
+            self[key]
+
+    def __getstate__(self) -> dict:
+        self.materialise()  # the builders are closures over this process's models
+        return dict(self.__dict__)
 
     @property
     def time_s(self) -> np.ndarray:
@@ -113,6 +137,7 @@ class EpisodeRecord:
         """The compressed ``.npz`` form (float32 for the bulky arrays), as bytes: a worker
         can serialise an episode and leave only the writing to the driver."""
         self.truncate()
+        self.materialise()
         header = {
             "link_names": self.link_names,
             "joint_names": self.joint_names,
@@ -121,7 +146,9 @@ class EpisodeRecord:
             "meta": self.meta,
         }
         out = {"header": np.array(json.dumps(header))}
-        for key, value in self.arrays.items():
+        order = {key: i for i, key in enumerate(RAW_FIELDS + DERIVED_FIELDS)}
+        for key in sorted(self.arrays, key=lambda k: order.get(k, len(order))):
+            value = self.arrays[key]
             bulky = value.ndim >= 2 and key not in ("base_pos_W", "base_quat_xyzw")
             with np.errstate(over="ignore"):  # a diverged episode's huge values: inf
                 out[key] = value.astype(np.float32) if bulky else value

@@ -145,7 +145,8 @@ class Kinematics:
         CoM, energies and the IMU link's velocity and orientation are computed at every
         step; link poses (for recordings and pictures) at the rows
         ``frame_indices(time_s, pose_period_s)`` only, NaN elsewhere, and nowhere with
-        ``link_poses=False`` (a quarter of the time; no metric reads them). The potential
+        ``link_poses=False``. No metric reads the link poses: they are built when first
+        read (``EpisodeRecord.lazy``). The potential
         energy is ``m g z_CoM`` with the engine's own ``gravity_mps2``. Returns the IMU
         link's orientation (n, 3, 3), for :func:`~fallbench.metrics.imu.derive_imu`.
         """
@@ -153,17 +154,6 @@ class Kinematics:
         imu = rec.link_index(self.robot.link("imu"))
         com, com_vel, ke_full, imu_rot, imu_vel = self.series(rec, self.frame_ids[imu])
         rows = frame_indices(rec.time_s, pose_period_s) if link_poses else np.zeros(0, int)
-        pos, rot = self.frame_poses(rec, rows)  # (rows, nl, 3), (rows, nl, 3, 3)
-        others = np.ones(n, bool)  # the rows without link poses: NaN
-        others[rows] = False
-        link_pos = np.empty((n, nl, 3))
-        link_pos[rows], link_pos[others] = pos, np.nan
-        link_quat = np.empty((n, nl, 4))
-        link_quat[rows], link_quat[others] = quaternions_xyzw(rot), np.nan
-        if n:  # the IMU link's orientation at every step (the lean, the IMU frame)
-            link_quat[:, imu] = quaternions_xyzw(imu_rot)
-        link_vel = np.full((n, nl, 3), np.nan)
-        link_vel[:, imu] = imu_vel
         mass = self.mass_kg
         rec.arrays.update(
             com_pos_W=com,
@@ -171,10 +161,34 @@ class Kinematics:
             ke_com_J=0.5 * mass * np.sum(com_vel**2, axis=1),
             ke_full_J=ke_full,
             pe_J=mass * gravity_mps2 * com[:, 2],
-            link_pos_W=link_pos,
-            link_quat_xyzw=link_quat,
-            link_vel_W=link_vel,
+            imu_vel_W=imu_vel,
         )
+        # Every link's pose and velocity, one row per step: no metric reads them, so they
+        # are built when a recording or a picture first asks (EpisodeRecord.lazy).
+        poses: dict = {}
+
+        def at_rows(key: str, width: int) -> np.ndarray:
+            if not poses:
+                pos, rot = self.frame_poses(rec, rows)  # (rows, nl, 3), (rows, nl, 3, 3)
+                poses.update(pos=pos, quat=quaternions_xyzw(rot))
+            out = np.full((n, nl, width), np.nan)  # NaN off the pose rows
+            out[rows] = poses[key]
+            return out
+
+        def link_quat() -> np.ndarray:
+            out = at_rows("quat", 4)
+            if n:  # the IMU link's orientation at every step (the lean, the IMU frame)
+                out[:, imu] = quaternions_xyzw(imu_rot)
+            return out
+
+        def link_vel() -> np.ndarray:
+            out = np.full((n, nl, 3), np.nan)
+            out[:, imu] = imu_vel
+            return out
+
+        rec.set_lazy("link_pos_W", lambda: at_rows("pos", 3))
+        rec.set_lazy("link_quat_xyzw", link_quat)
+        rec.set_lazy("link_vel_W", link_vel)
         return imu_rot
 
     def series(self, rec, frame_id: int, *, batched: bool = True):

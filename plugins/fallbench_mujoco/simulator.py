@@ -148,6 +148,7 @@ class MujocoSimulator(Simulator):
                                      for j in self.joint_names])
         self._nstate = mujoco.mj_stateSize(m, FULL)
         self._ninputs = mujoco.mj_stateSize(m, INPUTS)
+        self._rollout = rollout.Rollout(nthread=0)  # runs on this thread; built once
 
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
@@ -176,10 +177,8 @@ class MujocoSimulator(Simulator):
         if n_steps < MIN_ROLLOUT_STEPS or (self._rec_n and k + n_steps > self._rec_n):
             return super().advance(n_steps)
         m, d = self.model, self.data
-        state0 = np.empty(self._nstate)
-        mujoco.mj_getState(m, d, state0, FULL)
-        inputs = np.empty(self._ninputs)
-        mujoco.mj_getState(m, d, inputs, INPUTS)
+        state0 = np.empty((1, self._nstate))
+        mujoco.mj_getState(m, d, state0[0], FULL)
         if self._rec_n:
             out_state = self._raw_state[None, k:k + n_steps]
             out_f = self._raw_f[None, k:k + n_steps]
@@ -187,10 +186,12 @@ class MujocoSimulator(Simulator):
             out_state = np.empty((1, n_steps, self._nstate))
             out_f = np.empty((1, n_steps, m.nsensordata))
         # `data` is rollout's scratch and keeps the last step's warm start; the state
-        # vector does not hold it, so pass it in, as mj_step would use it.
-        rollout.rollout(m, d, state0[None], inputs[None, None], control_spec=INPUTS,
-                        nstep=n_steps, initial_warmstart=d.qacc_warmstart[None].copy(),
-                        state=out_state, sensordata=out_f)
+        # vector does not hold it, so pass it in, as mj_step would use it. The inputs
+        # (controls, applied forces) are declared given (`control_spec`) and passed as
+        # none, so rollout keeps the ones `data` holds instead of tiling them per step.
+        self._rollout.rollout([m], [d], state0, None, control_spec=INPUTS, skip_checks=True,
+                              nstep=n_steps, initial_warmstart=d.qacc_warmstart[None].copy(),
+                              state=out_state, sensordata=out_f)
         mujoco.mj_setState(m, d, out_state[0, -1], FULL)
         d.sensordata[:] = out_f[0, -1]
         if self._rec_n:
