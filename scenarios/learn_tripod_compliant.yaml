@@ -1,7 +1,9 @@
 # The tripod with compliant arms (the paper's future work, section V: "the remaining
 # impact force is still large enough to cause damage to the robot's hands and arms"):
-# the elbows reach out bent (compliant_elbow_deg), and from the first hand touchdown the
-# arms follow a joint impedance about their targets for arm_yield_s, then hold. Learned
+# the elbows reach out bent (compliant_elbow_deg: 20 deg; at 30 deg the final CoM ended
+# under half its standing height on 2-4 pushes per engine), and from the first hand
+# touchdown the arms follow a joint impedance about their targets for arm_yield_s, then
+# hold. Learned
 # per push: the six tripod parameters and the impedance's stiffness and damping (scales
 # of the arm gains), eight in all, into robots/fullsize/stores/tripod_compliant-*.json.
 #   fallbench learn scenarios/learn_tripod_compliant.yaml
@@ -11,7 +13,7 @@ description: Tripod with compliant arms, eight parameters learned per push on th
 robot: fullsize
 simulators: [mujoco, pybullet, dart]
 controllers:
-  - {name: tripod, params: {arms: compliant}}
+  - {name: tripod, params: {arms: compliant, compliant_elbow_deg: 20.0}}
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0
@@ -23,18 +25,17 @@ push:
   angles_deg: [0, 20, 30]
 learning:
   controller: tripod
-  controller_params: {arms: compliant}
+  controller_params: {arms: compliant, compliant_elbow_deg: 20.0}
   learner: cma
   trials: 40
-  # Trial 0 of each push: the robot's stores (without tripod_compliant stores yet: the
-  # stiff tripod's learned six, the arms at their initial stiffness and damping). From
-  # the initial six, 9 of 63 pushes ended still paying Gamma (a body contact or the CoM
-  # too low).
-  # With the tripod_compliant stores installed, trial 0 reads them instead: a rerun
-  # refines them. To reproduce them, move robots/fullsize/stores/tripod_compliant-*
-  # aside first.
+  # Trial 0 of each push: the robot's stores. Without tripod_compliant stores (move
+  # robots/fullsize/stores/tripod_compliant-* aside to reproduce the shipped ones): the
+  # stiff tripod's learned six of that engine, the arms at their initial stiffness and
+  # damping. Each engine starts from its own stiff store (no warm start from MuJoCo's:
+  # the six do not transfer well between engines, README "Sim-to-sim transfer"). With
+  # the tripod_compliant stores installed, trial 0 reads them instead: a rerun refines
+  # them.
   start: store
-  warm_start: first_simulator
   # No stopping rule: with it (10 trials under 1 %), 15 of 63 pushes stopped on a plateau
   # of Gamma (the CoM too low, or a body contact) before the search left it.
   cost:

@@ -126,9 +126,11 @@ class TripodParams(LearnableParams):
         "stiff", description="the arms at hand contact: stiff (their locked PD), or "
         "compliant (a joint impedance about their targets from the first hand touchdown)")
     compliant_elbow_deg: float = Field(
-        30.0, ge=0, le=90, description="compliant arms: the elbows reach out bent by this "
+        20.0, ge=0, le=90, description="compliant arms: the elbows reach out bent by this "
         "much (deg of flexion), so that the load bends them rather than running straight "
-        "along the arm into the shoulder")
+        "along the arm into the shoulder (full-size robot: at 30 deg the CoM ended under "
+        "half its standing height on 2-4 of 21 pushes per engine; at 10-15 deg the arms "
+        "hardly yield)")
     arm_yield_s: float | None = Field(
         0.08, gt=0, description="compliant arms: they yield this long after the first hand "
         "touchdown (s), then hold where they are with the locked gains (None: they yield "
