@@ -69,14 +69,22 @@ class _WorldProxy:
         return getattr(self._world, name)
 
 
+class _RolloutProxy:
+    """A MuJoCo ``Rollout`` whose ``rollout`` is timed."""
+
+    def __init__(self, roller):
+        self.rollout = _Timed(roller.rollout)
+
+
 def timed_engine(sim, monkeypatch) -> _Timed:
     if sim.name == "mujoco":  # single steps and the rollouts of open-loop stretches
         import fallbench_mujoco.simulator as backend
 
-        step, roll = _Timed(backend.mujoco.mj_step), _Timed(backend.rollout.rollout)
+        step = _Timed(backend.mujoco.mj_step)
         monkeypatch.setattr(backend.mujoco, "mj_step", step)
-        monkeypatch.setattr(backend.rollout, "rollout", roll)
-        return _Sum(step, roll)
+        roller = _RolloutProxy(sim._rollout)  # the simulator's own Rollout object
+        monkeypatch.setattr(sim, "_rollout", roller)
+        return _Sum(step, roller.rollout)
     if sim.name == "pybullet":
         timed = _Timed(sim._step_sim)
         sim._step_sim = timed
