@@ -179,6 +179,8 @@ def test_same_inputs_give_identical_outputs(robot):
     b = runner.run(first)
     c = EpisodeRunner(sc).run(first)
     assert a.status == b.status == c.status == "ok"
+    for rec in (a.record, b.record, c.record):
+        rec.materialise()  # the lazy link poses too
     for key, value in a.record.arrays.items():
         np.testing.assert_array_equal(value, b.record.arrays[key], err_msg=key)
         np.testing.assert_array_equal(value, c.record.arrays[key], err_msg=key)
