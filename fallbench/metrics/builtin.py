@@ -18,7 +18,6 @@ from fallbench.core.metric import Metric
 from fallbench.metrics.context import EpisodeData
 from fallbench.metrics.damage import damage_score, protected_hits
 from fallbench.metrics.impacts import WINDOW_S, moving_average
-from fallbench.metrics.imu import imu_velocity
 
 M = Metric
 IMPACT_COLUMNS = (
@@ -152,8 +151,7 @@ def energy(ep: EpisodeData) -> dict:
 
 def trunk(ep: EpisodeData) -> dict:
     rec, start, dt = ep.record, ep.start, ep.dt
-    imu = rec.link_index(ep.robot.link("imu"))
-    imu_vel = imu_velocity(rec, imu)[start:]
+    imu_vel = rec["imu_vel_W"][start:]
     acc = np.gradient(imu_vel, dt, axis=0) if len(imu_vel) > 1 else np.zeros_like(imu_vel)
     acc = moving_average(acc, int(round(WINDOW_S / dt)))
     out = {"peak_trunk_accel_mps2": float(np.linalg.norm(acc, axis=1).max()) if len(acc)

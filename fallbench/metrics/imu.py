@@ -26,12 +26,6 @@ from fallbench.metrics.impacts import WINDOW_S, moving_average
 from fallbench.physics.kinematics import tilt_deg
 
 
-def imu_velocity(rec: EpisodeRecord, imu: int) -> np.ndarray:
-    """The IMU link origin's velocity (n, 3), world frame (``imu``: its link index);
-    records saved before ``imu_vel_W`` existed have it in ``link_vel_W``."""
-    return rec["imu_vel_W"] if "imu_vel_W" in rec else rec["link_vel_W"][:, imu]
-
-
 def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float, up_B=(0.0, 0.0, 1.0),
                R_W_imu: np.ndarray | None = None) -> None:
     """Fill the IMU series of a derived record (one row per step, every engine alike).
@@ -47,7 +41,7 @@ def derive_imu(rec: EpisodeRecord, robot, gravity_mps2: float, up_B=(0.0, 0.0, 1
     """
     dt = rec.timestep_s
     imu = rec.link_index(robot.link("imu"))
-    vel = imu_velocity(rec, imu)
+    vel = rec["imu_vel_W"]
     n = len(vel)
     acc = np.gradient(vel, dt, axis=0) if n > 1 else np.zeros_like(vel)
     acc = moving_average(acc, int(round(WINDOW_S / dt))) if n else acc

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -72,10 +73,7 @@ def outcome(view, row: dict) -> str:
 def _sources(rows: list[dict]) -> str:
     """Where the episodes' parameters came from, counted: 'store file (17), initial (4)'
     (a store entry's own push after '#' is left out)."""
-    counts: dict[str, int] = {}
-    for r in rows:
-        source = (r.get("params_source") or "none").split("#")[0]
-        counts[source] = counts.get(source, 0) + 1
+    counts = Counter((r.get("params_source") or "none").split("#")[0] for r in rows)
     return ", ".join(f"{k} ({n})" for k, n in sorted(counts.items()))
 
 

@@ -147,7 +147,6 @@ class MujocoSimulator(Simulator):
         self._torque_adr = np.array([m.sensor_adr[m.sensor(f"torque_{j}").id]
                                      for j in self.joint_names])
         self._nstate = mujoco.mj_stateSize(m, FULL)
-        self._ninputs = mujoco.mj_stateSize(m, INPUTS)
         self._rollout = rollout.Rollout(nthread=0)  # runs on this thread; built once
 
     # Lifecycle ---------------------------------------------------------------------
