@@ -256,6 +256,22 @@ def test_an_uncaptured_step_braces_on_the_arms():
     assert info["regime"] == "tripod"
 
 
+def test_balance_gives_up_once_the_fallen_robot_touches_the_ground(robot):
+    """Balance at 280 N, a push it cannot hold: the controller stops solving QPs when a
+    link other than the feet touches the ground, and holds the standing posture, rather
+    than balancing a robot that lies on the floor."""
+    row = run("mujoco", [{"name": "momentum", "params": {"mode": "balance"}}], 280.0, 2.0)
+    row = row["momentum"]
+    info = json.loads(row["controller_info"])
+    assert [m for m, _ in info["modes"]] == ["balance", "hold"]
+    feet = set(robot.role_links("left_foot") + robot.role_links("right_foot"))
+    link = info["gave_up_because"].split()[0]
+    assert link in robot.link_names and link not in feet
+    t_gave_up = info["gave_up_s"]
+    assert row["first_contact_time_s"] + 0.5 == pytest.approx(t_gave_up, abs=0.0015)  # push at 0.5 s
+    assert info["control_steps"] == pytest.approx(1000 * t_gave_up, abs=2)
+
+
 def test_learnable_contract_is_the_tripods():
     from fallbench_controllers.tripod import SIX
 

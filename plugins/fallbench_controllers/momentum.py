@@ -29,10 +29,11 @@ Regimes (``mode``; ``auto`` chooses among the three, once, from the trigger on):
   momentum given up (weights ``tripod_*_weight``); at the touchdown the joints lock as in
   the paper (the robot's PD at the touchdown angles, the arms at their targets, gains x
   ``lock_gain_scale``): the lock is a position command, the rest torque control.
-- when the QP stays unsolved for :data:`MAX_FAILED_STEPS` steps in balance or step (the
-  robot falls past what its feet can hold), the controller gives up and holds the
-  standing posture with the robot's PD (``hold``, as ``none`` does); an unsolved step
-  keeps the last torques.
+- in balance or step, once a link other than the feet touches the ground
+  (:data:`FALLEN_CONTACT_N`) or the QP stays unsolved for :data:`MAX_FAILED_STEPS`
+  steps (the robot falls past what its feet can hold), the controller gives up and
+  holds the standing posture with the robot's PD (``hold``, as ``none`` does; the reason
+  in ``gave_up_because``); an unsolved step keeps the last torques.
 - ``auto``: balance until the trigger; there the GFPE's distance ``d`` from the CoM's
   ground projection chooses: balance while ``d <= balance_reach_m`` (the desired ground
   reaction force and CoP are achievable: the robot can be stopped over its feet), a
@@ -84,6 +85,11 @@ MODES = ("balance", "step", "tripod")
 #: QP failures in a row (infeasible: the robot is falling beyond what its feet can do)
 #: after which the controller holds the standing posture with the robot's PD ("hold").
 MAX_FAILED_STEPS = 20
+#: In balance or a step, a ground force on a link other than the feet above this (N)
+#: means the robot has fallen: the controller gives up and holds the standing posture
+#: ("hold"). Its QP would otherwise go on balancing a robot that lies on the floor
+#: (degenerate problems of up to 23 ms a solve; MuJoCo, balance at 280 N).
+FALLEN_CONTACT_N = 1.0
 #: ``auto``'s boundaries for the full-size robot (scaled by the leg for others): the
 #: GFPE's distance from the CoM's ground projection at the trigger (0.1 s pushes, MuJoCo,
 #: 150-300 N at 0/20/30 deg). ``balance`` recovered every push up to d = 0.106 m (250 N
@@ -192,6 +198,8 @@ class Momentum(Controller):
                               for side, links in self.feet_roles.items()}
         self.hand_idx = [robot.link_names.index(x) for side in ("left", "right")
                          for x in robot.role_links(f"{side}_hand")]
+        feet = {i for idx in self.foot_link_idx.values() for i in idx}
+        self._not_feet = np.array([i for i in range(len(robot.link_names)) if i not in feet])
         self.wbc: WholeBodyQP | None = None
         self.arms = robot.group("left_arm") + robot.group("right_arm")
         self.legs = [j for j in robot.joint_names if j not in self.arms]
@@ -290,8 +298,14 @@ class Momentum(Controller):
                 and self.triggered_at_s is not None):
             self._auto_rule(t_s, sim, q, v)
         forces = None
-        if self.phase in ("shift", "swing"):
+        if self.regime != "tripod":
             forces = sim.contact_normal_forces()
+            touched = np.flatnonzero(forces[self._not_feet] > FALLEN_CONTACT_N)
+            if touched.size:  # fallen: nothing left for balance or a step to hold
+                link = self.robot.link_names[int(self._not_feet[touched[0]])]
+                return self._give_up(t_s, f"{link} touched the ground")
+        if self.phase in ("shift", "swing"):
+            forces = sim.contact_normal_forces() if forces is None else forces
             self._advance_step(t_s, sim, forces, st)
             if self.phase == "locked":
                 return self._lock(t_s, st)
@@ -307,10 +321,7 @@ class Momentum(Controller):
             self._failed += 1
             if self._failed >= MAX_FAILED_STEPS and self.regime != "tripod":
                 # fallen, or the feet have left the floor (the tripod goes on to its lock)
-                self.info["gave_up_s"] = float(t_s)
-                self.info["modes"].append(["hold", float(t_s)])
-                self.phase = "locked"
-                return self.standing_command()
+                return self._give_up(t_s, f"the QP unsolved {MAX_FAILED_STEPS} steps in a row")
             return None  # keep the last torques
         self._failed = 0
         if self.regime == "balance" and self._ldot_des is not None:
@@ -325,6 +336,15 @@ class Momentum(Controller):
         np.maximum(self._peak, np.abs(tau) / self.effort, out=self._peak)
         nj = len(tau)
         return JointCommand(st.joint_pos_rad, np.zeros(nj), np.zeros(nj), tau)
+
+    def _give_up(self, t_s, why: str) -> JointCommand:
+        """Balance or a step has lost the robot: hold the standing posture with the
+        robot's PD from now on (``hold``, as ``none`` does)."""
+        self.info["gave_up_s"] = float(t_s)
+        self.info["gave_up_because"] = why
+        self.info["modes"].append(["hold", float(t_s)])
+        self.phase = "locked"
+        return self.standing_command()
 
     # Regimes ---------------------------------------------------------------------------
     def _auto_rule(self, t_s, sim, q, v) -> None:
