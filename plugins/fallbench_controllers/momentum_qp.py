@@ -46,9 +46,6 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SOLE_TOL_M = 0.005  # collision points this close to the lowest one are on the sole
 
 
-#: proxsuite's infeasibility test every this many iterations (its default is 1; see _qp)
-INFEASIBILITY_CHECK_EVERY = 10
-
 #: proxsuite's build without vectorisation (its Python extension module)
 GENERIC_BUILD = "proxsuite.proxsuite_pywrap"
 
@@ -291,14 +288,6 @@ class WholeBodyQP:
             qp.settings.initial_guess = \
                 proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             qp.settings.verbose = False
-            # The QP is feasible by construction (for any corner forces in their
-            # bounds, M qdd = S^T tau + J^T f - h has a qdd for every tau in the
-            # limits), but proxsuite's infeasibility test, run every iteration, declared
-            # 38 of 1546 QPs of a falling robot infeasible (MuJoCo, balance at 280 N,
-            # ill-conditioned once a foot lifts) and stopped them; tested every 10th
-            # iteration none is, and those solves cost 0.30 against 0.48 ms. QPs solved
-            # within 10 iterations (balancing, the tripod) are unchanged.
-            qp.settings.frequence_infeasibility_check = INFEASIBILITY_CHECK_EVERY
             self._qps[contacts] = qp
         return qp
 
