@@ -256,10 +256,26 @@ def test_an_uncaptured_step_braces_on_the_arms():
     assert info["regime"] == "tripod"
 
 
-def test_balance_gives_up_once_the_fallen_robot_touches_the_ground(robot):
-    """Balance at 280 N, a push it cannot hold: the controller stops solving QPs when a
-    link other than the feet touches the ground, and holds the standing posture, rather
-    than balancing a robot that lies on the floor."""
+def test_balance_gives_up_once_a_sole_tilts(robot):
+    """Balance at 280 N, a push it cannot hold: once a sole has rotated 20 deg off the
+    floor the controller stops solving QPs (its contact model is gone) and holds the
+    standing posture, before any other link lands."""
+    row = run("mujoco", [{"name": "momentum", "params": {"mode": "balance"}}], 280.0, 2.0)
+    row = row["momentum"]
+    info = json.loads(row["controller_info"])
+    assert [m for m, _ in info["modes"]] == ["balance", "hold"]
+    assert "sole tilted" in info["gave_up_because"], info["gave_up_because"]
+    t_gave_up = info["gave_up_s"]
+    assert t_gave_up < row["first_contact_time_s"] + 0.5  # the push starts at 0.5 s
+    assert info["control_steps"] == pytest.approx(1000 * t_gave_up, abs=2)
+
+
+def test_balance_gives_up_once_the_fallen_robot_touches_the_ground(robot, monkeypatch):
+    """Without the tilt rule, the same push: the controller gives up when a link other
+    than the feet touches the ground, rather than balancing a robot on the floor."""
+    import fallbench_controllers.momentum as momentum
+
+    monkeypatch.setattr(momentum, "FOOT_TILT_GIVE_UP_DEG", 180.0)
     row = run("mujoco", [{"name": "momentum", "params": {"mode": "balance"}}], 280.0, 2.0)
     row = row["momentum"]
     info = json.loads(row["controller_info"])
@@ -268,7 +284,7 @@ def test_balance_gives_up_once_the_fallen_robot_touches_the_ground(robot):
     link = info["gave_up_because"].split()[0]
     assert link in robot.link_names and link not in feet
     t_gave_up = info["gave_up_s"]
-    assert row["first_contact_time_s"] + 0.5 == pytest.approx(t_gave_up, abs=0.0015)  # push at 0.5 s
+    assert row["first_contact_time_s"] + 0.5 == pytest.approx(t_gave_up, abs=0.0015)
     assert info["control_steps"] == pytest.approx(1000 * t_gave_up, abs=2)
 
 

@@ -30,7 +30,8 @@ Regimes (``mode``; ``auto`` chooses among the three, once, from the trigger on):
   the paper (the robot's PD at the touchdown angles, the arms at their targets, gains x
   ``lock_gain_scale``): the lock is a position command, the rest torque control.
 - in balance or step, once a link other than the feet touches the ground
-  (:data:`FALLEN_CONTACT_N`) or the QP stays unsolved for :data:`MAX_FAILED_STEPS`
+  (:data:`FALLEN_CONTACT_N`), in balance a sole tilts past
+  :data:`FOOT_TILT_GIVE_UP_DEG`, or the QP stays unsolved for :data:`MAX_FAILED_STEPS`
   steps (the robot falls past what its feet can hold), the controller gives up and
   holds the standing posture with the robot's PD (``hold``, as ``none`` does; the reason
   in ``gave_up_because``); an unsolved step keeps the last torques.
@@ -90,6 +91,14 @@ MAX_FAILED_STEPS = 20
 #: ("hold"). Its QP would otherwise go on balancing a robot that lies on the floor
 #: (degenerate problems of up to 23 ms a solve; MuJoCo, balance at 280 N).
 FALLEN_CONTACT_N = 1.0
+#: In balance, a foot in the contact set whose sole has rotated this far from
+#: flat (deg) has left the QP's contact model (the sole flat on the floor, its corner
+#: forces inside it: Goswami's foot-rotation indicator outside the sole): the robot is
+#: toppling over the foot's edge, and the controller gives up as above. (MuJoCo, balance
+#: at 280 N: the soles pass 20 deg 0.45 s after the push, the head lands 0.5 s later;
+#: in between, the QPs of a robot tipping over its toes took up to 40 ms a solve.) Not
+#: after a step, whose foot may land on its heel, tilted (those recoveries gave up).
+FOOT_TILT_GIVE_UP_DEG = 20.0
 #: ``auto``'s boundaries for the full-size robot (scaled by the leg for others): the
 #: GFPE's distance from the CoM's ground projection at the trigger (0.1 s pushes, MuJoCo,
 #: 150-300 N at 0/20/30 deg). ``balance`` recovered every push up to d = 0.106 m (250 N
@@ -255,6 +264,11 @@ class Momentum(Controller):
         self._posture_A[np.arange(len(self._v_of)), self._v_of] = 1.0
         self.effort = w.effort[self._pin_of]
         q_stand = self.kin.standing_q()
+        # each sole's up direction in its foot frame (standing flat): world z there
+        _, R_stand = self.kin.link_poses(q_stand)
+        self._sole_up = {foot: pin.Quaternion(R_stand[self.robot.link_names.index(
+            links[0])]).toRotationMatrix()[2] for foot, links in self.feet_roles.items()}
+        self._cos_tilt = math.cos(math.radians(FOOT_TILT_GIVE_UP_DEG))
         self.com_ref = self.kin.com(q_stand)
         self.q_ref = self.q_stand.copy()  # fallbench order
         self.regime = "balance"
@@ -304,6 +318,12 @@ class Momentum(Controller):
             if touched.size:  # fallen: nothing left for balance or a step to hold
                 link = self.robot.link_names[int(self._not_feet[touched[0]])]
                 return self._give_up(t_s, f"{link} touched the ground")
+            for foot in self.contacts if self.regime == "balance" else ():
+                fid = w.feet[foot][0]
+                if w.data.oMf[fid].rotation[2] @ self._sole_up[foot] < self._cos_tilt:
+                    tilt = math.degrees(math.acos(min(1.0, float(
+                        w.data.oMf[fid].rotation[2] @ self._sole_up[foot]))))
+                    return self._give_up(t_s, f"the {foot} sole tilted {tilt:.0f} deg")
         if self.phase in ("shift", "swing"):
             forces = sim.contact_normal_forces() if forces is None else forces
             self._advance_step(t_s, sim, forces, st)
