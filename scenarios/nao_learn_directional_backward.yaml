@@ -21,7 +21,7 @@ mcap: false
 push:
   body: trunk
   duration_s: 0.1
-  magnitudes_N: [28.34, 35.42, 42.51]
+  magnitudes_N: [35.42, 42.51, 49.59]
   angles_deg: [150, 180, 210]
 learning:
   controller: directional
