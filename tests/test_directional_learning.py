@@ -241,3 +241,19 @@ def test_a_warm_start_from_a_push_that_was_not_learned_starts_cold(tmp_path: Pat
     assert set(params) == set(SIDE.names) and params != SIDE_INITIAL
     for s in (source, dependent):
         s.close()
+
+
+def test_the_backward_landing_tucks_the_chin_where_the_robot_has_a_neck():
+    """The NAO's HeadPitch (robot.yaml `head_pitch` sign): the backward landing's target
+    flexes the neck by back_neck_flexion_rad; the full-size robot has no neck joint."""
+    nao = MANAGER.robot("nao")()
+    assert nao.sign_key("head", "pitch") == "head_pitch"
+    assert nao.sign("head", "pitch") == 1
+    from fallbench_controllers.directional import BACK_INITIAL
+
+    directional = MANAGER.controller("directional")(nao, dict(BACK_INITIAL))
+    q = directional._backward_targets()
+    neck = nao.joint_names.index(nao.joint("head", "pitch"))
+    assert q[neck] == pytest.approx(directional.params.back_neck_flexion_rad)
+    fullsize = MANAGER.robot("fullsize")()
+    assert fullsize.joint("head", "pitch") is None

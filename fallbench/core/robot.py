@@ -74,6 +74,7 @@ FUNCTIONS = {
     "waist_pitch": "the trunk bent forward",
     "waist_roll": "the trunk bent to the left",
     "waist_yaw": "the trunk turned to the left",
+    "head_pitch": "neck flexion: the chin toward the chest",
 }
 SIDES = ("left", "right")
 
@@ -383,9 +384,11 @@ class Robot:
     @staticmethod
     def sign_key(group: str, function: str) -> str:
         """The ``signs`` entry of a group's function: the waist's ``pitch`` is
-        ``waist_pitch`` (:data:`FUNCTIONS`), a leg's ``knee`` is ``knee``."""
-        return f"waist_{function}" if group == "waist" and function in (
-            "pitch", "roll", "yaw") else function
+        ``waist_pitch`` and the head's ``head_pitch`` (:data:`FUNCTIONS`), a leg's
+        ``knee`` is ``knee``."""
+        if group in ("waist", "head") and function in ("pitch", "roll", "yaw"):
+            return f"{group}_{function}"
+        return function
 
     def missing(self, needs: tuple[tuple[str, str], ...]) -> list[str]:
         """Of ``(group, function)`` pairs, those robot.yaml gives no joint or no sign."""

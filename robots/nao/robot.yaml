@@ -55,6 +55,7 @@ signs:
   shoulder_pitch: -1
   shoulder_roll: {left: 1, right: -1}
   elbow: {left: -1, right: 1}
+  head_pitch: 1        # HeadPitch > 0 looks down (-38.5 to +29.5 deg)
 # Slightly bent knees; the feet stay flat (hip + knee + ankle pitch = 0); arms hanging a
 # little outward with the elbows slightly bent (ElbowRoll must stay in [-88.5, -2] deg).
 standing_posture_rad:
