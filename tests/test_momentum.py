@@ -292,3 +292,18 @@ def test_learnable_contract_is_the_tripods():
     from fallbench_controllers.tripod import SIX
 
     assert MANAGER.controller("momentum").learnable is SIX
+
+
+def test_auto_goes_to_the_tripod_when_a_sole_tilts_while_balancing(monkeypatch):
+    """auto keeps balancing a push whose GFPE it judges within reach; if a sole then
+    tilts past the limit (forced here with a limit of 1 deg and balance's reach
+    stretched), balance cannot hold it: the tripod, not a give-up."""
+    import fallbench_controllers.momentum as momentum
+
+    monkeypatch.setattr(momentum, "FOOT_TILT_GIVE_UP_DEG", 1.0)
+    rows = run("mujoco", [{"name": "momentum", "label": "auto", "params": {
+        "mode": "auto", "parameters": "initial", "balance_reach_m": 1.0}}], 280.0, 1.5)
+    info = json.loads(rows["auto"]["controller_info"])
+    modes = [m for m, _ in info["modes"]]
+    assert modes[:2] == ["balance", "tripod"], modes
+    assert "sole tilted" in info["switch"]["why"] and "gave_up_s" not in info

@@ -94,7 +94,8 @@ FALLEN_CONTACT_N = 1.0
 #: In balance, a foot in the contact set whose sole has rotated this far from
 #: flat (deg) has left the QP's contact model (the sole flat on the floor, its corner
 #: forces inside it: Goswami's foot-rotation indicator outside the sole): the robot is
-#: toppling over the foot's edge, and the controller gives up as above. (MuJoCo, balance
+#: toppling over the foot's edge, and the controller gives up as above (``auto``, after
+#: its trigger, goes to the tripod instead). (MuJoCo, balance
 #: at 280 N: the soles pass 20 deg 0.45 s after the push, the head lands 0.5 s later;
 #: in between, the QPs of a robot tipping over its toes took up to 40 ms a solve.) Not
 #: after a step, whose foot may land on its heel, tilted (those recoveries gave up).
@@ -318,12 +319,15 @@ class Momentum(Controller):
             if touched.size:  # fallen: nothing left for balance or a step to hold
                 link = self.robot.link_names[int(self._not_feet[touched[0]])]
                 return self._give_up(t_s, f"{link} touched the ground")
-            for foot in self.contacts if self.regime == "balance" else ():
-                fid = w.feet[foot][0]
-                if w.data.oMf[fid].rotation[2] @ self._sole_up[foot] < self._cos_tilt:
-                    tilt = math.degrees(math.acos(min(1.0, float(
-                        w.data.oMf[fid].rotation[2] @ self._sole_up[foot]))))
-                    return self._give_up(t_s, f"the {foot} sole tilted {tilt:.0f} deg")
+            tilted = self._tilted_sole() if self.regime == "balance" else None
+            if tilted is not None:
+                why = f"the {tilted[0]} sole tilted {tilted[1]:.0f} deg"
+                if self.params.mode != "auto" or self.triggered_at_s is None:
+                    return self._give_up(t_s, why)
+                # auto: balance cannot hold it any more, and a step from a tilted
+                # stance does not start: the tripod
+                self.info["switch"] = {"t_s": float(t_s), "chose": "tripod", "why": why}
+                self._start("tripod", t_s, sim, reason=why)
         if self.phase in ("shift", "swing"):
             forces = sim.contact_normal_forces() if forces is None else forces
             self._advance_step(t_s, sim, forces, st)
@@ -356,6 +360,16 @@ class Momentum(Controller):
         np.maximum(self._peak, np.abs(tau) / self.effort, out=self._peak)
         nj = len(tau)
         return JointCommand(st.joint_pos_rad, np.zeros(nj), np.zeros(nj), tau)
+
+    def _tilted_sole(self) -> tuple[str, float] | None:
+        """A foot in contact whose sole has rotated past FOOT_TILT_GIVE_UP_DEG from flat,
+        and its tilt (deg), after ``update``; None if every sole is flat enough."""
+        w = self.wbc
+        for foot in self.contacts:
+            cos_tilt = float(w.data.oMf[w.feet[foot][0]].rotation[2] @ self._sole_up[foot])
+            if cos_tilt < self._cos_tilt:
+                return foot, math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
+        return None
 
     def _give_up(self, t_s, why: str) -> JointCommand:
         """Balance or a step has lost the robot: hold the standing posture with the
