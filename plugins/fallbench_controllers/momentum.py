@@ -210,6 +210,10 @@ class Momentum(Controller):
                          for x in robot.role_links(f"{side}_hand")]
         feet = {i for idx in self.foot_link_idx.values() for i in idx}
         self._not_feet = np.array([i for i in range(len(robot.link_names)) if i not in feet])
+        # each sole's up direction in its foot frame: world z, standing flat
+        _, quat_stand = self.kin.link_poses(self.kin.standing_q())
+        self._sole_up = {side: pin.Quaternion(quat_stand[idx[0]]).toRotationMatrix()[2]
+                         for side, idx in self.foot_link_idx.items()}
         self.wbc: WholeBodyQP | None = None
         self.arms = robot.group("left_arm") + robot.group("right_arm")
         self.legs = [j for j in robot.joint_names if j not in self.arms]
@@ -265,11 +269,6 @@ class Momentum(Controller):
         self._posture_A[np.arange(len(self._v_of)), self._v_of] = 1.0
         self.effort = w.effort[self._pin_of]
         q_stand = self.kin.standing_q()
-        # each sole's up direction in its foot frame (standing flat): world z there
-        _, R_stand = self.kin.link_poses(q_stand)
-        self._sole_up = {foot: pin.Quaternion(R_stand[self.robot.link_names.index(
-            links[0])]).toRotationMatrix()[2] for foot, links in self.feet_roles.items()}
-        self._cos_tilt = math.cos(math.radians(FOOT_TILT_GIVE_UP_DEG))
         self.com_ref = self.kin.com(q_stand)
         self.q_ref = self.q_stand.copy()  # fallbench order
         self.regime = "balance"
@@ -312,24 +311,13 @@ class Momentum(Controller):
         if (self.params.mode == "auto" and self.regime == "balance"
                 and self.triggered_at_s is not None):
             self._auto_rule(t_s, sim, q, v)
-        forces = None
+        forces = (sim.contact_normal_forces()
+                  if self.regime != "tripod" or self.phase in ("shift", "swing") else None)
         if self.regime != "tripod":
-            forces = sim.contact_normal_forces()
-            touched = np.flatnonzero(forces[self._not_feet] > FALLEN_CONTACT_N)
-            if touched.size:  # fallen: nothing left for balance or a step to hold
-                link = self.robot.link_names[int(self._not_feet[touched[0]])]
-                return self._give_up(t_s, f"{link} touched the ground")
-            tilted = self._tilted_sole() if self.regime == "balance" else None
-            if tilted is not None:
-                why = f"the {tilted[0]} sole tilted {tilted[1]:.0f} deg"
-                if self.params.mode != "auto" or self.triggered_at_s is None:
-                    return self._give_up(t_s, why)
-                # auto: balance cannot hold it any more, and a step from a tilted
-                # stance does not start: the tripod
-                self.info["switch"] = {"t_s": float(t_s), "chose": "tripod", "why": why}
-                self._start("tripod", t_s, sim, reason=why)
+            lost = self._lost(t_s, sim, forces)
+            if lost is not None:
+                return lost
         if self.phase in ("shift", "swing"):
-            forces = sim.contact_normal_forces() if forces is None else forces
             self._advance_step(t_s, sim, forces, st)
             if self.phase == "locked":
                 return self._lock(t_s, st)
@@ -361,13 +349,35 @@ class Momentum(Controller):
         nj = len(tau)
         return JointCommand(st.joint_pos_rad, np.zeros(nj), np.zeros(nj), tau)
 
+    def _lost(self, t_s, sim, forces) -> JointCommand | None:
+        """Balance or a step has lost the robot (module docstring): a link other than
+        the feet on the ground, or in balance a tilted sole, gives up (the hold's
+        command); after auto's trigger a tilted sole goes to the tripod instead (None,
+        as when nothing is lost)."""
+        touched = np.flatnonzero(forces[self._not_feet] > FALLEN_CONTACT_N)
+        if touched.size:  # fallen: nothing left for balance or a step to hold
+            link = self.robot.link_names[int(self._not_feet[touched[0]])]
+            return self._give_up(t_s, f"{link} touched the ground")
+        tilted = self._tilted_sole() if self.regime == "balance" else None
+        if tilted is None:
+            return None
+        why = f"the {tilted[0]} sole tilted {tilted[1]:.0f} deg"
+        if self.params.mode != "auto" or self.triggered_at_s is None:
+            return self._give_up(t_s, why)
+        # auto: balance cannot hold it any more, and a step from a tilted stance does not
+        # start: the tripod
+        self.info["switch"] = {"t_s": float(t_s), "chose": "tripod", "why": why}
+        self._start("tripod", t_s, sim, reason=why)
+        return None
+
     def _tilted_sole(self) -> tuple[str, float] | None:
         """A foot in contact whose sole has rotated past FOOT_TILT_GIVE_UP_DEG from flat,
         and its tilt (deg), after ``update``; None if every sole is flat enough."""
         w = self.wbc
+        limit = math.cos(math.radians(FOOT_TILT_GIVE_UP_DEG))
         for foot in self.contacts:
             cos_tilt = float(w.data.oMf[w.feet[foot][0]].rotation[2] @ self._sole_up[foot])
-            if cos_tilt < self._cos_tilt:
+            if cos_tilt < limit:
                 return foot, math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
         return None
 
