@@ -257,3 +257,34 @@ def test_the_backward_landing_tucks_the_chin_where_the_robot_has_a_neck():
     assert q[neck] == pytest.approx(directional.params.back_neck_flexion_rad)
     fullsize = MANAGER.robot("fullsize")()
     assert fullsize.joint("head", "pitch") is None
+
+
+def test_a_robot_whose_shoulders_cannot_reach_behind_rolls_back_with_its_arms_overhead():
+    """`back_arms: overhead` (the NAO's robot.yaml): the backward landing learns its own
+    contract (the shoulders between 1.5 and 3.7 rad of flexion, the arms up over the
+    head), its targets raise the arms, and the declared landing lets the back touch but
+    never the head. The full-size robot keeps the sit-down onto the hands behind."""
+    from fallbench_controllers.directional import BACK, BACK_OVERHEAD, BACK_OVERHEAD_INITIAL
+
+    nao = MANAGER.robot("nao")()
+    params = DIRECTIONAL.resolved_params(nao, {"learn_landing": "backward"})
+    assert params.back_arms == "overhead"
+    assert DIRECTIONAL.learnable_for(params) is BACK_OVERHEAD
+    shoulder = {p.name: p for p in BACK_OVERHEAD.params}["back_shoulder_flexion_rad"]
+    assert (shoulder.lower, shoulder.upper) == (1.5, 3.7)
+    assert DIRECTIONAL.store_name(params) == "directional_backward"
+    fullsize = MANAGER.robot("fullsize")()
+    assert DIRECTIONAL.learnable_for(DIRECTIONAL.resolved_params(
+        fullsize, {"learn_landing": "backward"})) is BACK
+
+    directional = DIRECTIONAL(nao, dict(BACK_OVERHEAD_INITIAL))
+    q = directional._backward_targets()
+    for side in ("left", "right"):
+        joint = nao.joint(f"{side}_arm", "shoulder_pitch")
+        flexion = nao.sign(f"{side}_arm", "shoulder_pitch") * (
+            q[nao.joint_names.index(joint)] - nao.straight_arm(joint))
+        assert flexion == pytest.approx(BACK_OVERHEAD_INITIAL["back_shoulder_flexion_rad"])
+    directional.landing = "backward"
+    intent = directional.intent()
+    assert set(intent.forbidden) == {"head"}
+    assert set(intent.sequence[0].groups) >= {"pelvis", "trunk"}

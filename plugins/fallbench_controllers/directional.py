@@ -19,7 +19,11 @@ robot's right). It then chooses a landing:
   joint). Measured on the full-size robot (MuJoCo, 300-450 N from 150 and 180 deg): with
   the arms forward instead, as in a rolling ukemi, the pelvis lands first and the head
   hits the floor as the robot rolls onto its back in 6 of 6 pushes; with the arms behind,
-  0 of 6, and the 10 ms peak 0.24x of `none` instead of 0.58x.
+  0 of 6, and the 10 ms peak 0.24x of `none` instead of 0.58x. A robot whose shoulders
+  cannot reach behind (the NAO's stop 29.5 deg back) rolls back instead, its arms up
+  over the head (``back_arms: overhead``), so that the hands and forearms reach the
+  floor before the head: the NAO (MuJoCo, 9 backward pushes, angles learned) hit its
+  head in 0 of 9 instead of 9 of 9, at 0.46x of `none`'s 10 ms peak instead of 0.58x.
 
 Every landing is declared (:meth:`intent`, after the trigger: the landing it chose), with
 the head forbidden in all three. The parameters of the sideways and backward landings
@@ -76,6 +80,12 @@ class DirectionalParams(TripodParams):
     back_elbow_flexion_rad: float | None = Field(None, description="backward: elbows")
     back_neck_flexion_rad: float = Field(0.5, description="backward: chin tucked (head "
                                          "pitch), where the robot has the joint")
+    back_arms: Literal["behind", "overhead"] = Field(
+        "behind", description="backward: the arms reach back and down to catch the "
+        "sit-down on the hands (behind), or go up over the head, so that the hands and "
+        "forearms reach the floor before the head as the robot rolls onto its back "
+        "(overhead: for a robot whose shoulders cannot reach behind, such as the NAO's, "
+        "29.5 deg)")
     # Sideways: lower, and land on the falling side's hand and forearm.
     side_hip_flexion_rad: float | None = Field(None, description="sideways: hip flexion")
     side_knee_rad: float | None = Field(None, description="sideways: knee flexion")
@@ -112,9 +122,25 @@ BACK = _angles("back_", BACK_INITIAL, {
     "back_hip_flexion_rad": (0.0, 2.2), "back_knee_rad": (0.0, 2.4),
     "back_shoulder_flexion_rad": (-2.5, 0.5), "back_elbow_flexion_rad": (0.0, 1.6)},
     "backward")
+#: The backward roll with the arms overhead (``back_arms: overhead``): initial values
+#: measured on the NAO (MuJoCo, 35-50 N from 150-210 deg: head hits in 1 of 9 pushes
+#: against 9 of 9 with the arms behind, which its shoulders cannot reach).
+BACK_OVERHEAD_INITIAL = {"back_hip_flexion_rad": 0.6, "back_knee_rad": 1.0,
+                         "back_shoulder_flexion_rad": 3.6, "back_elbow_flexion_rad": 0.6}
+BACK_OVERHEAD = _angles("back_", BACK_OVERHEAD_INITIAL, {
+    "back_hip_flexion_rad": (0.0, 2.2), "back_knee_rad": (0.0, 2.4),
+    "back_shoulder_flexion_rad": (1.5, 3.7), "back_elbow_flexion_rad": (0.0, 1.6)},
+    "backward, arms overhead")
 #: What each landing learns, and its initial values (forward: the tripod's, at trigger).
 LANDINGS: dict[str, LearnableContract] = {"forward": SIX, "side": SIDE, "backward": BACK}
 LANDING_INITIAL = {"side": SIDE_INITIAL, "backward": BACK_INITIAL}
+
+
+def landing_contract(landing: str, params) -> tuple[LearnableContract, dict[str, float]]:
+    """What ``landing`` learns with these params, and its initial values."""
+    if landing == "backward" and params.back_arms == "overhead":
+        return BACK_OVERHEAD, BACK_OVERHEAD_INITIAL
+    return LANDINGS[landing], LANDING_INITIAL.get(landing, {})
 
 
 DIRECTIONAL_NEEDS = tuple(dict.fromkeys(TRIPOD_NEEDS + tuple(
@@ -145,7 +171,7 @@ class Directional(Tripod):
 
     @classmethod
     def learnable_for(cls, params):
-        return LANDINGS[params.learn_landing]
+        return landing_contract(params.learn_landing, params)[0]
 
     @classmethod
     def store_name(cls, params):
@@ -202,7 +228,8 @@ class Directional(Tripod):
         if self.landing == "forward":
             return super().trigger(t_s, sim, est=est)
         Controller.trigger(self, t_s, sim)  # the bookkeeping, not the tripod's motion
-        values = self.resolve_learnable(est.point_W[:2], LANDING_INITIAL[self.landing],
+        values = self.resolve_learnable(est.point_W[:2],
+                                        landing_contract(self.landing, self.params)[1],
                                         sim.name)
         self.params = self.params.model_copy(update=values)
         self.fall_side = "right" if direction > 0 else "left"
@@ -271,6 +298,14 @@ class Directional(Tripod):
         head = {"head": r.role_links("head")}
         if self.landing == "forward":  # the tripod's, for whatever push it chose it for
             return dataclasses.replace(super().intent(), push_angles_deg=None)
+        if self.landing == "backward" and self.params.back_arms == "overhead":
+            return LandingIntent(
+                "roll back onto the pelvis and the back, the arms overhead; never the head",
+                sequence=(Stage({"pelvis": r.role_links("pelvis"),
+                                 "trunk": r.role_links("trunk"),
+                                 "left_hand": r.role_links("left_hand"),
+                                 "right_hand": r.role_links("right_hand")}, require="any"),),
+                forbidden=head, allowed=feet)
         if self.landing == "backward":
             return LandingIntent(
                 "sit down onto both hands behind; never the head or the trunk",

@@ -95,3 +95,7 @@ controllers:
     max_step_m: 0.24         # m, stance-to-swing foot distance
     min_feet_gap_m: 0.10     # m, the feet are 0.09 m wide
     touchdown_N: 5.0         # N, a tenth of NAO's weight
+  # The NAO's shoulders reach 29.5 deg behind the body (ShoulderPitch +0.51 rad): they
+  # cannot catch a backward sit-down on the hands, and the head hit the floor in every
+  # backward fall. With the arms overhead, the hands and forearms reach the floor first.
+  directional: {back_arms: overhead}
