@@ -288,3 +288,44 @@ def test_a_robot_whose_shoulders_cannot_reach_behind_rolls_back_with_its_arms_ov
     intent = directional.intent()
     assert set(intent.forbidden) == {"head"}
     assert set(intent.sequence[0].groups) >= {"pelvis", "trunk"}
+
+
+NAO_FORWARD = """name: fwd
+robot: nao
+simulators: [mujoco]
+controllers: [directional]
+timestep_s: 0.001
+settle_s: 0.3
+duration_s: 1.5
+mcap: false
+push: {body: trunk, duration_s: 0.1, magnitudes_N: [35.42], angles_deg: [0]}
+learning:
+  controller: directional
+  controller_params: {learn_landing: forward}
+  learner: cma
+  trials: 2
+  start: store
+  cost: {intent_penalty: true}
+"""
+
+
+def test_every_trial_runs_with_the_fixed_settings_of_the_store_trial_0_read(tmp_path: Path):
+    """The NAO's directional forward landing starts from its tripod store, whose fixed
+    settings (the NAO's tripod section: a 35 deg trunk bend) are not the directional
+    controller's defaults (55 deg). Every trial runs with the store's settings, and the
+    learned store records them: before, trials 1 and on ran the defaults while the store
+    said 35 deg, so a run of the learned store was not the motion that was learned."""
+    from fallbench.cli import main
+
+    scenario = tmp_path / "fwd.yaml"
+    scenario.write_text(NAO_FORWARD)
+    out = tmp_path / "out"
+    assert main(["learn", str(scenario), "--out", str(out), "--workers", "1",
+                 "--no-install"]) == 0
+    lines = [json.loads(x) for x in
+             (out / "learn_cma" / "mujoco__35.42N_0deg.jsonl").read_text().splitlines()]
+    trials = [x for x in lines if "trial" in x]
+    assert len(trials) == 3
+    assert [x["info"]["fixed_params"]["trunk_pitch_deg"] for x in trials] == [35.0] * 3
+    store = json.loads((out / "learn_cma" / "directional-nao-mujoco.json").read_text())
+    assert store["controller_params"]["trunk_pitch_deg"] == 35.0

@@ -284,11 +284,19 @@ class JobState:
         if len(self.trials) < self.first_learned:  # trial 1 of a warm start
             self._asked = np.zeros(len(self.names))
             self._asked_params = self.warm_point()
-            return (self.scenario, self.spec, self.job, self._asked_params)
-        self._asked = self.learner.ask()
-        self._asked_params = self.contract.clip(
-            {k: float(v) for k, v in zip(self.names, self.x0 + self._asked * self.scales)})
-        return (self.scenario, self.spec, self.job, self._asked_params)
+        else:
+            self._asked = self.learner.ask()
+            self._asked_params = self.contract.clip(
+                {k: float(v) for k, v in zip(self.names, self.x0 + self._asked * self.scales)})
+        return (self.scenario, self.spec, self.job, {**self.trial0_fixed, **self._asked_params})
+
+    @property
+    def trial0_fixed(self) -> dict:
+        """The fixed settings that trial 0 took from the store it read (``start: store``;
+        a store's ``controller_params``, such as the tripod's read by the directional
+        controller): every later trial runs with them too, so that all trials run the
+        motion the learned store says it was learned with."""
+        return dict(self.trials[0]["info"].get("store_controller_params") or {})
 
     def record(self, result: dict) -> dict:
         """Append a finished trial to the checkpoint (fsynced) and tell the learner."""
