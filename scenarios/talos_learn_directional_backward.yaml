@@ -27,11 +27,13 @@ learning:
   controller: directional
   controller_params: {learn_landing: backward}
   learner: cma
-  trials: 24
-  # Each push is learned on MuJoCo first; PyBullet and DART start from its best values;
-  # a push stops when 8 trials bring under 1 % (after at least 10).
+  # The Talos's backward landing is the roll with the arms overhead (its robot.yaml:
+  # back_arms: overhead): 60 trials at most. Each push is learned on MuJoCo first;
+  # PyBullet and DART start from its best values; a push stops when 20 trials bring
+  # under 1 % (after at least 30).
+  trials: 60
   warm_start: first_simulator
-  stop: {patience_trials: 8, min_improvement: 0.01, min_trials: 10}
+  stop: {patience_trials: 20, min_improvement: 0.01, min_trials: 30}
   cost:
     peak: 10ms
     ke_weight_N_per_J: 30.0

@@ -94,3 +94,7 @@ gains:                 # within the effort limits (legs 100-300 N m, arms 3-45, 
 # and at 1.9 rad of knee flexion a thigh can touch first (one MuJoCo push; 2.2: none).
 controllers:
   knee: {shoulder_flexion_rad: 0.8, knee_rad: 2.2}
+  # The Talos's shoulder pitch (arm_2) does not reach behind the body (0 to 2.88 rad of
+  # flexion): the backward sit-down's hands never caught it (its learned extension was
+  # clipped at 0, the arms hanging). It rolls back with its arms overhead instead.
+  directional: {back_arms: overhead}
