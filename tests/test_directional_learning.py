@@ -329,3 +329,22 @@ def test_every_trial_runs_with_the_fixed_settings_of_the_store_trial_0_read(tmp_
     assert [x["info"]["fixed_params"]["trunk_pitch_deg"] for x in trials] == [35.0] * 3
     store = json.loads((out / "learn_cma" / "directional-nao-mujoco.json").read_text())
     assert store["controller_params"]["trunk_pitch_deg"] == 35.0
+
+
+def test_learning_searches_the_angles_only_where_the_robots_joints_reach():
+    """`fallbench learn` narrows each sideways and backward angle's bounds to what the
+    robot's joints reach (URDF limits, by function): the full-size robot's shoulders
+    extend 1.2 rad (the declared bound: 2.5), the Talos's not at all, so its overhead
+    roll searches up to its 2.88 rad of flexion (declared: 3.7)."""
+    def bounds(robot_name, landing, name):
+        robot = MANAGER.robot(robot_name)()
+        contract = DIRECTIONAL.learning_contract(
+            robot, DIRECTIONAL.resolved_params(robot, {"learn_landing": landing}))
+        (p,) = [p for p in contract.params if p.name == name]
+        return p.lower, p.upper
+
+    assert bounds("fullsize", "backward", "back_shoulder_flexion_rad") == pytest.approx(
+        (-1.2, 0.5), abs=0.01)
+    assert bounds("talos", "backward", "back_shoulder_flexion_rad") == pytest.approx(
+        (1.5, 2.88), abs=0.01)
+    assert bounds("nao", "side", "side_hip_flexion_rad")[1] < 2.0  # its hips: 88 deg

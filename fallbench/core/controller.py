@@ -128,6 +128,14 @@ class Controller(ABC):
         return cls.learnable
 
     @classmethod
+    def learning_contract(cls, robot: Robot, params: ControllerParams
+                          ) -> LearnableContract | None:
+        """What ``fallbench learn`` searches on ``robot``: :meth:`learnable_for`, whose
+        bounds a controller may narrow to what the robot can reach (the directional
+        controller's joint angles: to the joints' ranges)."""
+        return cls.learnable_for(params)
+
+    @classmethod
     def store_name(cls, params: ControllerParams) -> str:
         """The name its stores are filed under with these parameters (its name by
         default; a setting that learns other parameters gets its own stores)."""

@@ -367,7 +367,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     pm = manager or get_plugin_manager()
     robot = pm.robot(scenario.robot)()
     cls = pm.controller(spec.controller)
-    contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
+    contract = cls.learning_contract(robot, cls.resolved_params(robot, spec.controller_params))
     trial0 = ControllerSpec(name=spec.controller,
                             params={**spec.controller_params,
                                     "parameters": trial0_parameters(spec)})

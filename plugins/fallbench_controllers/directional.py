@@ -136,6 +136,32 @@ LANDINGS: dict[str, LearnableContract] = {"forward": SIX, "side": SIDE, "backwar
 LANDING_INITIAL = {"side": SIDE_INITIAL, "backward": BACK_INITIAL}
 
 
+#: The joints (limb, function) that each sideways and backward angle sets, on both sides.
+ANGLE_JOINTS = {"back_hip_flexion_rad": ("leg", "hip_pitch"), "back_knee_rad": ("leg", "knee"),
+                "back_shoulder_flexion_rad": ("arm", "shoulder_pitch"),
+                "back_elbow_flexion_rad": ("arm", "elbow"),
+                "side_hip_flexion_rad": ("leg", "hip_pitch"), "side_knee_rad": ("leg", "knee"),
+                "side_arm_abduction_rad": ("arm", "shoulder_roll"),
+                "side_elbow_flexion_rad": ("arm", "elbow")}
+
+
+def reach_rad(robot, limb: str, function: str) -> tuple[float, float] | None:
+    """The angle by function (the robot's sign, from straight arms for an arm joint) that
+    the joint reaches on both sides within its URDF limits; None if it has no such joint."""
+    lo, hi, found = -math.inf, math.inf, False
+    for side in ("left", "right"):
+        group = f"{side}_{limb}"
+        joint = robot.joint(group, function)
+        sign = robot.sign(group, function) if joint is not None else None
+        if joint is None or not sign:
+            continue
+        limits = robot.urdf.joint(joint)
+        zero = robot.straight_arm(joint) if limb == "arm" else 0.0
+        a, b = sorted((sign * (limits.lower_rad - zero), sign * (limits.upper_rad - zero)))
+        lo, hi, found = max(lo, a), min(hi, b), True
+    return (lo, hi) if found and lo < hi else None
+
+
 def landing_contract(landing: str, params) -> tuple[LearnableContract, dict[str, float]]:
     """What ``landing`` learns with these params, and its initial values."""
     if landing == "backward" and params.back_arms == "overhead":
@@ -172,6 +198,21 @@ class Directional(Tripod):
     @classmethod
     def learnable_for(cls, params):
         return landing_contract(params.learn_landing, params)[0]
+
+    @classmethod
+    def learning_contract(cls, robot, params):
+        """The landing's joint angles searched only where the robot's joints reach (the
+        Talos's shoulder pitch has no extension at all: a sit-down "shoulder extension"
+        of -1.4 rad is the arm hanging at its stop, and a search past it is flat)."""
+        contract = cls.learnable_for(params)
+        narrowed = []
+        for p in contract.params:
+            reach = reach_rad(robot, *ANGLE_JOINTS[p.name]) if p.name in ANGLE_JOINTS else None
+            if reach is not None and max(p.lower, reach[0]) < min(p.upper, reach[1]):
+                p = dataclasses.replace(p, lower=max(p.lower, reach[0]),
+                                        upper=min(p.upper, reach[1]))
+            narrowed.append(p)
+        return dataclasses.replace(contract, params=tuple(narrowed))
 
     @classmethod
     def store_name(cls, params):
