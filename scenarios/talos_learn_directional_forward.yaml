@@ -1,0 +1,41 @@
+# The directional controller's forward landing (the tripod) on the PAL Talos, learned for
+# the pushes of scenarios/talos_directions.yaml that fall forward (0, 30 and 330 deg,
+# 492-739 N: above the Talos push sweep's 394-591 N, whose pushes the tripod's own stores
+# hold). The six tripod parameters go into the directional controller's own store
+# (robots/talos/stores/directional-talos-<engine>.json), which its forward landing reads
+# before the tripod's; the tripod keeps its stores. Each push is learned on MuJoCo
+# first; PyBullet and DART start from its best values.
+#   fallbench learn scenarios/talos_learn_directional_forward.yaml
+# The cost: the 10 ms windowed peak of every link's impact force, 30 N per J of peak
+# kinetic energy, 2000 N per second that a joint is held at its effort limit, and Gamma
+# when the landing is not the declared tripod (the head, trunk, pelvis, a knee or an arm
+# above the hand touched) or the CoM ends under half its standing height.
+name: talos_learn_directional_forward
+description: on the PAL Talos, the directional controller's forward landing learned for the direction pushes
+robot: talos
+simulators: [mujoco, pybullet, dart]
+controllers: [directional]
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+mcap: false
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [492.39, 615.49, 738.59]
+  angles_deg: [0, 30, 330]
+learning:
+  controller: directional
+  controller_params: {learn_landing: forward}
+  learner: cma
+  # A push stops when 20 trials bring under 1 % (after at least 30).
+  trials: 60
+  warm_start: first_simulator
+  start: store             # trial 0: the Talos tripod store's values for the push
+  stop: {patience_trials: 20, min_improvement: 0.01, min_trials: 30}
+  cost:
+    peak: 10ms
+    ke_weight_N_per_J: 30.0
+    effort_limit_weight_N_per_s: 2000.0
+    intent_penalty: true
