@@ -118,19 +118,17 @@ BACK_INITIAL = {"back_hip_flexion_rad": 1.4, "back_knee_rad": 2.1,
 SIDE = _angles("side_", SIDE_INITIAL, {
     "side_hip_flexion_rad": (0.0, 2.0), "side_knee_rad": (0.0, 2.4),
     "side_arm_abduction_rad": (0.0, 1.8), "side_elbow_flexion_rad": (0.0, 1.6)}, "sideways")
-BACK = _angles("back_", BACK_INITIAL, {
-    "back_hip_flexion_rad": (0.0, 2.2), "back_knee_rad": (0.0, 2.4),
-    "back_shoulder_flexion_rad": (-2.5, 0.5), "back_elbow_flexion_rad": (0.0, 1.6)},
-    "backward")
+BACK_BOUNDS = {"back_hip_flexion_rad": (0.0, 2.2), "back_knee_rad": (0.0, 2.4),
+               "back_shoulder_flexion_rad": (-2.5, 0.5), "back_elbow_flexion_rad": (0.0, 1.6)}
+BACK = _angles("back_", BACK_INITIAL, BACK_BOUNDS, "backward")
 #: The backward roll with the arms overhead (``back_arms: overhead``): initial values
 #: measured on the NAO (MuJoCo, 35-50 N from 150-210 deg: head hits in 1 of 9 pushes
 #: against 9 of 9 with the arms behind, which its shoulders cannot reach).
 BACK_OVERHEAD_INITIAL = {"back_hip_flexion_rad": 0.6, "back_knee_rad": 1.0,
                          "back_shoulder_flexion_rad": 3.6, "back_elbow_flexion_rad": 0.6}
-BACK_OVERHEAD = _angles("back_", BACK_OVERHEAD_INITIAL, {
-    "back_hip_flexion_rad": (0.0, 2.2), "back_knee_rad": (0.0, 2.4),
-    "back_shoulder_flexion_rad": (1.5, 3.7), "back_elbow_flexion_rad": (0.0, 1.6)},
-    "backward, arms overhead")
+BACK_OVERHEAD = _angles("back_", BACK_OVERHEAD_INITIAL,
+                        {**BACK_BOUNDS, "back_shoulder_flexion_rad": (1.5, 3.7)},
+                        "backward, arms overhead")
 #: What each landing learns, and its initial values (forward: the tripod's, at trigger).
 LANDINGS: dict[str, LearnableContract] = {"forward": SIX, "side": SIDE, "backward": BACK}
 LANDING_INITIAL = {"side": SIDE_INITIAL, "backward": BACK_INITIAL}
