@@ -213,7 +213,7 @@ def test_balance_survives_a_100N_push(engine):
 
 
 def test_auto_records_its_regimes_and_the_rule(robot):
-    """auto at 300 N: the GFPE is beyond the step's reach at the trigger, so the tripod,
+    """auto at 300 N: the capture point is beyond the step's reach at the trigger, so the tripod,
     with the kinematic tripod's learnable key; at 100 N it balances throughout."""
     rows = run("mujoco", [{"name": "momentum", "label": "auto",
                            "params": {"mode": "auto", "parameters": "initial"}}], 300.0, 0.2)
@@ -221,23 +221,45 @@ def test_auto_records_its_regimes_and_the_rule(robot):
     assert [m for m, _ in info["modes"]][:2] == ["balance", "tripod"]
     assert info["modes"][1][1] == pytest.approx(0.6)  # the trigger: the push's end
     assert info["switch"]["chose"] == "tripod"
-    assert info["switch"]["gfpe_distance_m"] > info["switch"]["step_reach_m"]
+    assert info["switch"]["capture_reach_m"] > info["switch"]["step_reach_m"]
     assert len(info["key"]) == 2 and set(info["params"]) == set(
         MANAGER.controller("momentum").learnable.names)
     assert rows["auto"]["swing_foot"] == robot.link("right_foot")
 
 
 def test_auto_sends_an_angled_fall_to_the_tripod_not_a_step():
-    """260 N at 30 deg: the GFPE is within the step's reach, but the fall runs 22 deg
-    off straight ahead, where the step regime recovered nothing: the tripod, a real one."""
-    rows = run("mujoco", [{"name": "momentum", "label": "auto",
-                           "params": {"mode": "auto", "parameters": "initial"}}],
-               260.0, 2.0, angle_deg=30.0)
+    """260 N at 30 deg with the step's reach stretched to 0.1 m: the capture point is
+    within it, but the fall runs 22 deg off straight ahead, where the step regime
+    recovered nothing: the tripod, a real one."""
+    rows = run("mujoco", [{"name": "momentum", "label": "auto", "params": {
+        "mode": "auto", "parameters": "initial", "step_reach_m": 0.1}}],
+        260.0, 2.0, angle_deg=30.0)
     row = rows["auto"]
     info = json.loads(row["controller_info"])
     switch = info["switch"]
-    assert switch["gfpe_distance_m"] <= switch["step_reach_m"]
+    assert switch["capture_reach_m"] <= switch["step_reach_m"]
     assert switch["fall_direction_deg"] > 18.0 and switch["chose"] == "tripod"
+    assert row["landing_as_intended"] == "yes", row["landing_detail"]
+    assert row["final_com_height_m"] > 0.5 * row["initial_com_height_m"]
+
+
+def test_auto_recovers_220_N_and_gives_the_papers_240_N_at_30_deg_to_the_tripod():
+    """The boundary of the issue: the largest push to recover (220 N, the forward one
+    has the largest reach) balances and stands; the paper's smallest fall with the
+    smallest reach (240 N at 30 deg, which balance alone would hold) goes to the
+    tripod at the trigger, and lands a real one."""
+    auto = [{"name": "momentum", "label": "auto",
+             "params": {"mode": "auto", "parameters": "initial"}}]
+    row = run("mujoco", auto, 220.0, 2.0)["auto"]
+    info = json.loads(row["controller_info"])
+    assert info["rule_at_trigger"]["chose"] == "balance"
+    assert [m for m, _ in info["modes"]] == ["balance"]
+    assert row["first_contact_body"] == "", row["contact_order"]
+    assert row["final_com_height_m"] > 0.95 * row["initial_com_height_m"]
+    row = run("mujoco", auto, 240.0, 2.0, angle_deg=30.0)["auto"]
+    info = json.loads(row["controller_info"])
+    assert info["switch"]["chose"] == "tripod" and info["switch"]["t_s"] == pytest.approx(0.6)
+    assert info["switch"]["capture_reach_m"] > info["switch"]["step_reach_m"]
     assert row["landing_as_intended"] == "yes", row["landing_detail"]
     assert row["final_com_height_m"] > 0.5 * row["initial_com_height_m"]
 
@@ -245,9 +267,11 @@ def test_auto_sends_an_angled_fall_to_the_tripod_not_a_step():
 def test_an_uncaptured_step_braces_on_the_arms():
     """After a reactive step, a capture point outside the new support polygon by more
     than brace_capture_outside_m: the arms go out and the joints lock (here forced with
-    a limit below anything a landing gives, on a 250 N push that steps)."""
+    a limit below anything a landing gives, on a 250 N push that steps with the step's
+    reach stretched to 0.1 m)."""
     rows = run("mujoco", [{"name": "momentum", "label": "auto", "params": {
-        "mode": "auto", "parameters": "initial", "brace_capture_outside_m": 1e-9}}],
+        "mode": "auto", "parameters": "initial", "step_reach_m": 0.1,
+        "brace_capture_outside_m": 1e-9}}],
         250.0, 1.2)
     info = json.loads(rows["auto"]["controller_info"])
     modes = [m for m, _ in info["modes"]]

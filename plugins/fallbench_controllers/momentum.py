@@ -35,16 +35,15 @@ Regimes (``mode``; ``auto`` chooses among the three, once, from the trigger on):
   steps (the robot falls past what its feet can hold), the controller gives up and
   holds the standing posture with the robot's PD (``hold``, as ``none`` does; the reason
   in ``gave_up_because``); an unsolved step keeps the last torques.
-- ``auto``: balance until the trigger; there the GFPE's distance ``d`` from the CoM's
-  ground projection chooses: balance while ``d <= balance_reach_m`` (the desired ground
-  reaction force and CoP are achievable: the robot can be stopped over its feet), a
-  reactive step while ``d <= step_reach_m``, the tripod beyond (the step cannot capture
-  the fall). Both boundaries are measured (:data:`BALANCE_REACH_M`,
-  :data:`STEP_REACH_M`) and scale with the leg. While balancing after the trigger, a
-  QP whose linear momentum rate misses the desired one by more than
-  ``shortfall_limit`` m g (not achievable after all) switches again by the GFPE of that
-  moment. ``d`` is the 2011 paper's own measure of how far the fall goes, independent
-  of the push direction.
+- ``auto``: balance until the trigger; there the capture point's reach ``r`` (the
+  instantaneous capture point's distance from the feet's midpoint: how far the linear
+  inverted pendulum says the fall goes) chooses: balance while ``r <= balance_reach_m``
+  (the desired ground reaction force and CoP are achievable: the robot can be stopped
+  over its feet), a reactive step to the GFPE while ``r <= step_reach_m``, the tripod
+  beyond (the step cannot capture the fall). The boundaries (:data:`BALANCE_REACH_M`,
+  :data:`STEP_REACH_M`) scale with the leg. While balancing after the trigger, a QP
+  whose linear momentum rate misses the desired one by more than ``shortfall_limit``
+  m g (not achievable after all) switches again by the reach of that moment.
 
 ``info`` records the regime sequence with its switch times (``modes``: list of
 ``[mode, t_s]``), the rule's inputs at the switch, the largest commanded torque over its
@@ -100,13 +99,16 @@ FALLEN_CONTACT_N = 1.0
 #: in between, the QPs of a robot tipping over its toes took up to 40 ms a solve.) Not
 #: after a step, whose foot may land on its heel, tilted (those recoveries gave up).
 FOOT_TILT_GIVE_UP_DEG = 20.0
-#: ``auto``'s boundaries for the full-size robot (scaled by the leg for others): the
-#: GFPE's distance from the CoM's ground projection at the trigger (0.1 s pushes, MuJoCo,
-#: 150-300 N at 0/20/30 deg). ``balance`` recovered every push up to d = 0.106 m (250 N
-#: at 30 deg) and none from 0.112 m (250 N at 20 deg); ``step`` recovered 250 N at 0 and
-#: 20 deg (d = 0.119, 0.112 m) and not 275 N at 30 deg (0.120 m).
-BALANCE_REACH_M = 0.109
-STEP_REACH_M = 0.119
+#: ``auto``'s boundaries for the full-size robot (scaled by the leg for others), on the
+#: capture point's reach at the trigger (0.1 s pushes at 0/20/30 deg; MuJoCo, PyBullet
+#: and DART within 1.4 mm of each other): at most 0.0736 m up to 220 N (the benchmark's
+#: recovered pushes), at least 0.0763 m from 240 N (the paper's falls, Table I); 225 N at
+#: 0 deg 0.0751-0.0753 m. The tripod's boundary lies between them. ``balance`` alone
+#: holds more (every push up to 225 N, and 250 N at 30 deg: reach 0.080 m), so the
+#: step's band is empty on this robot (docs/momentum.md): ``auto`` gives the paper's
+#: falls to the tripod, including the few a balancing robot would have survived.
+BALANCE_REACH_M = 0.075
+STEP_REACH_M = 0.075
 SIDEWAYS = math.sin(math.radians(10.0))  # a fall direction this far from forward is sideways
 #: ``auto``: after a reactive step, the capture point this far outside the feet's support
 #: polygon (full-size robot, scaled by the leg) means the step did not capture the fall
@@ -155,11 +157,12 @@ class MomentumParams(TripodParams):
     trunk_kd_per_s: float = Field(30.0, ge=0, description="trunk orientation damping")
     arm_weight: float = Field(20.0, ge=0, description="tripod: arm joint task weight")
     balance_reach_m: float | None = Field(
-        None, gt=0, description="auto: balance while the GFPE is at most this far from the "
-        "CoM's ground projection (m; default: BALANCE_REACH_M scaled by the leg)")
+        None, gt=0, description="auto: balance while the capture point is at most this far "
+        "from the feet's midpoint (m; default: BALANCE_REACH_M scaled by the leg)")
     step_reach_m: float | None = Field(
-        None, gt=0, description="auto: a step up to this GFPE distance, the tripod beyond "
-        "(m; default: STEP_REACH_M scaled by the leg)")
+        None, gt=0, description="auto: a step while the capture point is at most this far "
+        "from the feet's midpoint, the tripod beyond (m; default: STEP_REACH_M scaled by "
+        "the leg)")
     step_max_fall_deg: float = Field(
         STEP_MAX_FALL_DEG, ge=0, le=180, description="auto: a reactive step only for a "
         "fall (the GFPE's direction from the feet's midpoint) at most this far from "
@@ -292,6 +295,7 @@ class Momentum(Controller):
         self.info["trigger_gfpe_from_stance_m"] = round(float(
             np.linalg.norm(est.point_W[:2] - stance)), 4)
         self.info["trigger_gfpe_distance_m"] = round(float(est.distance_m), 4)
+        self.info["trigger_capture_reach_m"] = round(self._capture_reach_m(sim), 4)
         if mode in ("step", "tripod"):
             self._start(mode, t_s, sim, reason=f"mode {mode}")
         return None
@@ -392,27 +396,30 @@ class Momentum(Controller):
 
     # Regimes ---------------------------------------------------------------------------
     def _auto_rule(self, t_s, sim, q, v) -> None:
-        """Balance -> step or tripod by the GFPE's distance (module docstring): at the
-        trigger, and later while balancing if the momentum rate is not achievable."""
+        """Balance -> step or tripod by the capture point's reach (module docstring): at
+        the trigger, and later while balancing if the momentum rate is not achievable."""
         w, p = self.wbc, self.params
         at_trigger = t_s == self.triggered_at_s
         if not at_trigger and self.shortfall <= p.shortfall_limit:
             return
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
         d = float(est.distance_m)
+        reach = self._capture_reach_m(sim)
         xi, outside = self._capture(sim)
-        if at_trigger and d <= p.balance_reach_m:
-            self.info["rule_at_trigger"] = {"gfpe_distance_m": d, "chose": "balance",
+        if at_trigger and reach <= p.balance_reach_m:
+            self.info["rule_at_trigger"] = {"capture_reach_m": reach, "chose": "balance",
+                                            "gfpe_distance_m": d,
                                             "capture_outside_m": float(outside)}
             return
         fall_deg = fall_direction_deg(est.point_W, w.soles_mid_W())
         steppable = abs(fall_deg) <= p.step_max_fall_deg
-        regime = "step" if d <= p.step_reach_m and steppable else "tripod"
-        why = ("the GFPE beyond the step's reach" if d > p.step_reach_m else
+        regime = "step" if reach <= p.step_reach_m and steppable else "tripod"
+        why = ("the capture point beyond the step's reach" if reach > p.step_reach_m else
                "a fall too far from straight ahead to step" if not steppable else
-               "the GFPE beyond balance's reach" if at_trigger else
+               "the capture point beyond balance's reach" if at_trigger else
                "the momentum rate not achievable")
-        self.info["switch"] = {"t_s": float(t_s), "gfpe_distance_m": d,
+        self.info["switch"] = {"t_s": float(t_s), "capture_reach_m": reach,
+                               "gfpe_distance_m": d,
                                "balance_reach_m": p.balance_reach_m,
                                "step_reach_m": p.step_reach_m, "shortfall": self.shortfall,
                                "capture_point_W": xi.tolist(),
@@ -482,6 +489,13 @@ class Momentum(Controller):
         com, vcom = w.com, w.hg[:3] / w.mass
         xi = com[:2] + vcom[:2] / math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
         return xi, _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
+
+    def _capture_reach_m(self, sim) -> float:
+        """How far the instantaneous capture point lies from the feet's midpoint (m), in
+        the ground plane, after ``update``: the linear inverted pendulum's reach of the
+        fall, the same measure for every push direction."""
+        xi, _ = self._capture(sim)
+        return float(np.linalg.norm(xi - self.wbc.soles_mid_W()[:2]))
 
     def _uncaptured(self, sim) -> bool:
         """After a reactive step: is the capture point further outside the feet's support
