@@ -409,6 +409,7 @@ def load_robot(name_or_yaml: str):
 def cmd_check_robot(args) -> int:
     from fallbench.core.plugins import get_plugin_manager
     from fallbench.physics.kinematics import Kinematics
+    from fallbench.physics.signs import check_signs
     from fallbench.testing import check_engine, standing_height_m
 
     robot = load_robot(args.robot)
@@ -431,6 +432,15 @@ def cmd_check_robot(args) -> int:
         out.print(f"    - {fix}", markup=False)
     height = standing_height_m(kin)
     problems = []
+    signs = check_signs(robot, kin)
+    ok = sum(c.verdict == "ok" for c in signs)
+    out.print(f"  signs: {ok} of {len(signs)} move their function's way (each joint turned "
+              f"0.2 rad from the standing posture, arms straight)")
+    for c in signs:
+        if c.verdict == "unclear":
+            out.print(f"    - unclear: {c}", markup=False)
+        elif c.verdict == "wrong":
+            problems.append(f"{robot.source}: {c}, the other way: write {-c.sign:+d}")
     if robot.meta.height_m is not None and abs(height - robot.meta.height_m) > 0.05 * height:
         problems.append(f"height_m {robot.meta.height_m:g} m, but the standing robot is "
                         f"{height:.3f} m tall")

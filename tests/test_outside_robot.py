@@ -220,6 +220,33 @@ def test_check_robot_catches_a_robot_that_cannot_stand(tmp_path, capsys):
     assert "problem: mujoco: FAIL standing_drift" in err
 
 
+def test_check_robot_catches_a_wrong_sign(tmp_path, capsys):
+    """A sign that turns the joint against its function (the right elbow's flexion made
+    positive: the hand goes backward) is named with the fix, and the check fails (the
+    NAO shipped with exactly that mistake)."""
+
+    def right_elbow_backward(meta: dict) -> None:
+        meta["signs"]["elbow"] = {"left": -1, "right": 1}
+
+    yaml_path = build_outside_robot(tmp_path, mutate_yaml=right_elbow_backward)
+    assert main(["check-robot", str(yaml_path), "--simulators", "mujoco"]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "signs.elbow (right) = +1" in err and "write -1" in err, err
+    assert "signs.elbow (left)" not in err
+
+
+@pytest.mark.parametrize("name", ["fullsize", "nao", "g1", "talos"])
+def test_every_shipped_robots_signs_move_their_functions_way(name):
+    from fallbench.cli import load_robot
+    from fallbench.physics.kinematics import kinematics_for
+    from fallbench.physics.signs import check_signs
+
+    robot = load_robot(name)
+    checks = check_signs(robot, kinematics_for(robot))
+    assert len(checks) >= 14  # legs, arms (and the waist or the head where they have one)
+    assert [str(c) for c in checks if c.verdict != "ok"] == []
+
+
 def test_recordings_show_the_robot_with_its_visuals(tmp_path):
     """The MCAP's URDF is the robot's own (visuals kept), with relative mesh paths made
     file:// URIs a viewer finds from anywhere; the engines' copy has no visuals."""

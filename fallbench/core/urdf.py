@@ -24,6 +24,7 @@ class UrdfLink:
     name: str
     mass_kg: float
     collisions: tuple[UrdfCollision, ...]
+    com_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the inertial origin, link frame
 
     @property
     def has_collision(self) -> bool:
@@ -97,8 +98,10 @@ def parse_urdf(path: str | Path) -> UrdfModel:
     for el in root.findall("link"):
         mass = el.find("inertial/mass")
         mass_kg = float(mass.get("value")) if mass is not None else 0.0
+        com = el.find("inertial/origin")
         links.append(UrdfLink(el.get("name"), mass_kg,
-                              tuple(_collision(c) for c in el.findall("collision"))))
+                              tuple(_collision(c) for c in el.findall("collision")),
+                              _floats(com.get("xyz") if com is not None else None, 3)))
     joints = []
     for el in root.findall("joint"):
         limit = el.find("limit")

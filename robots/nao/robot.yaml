@@ -45,8 +45,10 @@ joints:               # group -> function -> joint (docs/robots.md)
   right_arm: {shoulder_pitch: RShoulderPitch, shoulder_roll: RShoulderRoll,
               elbow: RElbowRoll, elbow_yaw: RElbowYaw, wrist_yaw: RWristYaw}
   head: {yaw: HeadYaw, pitch: HeadPitch}
-# The same axes as fullsize; NAO's ElbowRoll flexes negative on the left, positive on the
-# right. At 0 the arms are straight (the elbows' limits keep them 2 deg short of that).
+# The same axes as fullsize (build_urdf.py): ElbowRoll flexes negative on both sides, as
+# fullsize's elbow (the real NAO's right ElbowRoll is positive: this model's is its
+# negative). At 0 the arms are straight (the elbows' limits keep them 2 deg short of
+# that). `fallbench check-robot nao` checks every sign by what it moves.
 signs:
   hip_pitch: -1
   hip_roll: {left: 1, right: -1}
@@ -54,7 +56,7 @@ signs:
   ankle_pitch: 1
   shoulder_pitch: -1
   shoulder_roll: {left: 1, right: -1}
-  elbow: {left: -1, right: 1}
+  elbow: -1
   head_pitch: 1        # HeadPitch > 0 looks down (-38.5 to +29.5 deg)
 # Slightly bent knees; the feet stay flat (hip + knee + ankle pitch = 0); arms hanging a
 # little outward with the elbows slightly bent (ElbowRoll must stay in [-88.5, -2] deg).
