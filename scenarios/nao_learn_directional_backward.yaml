@@ -29,11 +29,16 @@ learning:
   learner: cma
   # The NAO's backward landing is the roll with the arms overhead (its robot.yaml:
   # back_arms: overhead), whose shoulder angle starts far from where the head stays
-  # clear: 60 trials. Each push is learned on MuJoCo first; PyBullet and DART start from
-  # its best values; a push stops when 20 trials bring under 1 % (after at least 30).
-  trials: 60
+  # clear: up to 100 trials. Each push is learned on MuJoCo first; PyBullet and DART
+  # start from its best values; a push stops when 30 trials bring under 1 % (after at
+  # least 30). (With 20, 42.51 N from behind stopped at 48 trials with the head hit.)
+  trials: 100
   warm_start: first_simulator
-  stop: {patience_trials: 20, min_improvement: 0.01, min_trials: 30}
+  # The NAO is mirror-symmetric (a push from 90 deg and one from 270 deg with the same
+  # angles give the same metrics mirrored): each push and its mirror image keep the
+  # better of their two learned values.
+  mirror: true
+  stop: {patience_trials: 30, min_improvement: 0.01, min_trials: 30}
   cost:
     peak: 10ms
     ke_weight_N_per_J: 30.0

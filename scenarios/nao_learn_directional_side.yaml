@@ -31,6 +31,10 @@ learning:
   # a push stops when 20 trials bring under 1 % (after at least 30).
   trials: 60
   warm_start: first_simulator
+  # The NAO is mirror-symmetric (a push from 90 deg and one from 270 deg with the same
+  # angles give the same metrics mirrored): each push and its mirror image keep the
+  # better of their two learned values.
+  mirror: true
   stop: {patience_trials: 20, min_improvement: 0.01, min_trials: 30}
   cost:
     peak: 10ms

@@ -441,6 +441,52 @@ def test_warm_start_and_stopping_rule(tmp_path):
     assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
 
 
+def test_mirror_images_share_the_better_values():
+    """learning.mirror: a push and its mirror image (90 and 270 deg) keep the values of
+    the one that learned the lower cost; a push without a mirror keeps its own; the
+    store says where a value came from."""
+    from fallbench.cli import load_robot
+    from fallbench.learn.jobs import Job, JobResult, store_from_results
+
+    robot = load_robot("nao")
+    spec = LearningSpec(controller="directional", learner="cma", mirror=True,
+                        controller_params={"learn_landing": "side"})
+
+    def result(angle, cost, value):
+        params = {k: value for k in ("side_hip_flexion_rad", "side_knee_rad",
+                                     "side_arm_abduction_rad", "side_elbow_flexion_rad")}
+        trials = [{"trial": 0, "cost": 1000.0, "params": params, "info": {"key": [0.1, 0.0]}},
+                  {"trial": 1, "cost": cost, "params": params, "info": {}}]
+        return JobResult(Job("mujoco", 40.0, angle), trials)
+
+    results = [result(90.0, 500.0, 0.2), result(270.0, 300.0, 0.7), result(60.0, 400.0, 0.5)]
+    entries = {e["id"]: e for e in store_from_results(robot, "mujoco", spec, results).entries}
+    assert entries["40N_90deg"]["params"]["side_knee_rad"] == 0.7
+    assert entries["40N_90deg"]["provenance"]["mirrored_from"] == "40N_270deg"
+    assert entries["40N_90deg"]["provenance"]["own_cost_after_N"] == 500.0
+    assert entries["40N_270deg"]["params"]["side_knee_rad"] == 0.7
+    assert "mirrored_from" not in entries["40N_270deg"]["provenance"]
+    assert entries["40N_60deg"]["params"]["side_knee_rad"] == 0.5
+    spec = spec.model_copy(update={"mirror": False})
+    entries = {e["id"]: e for e in store_from_results(robot, "mujoco", spec, results).entries}
+    assert entries["40N_90deg"]["params"]["side_knee_rad"] == 0.2
+
+
+def test_mirror_is_refused_for_offsets(tmp_path, capsys):
+    """The tripod's step point is an offset from the push's key: no mirror image."""
+    from fallbench.cli import main
+
+    path = tmp_path / "m.yaml"
+    path.write_text(
+        "name: m\nrobot: fullsize\nsimulators: [mujoco]\ncontrollers: [tripod]\n"
+        "timestep_s: 0.001\nsettle_s: 0.5\nduration_s: 1.0\n"
+        "push: {magnitudes_N: [280], angles_deg: [0], duration_s: 0.1}\n"
+        "learning: {controller: tripod, learner: cma, mirror: true}\n")
+    assert main(["validate", str(path)]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "learning.mirror" in err and "step_x_m, step_y_m are offsets" in err, err
+
+
 def test_warm_sources():
     from fallbench.learn.jobs import Job, warm_sources
 

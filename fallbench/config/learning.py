@@ -80,6 +80,12 @@ class LearningSpec(StrictModel):
         "neighbours: per engine and push angle, the middle magnitude is learned first and the "
         "other magnitudes start from its best values. A warm start is trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
+    mirror: bool = Field(
+        False, description="the robot and the learned landing are mirror-symmetric about "
+        "the sagittal plane (a push and its mirror image, angle -> -angle, give the same "
+        "metrics mirrored): the two share the better of their learned values, per engine, "
+        "which halves what a noisy search leaves to chance. Only for values by function "
+        "(no offsets such as the step point's)")
     warm_scale: float = Field(
         0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
     start: Literal["initial", "store"] = Field(

@@ -163,6 +163,10 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
     check_controller_params(cls, robot, spec.controller_params, source,
                             "learning.controller_params")
     contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
+    if spec.mirror and contract.offsets:
+        raise InputError.at(source, "learning.mirror", (
+            f"{name}'s {', '.join(contract.offsets)} are offsets from the push's key, not "
+            "values by function, so a mirror image cannot share them: set mirror: false"))
     unknown = sorted(set(spec.scales) - set(contract.names))
     if unknown:
         raise InputError.at(source, "learning.scales", (

@@ -162,7 +162,9 @@ class JobState:
         self.warm_from = warm_from
         self._cold_if_source_unused()
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
-                       "learning": spec.model_dump(mode="json", exclude={"trials", "stop"}),
+                       # (not what only the store's assembly reads: mirror)
+                       "learning": spec.model_dump(mode="json",
+                                                   exclude={"trials", "stop", "mirror"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -445,14 +447,29 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
                            params=list(contract.names), offsets=contract.offsets,
                            key_unit=contract.key_unit, key_description=contract.key_description,
                            controller_params=fixed)
+    # (learning.mirror with offsets is refused when the scenario is checked)
+    learned = {_mirror_key(r.job.push_N, r.job.angle_deg): r for r in results
+               if r.unused is None}
     for res in results:
         if res.unused is not None:
             continue  # not learned: nothing to store
         first, best = res.trials[0], res.best
+        provenance = {"engine": engine, "robot": robot.name, "learner": spec.learner,
+                      "trials": len(res.trials) - 1, "best_trial": best["trial"],
+                      "cost_before_N": first["cost"], "cost_after_N": best["cost"],
+                      "cost": spec.cost.model_dump()}
+        mirror = (learned.get(_mirror_key(res.job.push_N, -res.job.angle_deg))
+                  if spec.mirror else None)
+        if mirror is not None and mirror.best["cost"] < best["cost"]:
+            best = mirror.best
+            provenance.update(mirrored_from=f"{mirror.job.push_N:g}N_{mirror.job.angle_deg:g}deg",
+                              cost_after_N=best["cost"], own_cost_after_N=res.best["cost"])
         store.add(f"{res.job.push_N:g}N_{res.job.angle_deg:g}deg", first["info"]["key"],
                   best["params"], push_N=res.job.push_N, angle_deg=res.job.angle_deg,
-                  provenance={"engine": engine, "robot": robot.name, "learner": spec.learner,
-                              "trials": len(res.trials) - 1, "best_trial": best["trial"],
-                              "cost_before_N": first["cost"], "cost_after_N": best["cost"],
-                              "cost": spec.cost.model_dump()})
+                  provenance=provenance)
     return store
+
+
+def _mirror_key(push_N: float, angle_deg: float) -> tuple[float, float]:
+    """A push, its angle in [0, 360) (so that 90 and -270 deg are one push)."""
+    return float(push_N), round(float(angle_deg) % 360.0, 9)

@@ -100,4 +100,8 @@ controllers:
   # The NAO's shoulders reach 29.5 deg behind the body (ShoulderPitch +0.51 rad): they
   # cannot catch a backward sit-down on the hands, and the head hit the floor in every
   # backward fall. With the arms overhead, the hands and forearms reach the floor first.
-  directional: {back_arms: overhead}
+  # Sideways, the arm away from the fall stays straight (raised forward, as the
+  # directional default), not folded across the chest: with it folded, the NAO's falls
+  # to its left landed at 0.49-0.58x `none`, with it straight 0.30-0.38x (the right arm
+  # was straight then only because its elbow sign was wrong; nao_directions.yaml).
+  directional: {back_arms: overhead, side_other_elbow_flexion_rad: 0.05}
