@@ -38,6 +38,10 @@ learning:
   # angles give the same metrics mirrored): each push and its mirror image keep the
   # better of their two learned values.
   mirror: true
+  # 42.51 N from the front stalled with the head hit (cost 6500 against 900 around it),
+  # where the values learned at 35.42 and 49.59 N keep the head clear: each push tries
+  # its neighbours' values too.
+  neighbour_check: true
   stop: {patience_trials: 30, min_improvement: 0.01, min_trials: 30}
   cost:
     peak: 10ms

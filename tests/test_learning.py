@@ -487,6 +487,70 @@ def test_mirror_is_refused_for_offsets(tmp_path, capsys):
     assert "learning.mirror" in err and "step_x_m, step_y_m are offsets" in err, err
 
 
+def test_neighbours_and_the_neighbour_check(monkeypatch):
+    """learning.neighbour_check: every learned push tries the best values of the pushes
+    next to it (magnitude either side at its angle, angle either side at its magnitude,
+    its own engine); one that costs less becomes its best and the store says so."""
+    import fallbench.learn.tasks as tasks
+    from fallbench.cli import load_robot
+    from fallbench.core.executor import Executor
+    from fallbench.learn.jobs import Job, JobResult, neighbour_check, neighbours, \
+        store_from_results
+
+    jobs = [Job(e, m, a) for e in ("mujoco", "dart") for m in (35, 42, 49) for a in (150, 180)]
+    assert [j.key for j in neighbours(Job("mujoco", 42, 180), jobs)] == [
+        "mujoco__35N_180deg", "mujoco__49N_180deg", "mujoco__42N_150deg"]
+    assert [j.key for j in neighbours(Job("dart", 35, 150), jobs)] == [
+        "dart__42N_150deg", "dart__35N_180deg"]
+
+    class Inline(Executor):  # runs each task at once, in this process
+        def __init__(self):
+            super().__init__(1)
+            self.done = []
+
+        def submit(self, fn, arg):
+            self.done.append(fn(arg))
+            return len(self.done) - 1
+
+        def wait(self):
+            k = len(self.done) - self.pending()
+            self._waited = getattr(self, "_waited", 0) + 1
+            return self._waited - 1, True, self.done[self._waited - 1]
+
+        def pending(self):
+            return len(self.done) - getattr(self, "_waited", 0)
+
+    # A stub trial: the cost is how far the knee value is from 0.5 (in N, say).
+    monkeypatch.setattr(tasks, "run_trial", lambda args: {
+        "cost": 1000.0 * abs(args[3]["side_knee_rad"] - 0.5), "parts": {}, "info": {},
+        "metrics": {}})
+    names = ("side_hip_flexion_rad", "side_knee_rad", "side_arm_abduction_rad",
+             "side_elbow_flexion_rad")
+
+    def result(push, knee, cost):
+        params = dict.fromkeys(names, knee)
+        return JobResult(Job("mujoco", push, 180.0), [
+            {"trial": 0, "cost": 900.0, "params": params, "info": {"key": [0.0, 0.0]}},
+            {"trial": 1, "cost": cost, "params": params, "info": {}}])
+
+    class State:
+        trial0_fixed: dict = {}
+
+    results = [result(35.0, 0.5, 0.0), result(42.0, 2.0, 800.0), result(49.0, 0.7, 200.0)]
+    spec = LearningSpec(controller="directional", learner="cma", neighbour_check=True,
+                        controller_params={"learn_landing": "side"})
+    states = {r.job.key: State() for r in results}
+    checked = neighbour_check(None, spec, results, Inline(), states)
+    middle = checked[1]
+    assert [t.get("neighbour") for t in middle.trials[2:]] == [
+        "mujoco__35N_180deg", "mujoco__49N_180deg"]
+    assert middle.best["params"]["side_knee_rad"] == 0.5 and middle.best["cost"] == 0.0
+    assert checked[0].best["trial"] == 1  # its own best stays: no neighbour is better
+    entry = next(e for e in store_from_results(load_robot("nao"), "mujoco", spec, checked)
+                 .entries if e["id"] == "42N_180deg")
+    assert entry["provenance"]["from_neighbour"] == "mujoco__35N_180deg"
+
+
 def test_warm_sources():
     from fallbench.learn.jobs import Job, warm_sources
 

@@ -86,6 +86,11 @@ class LearningSpec(StrictModel):
         "metrics mirrored): the two share the better of their learned values, per engine, "
         "which halves what a noisy search leaves to chance. Only for values by function "
         "(no offsets such as the step point's)")
+    neighbour_check: bool = Field(
+        False, description="after learning, try each push's neighbours' best values on it "
+        "(the same engine; the next magnitude either side at its angle, the next angle either "
+        "side at its magnitude) and keep whichever costs least: one trial per neighbour, "
+        "for a search that stalled far from what the pushes around it found")
     warm_scale: float = Field(
         0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
     start: Literal["initial", "store"] = Field(

@@ -30,6 +30,7 @@ import json
 import os
 import zlib
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -162,9 +163,9 @@ class JobState:
         self.warm_from = warm_from
         self._cold_if_source_unused()
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
-                       # (not what only the store's assembly reads: mirror)
-                       "learning": spec.model_dump(mode="json",
-                                                   exclude={"trials", "stop", "mirror"}),
+                       # (not what only runs after the trials: mirror, the check)
+                       "learning": spec.model_dump(mode="json", exclude={
+                           "trials", "stop", "mirror", "neighbour_check"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -423,7 +424,59 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     finally:
         for state in states.values():
             state.close()
-    return [states[job.key].result() for job in jobs]
+    results = [states[job.key].result() for job in jobs]
+    if spec.neighbour_check:
+        results = neighbour_check(scenario, spec, results, executor, states, report)
+    return results
+
+
+def neighbours(job: Job, jobs: list[Job]) -> list[Job]:
+    """The pushes next to ``job`` on its engine: the next magnitude either side at its
+    angle, the next angle either side at its magnitude."""
+    mine = [j for j in jobs if j.engine == job.engine]
+    out = []
+    for same, along in ((lambda j: j.angle_deg == job.angle_deg, lambda j: j.push_N),
+                        (lambda j: j.push_N == job.push_N, lambda j: j.angle_deg)):
+        line = sorted((j for j in mine if same(j)), key=along)
+        i = line.index(job)
+        out += [line[k] for k in (i - 1, i + 1) if 0 <= k < len(line)]
+    return out
+
+
+def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], executor,
+                    states: dict, report=None) -> list[JobResult]:
+    """``learning.neighbour_check``: each learned push tries its neighbours' best values
+    (one trial each, not checkpointed: rerun on a resume, the same numbers); a trial
+    that costs less than the push's own best becomes its best. The trials are appended
+    to the push's, marked with ``neighbour``."""
+    from fallbench.core.executor import map_tasks
+    from fallbench.learn.tasks import run_trial
+
+    by_job = {r.job: r for r in results}
+    learned = [r for r in results if r.unused is None]
+    items = []
+    for res in learned:
+        fixed = states[res.job.key].trial0_fixed
+        for other in neighbours(res.job, [r.job for r in learned]):
+            params = {**fixed, **by_job[other].best["params"]}
+            items.append(((res.job, other), (scenario, spec, res.job, params)))
+    extra: dict[Job, list[tuple[Job, dict]]] = {}
+    for (job, other), ok, value in map_tasks(executor, run_trial, items):
+        if not ok:
+            raise LearningFailed(f"{job.key}: the neighbour check with {other.key}'s values: "
+                                 f"{type(value).__name__}: {value}")
+        extra.setdefault(job, []).append((other, value))
+    out = []
+    for res in results:
+        trials = list(res.trials)
+        for other, value in sorted(extra.get(res.job, []), key=lambda x: x[0].key):
+            trials.append({"trial": len(trials), "u": None, "neighbour": other.key,
+                           "params": dict(by_job[other].best["params"]), **value})
+            if report:
+                report(res.job, len(trials) - 1, value["cost"],
+                       min(t["cost"] for t in trials))
+        out.append(dataclasses.replace(res, trials=trials))
+    return out
 
 
 # Stores --------------------------------------------------------------------------------
@@ -464,6 +517,8 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
             best = mirror.best
             provenance.update(mirrored_from=f"{mirror.job.push_N:g}N_{mirror.job.angle_deg:g}deg",
                               cost_after_N=best["cost"], own_cost_after_N=res.best["cost"])
+        if best.get("neighbour"):  # (the mirror image's, where it was mirrored)
+            provenance["from_neighbour"] = best["neighbour"]
         store.add(f"{res.job.push_N:g}N_{res.job.angle_deg:g}deg", first["info"]["key"],
                   best["params"], push_N=res.job.push_N, angle_deg=res.job.angle_deg,
                   provenance=provenance)
