@@ -494,8 +494,13 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     import fallbench.learn.tasks as tasks
     from fallbench.cli import load_robot
     from fallbench.core.executor import Executor
-    from fallbench.learn.jobs import Job, JobResult, neighbour_check, neighbours, \
-        store_from_results
+    from fallbench.learn.jobs import (
+        Job,
+        JobResult,
+        neighbour_check,
+        neighbours,
+        store_from_results,
+    )
 
     jobs = [Job(e, m, a) for e in ("mujoco", "dart") for m in (35, 42, 49) for a in (150, 180)]
     assert [j.key for j in neighbours(Job("mujoco", 42, 180), jobs)] == [
@@ -506,19 +511,18 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     class Inline(Executor):  # runs each task at once, in this process
         def __init__(self):
             super().__init__(1)
-            self.done = []
+            self.done, self.waited = [], 0
 
         def submit(self, fn, arg):
             self.done.append(fn(arg))
             return len(self.done) - 1
 
         def wait(self):
-            k = len(self.done) - self.pending()
-            self._waited = getattr(self, "_waited", 0) + 1
-            return self._waited - 1, True, self.done[self._waited - 1]
+            self.waited += 1
+            return self.waited - 1, True, self.done[self.waited - 1]
 
         def pending(self):
-            return len(self.done) - getattr(self, "_waited", 0)
+            return len(self.done) - self.waited
 
     # A stub trial: the cost is how far the knee value is from 0.5 (in N, say).
     monkeypatch.setattr(tasks, "run_trial", lambda args: {

@@ -29,8 +29,8 @@ CLEAR_SHARE = 0.3
 MIN_MOTION_M = 1e-4
 MIN_TURN_RAD = 0.02
 
-# function -> (what moves, position or rotation, world axis, expected sign), with
-# "out" for outward (+ on the left side, - on the right) and "in" for toward the midline.
+# function -> (what moves, position or rotation, world axis, expected sign, in words),
+# with "out" for outward (+ on the left side, - on the right).
 _X, _Y, _Z = 0, 1, 2
 EXPECTED = {
     "hip_pitch": ("foot", "pos", _X, +1, "the foot forward"),
@@ -75,10 +75,9 @@ def check_signs(robot, kin) -> list[SignCheck]:
     """Every signed joint of ``robot`` checked by what it moves (module docstring)."""
     from fallbench.core.robot import Robot
 
-    q0 = kin.standing_q()
-    for side in SIDES:
-        for joint in robot.group(f"{side}_arm"):
-            q0[kin._q_idx[robot.joint_names.index(joint)]] = robot.straight_arm(joint)
+    posture = robot.standing_posture()
+    posture.update({j: robot.straight_arm(j) for side in SIDES
+                    for j in robot.group(f"{side}_arm")})
     out = []
     for group, functions in robot.meta.joints.items():
         side = next((s for s in SIDES if group.startswith(s)), None)
@@ -87,30 +86,34 @@ def check_signs(robot, kin) -> list[SignCheck]:
             sign = robot.sign(group, function)
             if key not in EXPECTED or not sign:
                 continue
-            out.append(_check(robot, kin, q0, key, side, joint, int(sign)))
+            out.append(_check(robot, kin, posture, key, side, joint, int(sign)))
     return out
 
 
-def _check(robot, kin, q0, key, side, joint, sign) -> SignCheck:
+def _standing(kin, posture: dict[str, float]) -> np.ndarray:
+    """``posture`` on the standing robot's root (its height and yaw: it faces +x)."""
+    q = kin.neutral_q(posture)
+    q[:7] = kin.standing_q()[:7]
+    return q
+
+
+def _check(robot, kin, posture, key, side, joint, sign) -> SignCheck:
     what, kind, axis, expect, words = EXPECTED[key]
     if expect == "out":
         expect = +1 if side == "left" else -1
-    elif expect == "in":
-        expect = -1 if side == "left" else +1
     limits = robot.urdf.joint(joint)
-    i = kin._q_idx[robot.joint_names.index(joint)]
+    at = posture[joint]
     step, flip = sign * STEP_RAD, 1.0
-    if not limits.lower_rad <= q0[i] + step <= limits.upper_rad:
+    if not limits.lower_rad <= at + step <= limits.upper_rad:
         step, flip = -step, -1.0  # the limits stop the function's way: turn back instead
-    if not limits.lower_rad <= q0[i] + step <= limits.upper_rad:
+    if not limits.lower_rad <= at + step <= limits.upper_rad:
         step = None
     if step is None:
         return SignCheck(key, side, joint, sign, words, 0.0, "unclear")
     link = (kin.model.frames[_child_frame(kin, joint)].name if what == "child"
             else robot.link(f"{side}_{what}" if what in ("foot", "hand") else what))
     fid = kin.model.getFrameId(link)
-    q1 = q0.copy()
-    q1[i] += step
+    q0, q1 = _standing(kin, posture), _standing(kin, {**posture, joint: at + step})
     point = np.array(robot.urdf.links[robot.link_names.index(link)].com_xyz)
     p0, R0 = _pose(kin, q0, fid, point)
     p1, R1 = _pose(kin, q1, fid, point)

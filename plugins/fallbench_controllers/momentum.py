@@ -295,7 +295,7 @@ class Momentum(Controller):
         self.info["trigger_gfpe_from_stance_m"] = round(float(
             np.linalg.norm(est.point_W[:2] - stance)), 4)
         self.info["trigger_gfpe_distance_m"] = round(float(est.distance_m), 4)
-        self.info["trigger_capture_reach_m"] = round(self._capture_reach_m(sim), 4)
+        self.info["trigger_capture_reach_m"] = round(self._reach_m(self._capture(sim)[0]), 4)
         if mode in ("step", "tripod"):
             self._start(mode, t_s, sim, reason=f"mode {mode}")
         return None
@@ -404,8 +404,8 @@ class Momentum(Controller):
             return
         est = gfpe(self.kin, q, v, gravity_mps2=sim.gravity_mps2)
         d = float(est.distance_m)
-        reach = self._capture_reach_m(sim)
         xi, outside = self._capture(sim)
+        reach = self._reach_m(xi)
         if at_trigger and reach <= p.balance_reach_m:
             self.info["rule_at_trigger"] = {"capture_reach_m": reach, "chose": "balance",
                                             "gfpe_distance_m": d,
@@ -490,11 +490,9 @@ class Momentum(Controller):
         xi = com[:2] + vcom[:2] / math.sqrt(sim.gravity_mps2 / max(com[2], 1e-3))
         return xi, _outside_m(np.vstack([w.corners_W(f)[:, :2] for f in self.contacts]), xi)
 
-    def _capture_reach_m(self, sim) -> float:
-        """How far the instantaneous capture point lies from the feet's midpoint (m), in
-        the ground plane, after ``update``: the linear inverted pendulum's reach of the
-        fall, the same measure for every push direction."""
-        xi, _ = self._capture(sim)
+    def _reach_m(self, xi: np.ndarray) -> float:
+        """How far the capture point ``xi`` (world xy) lies from the feet's midpoint (m),
+        after ``update``: the linear inverted pendulum's reach of the fall."""
         return float(np.linalg.norm(xi - self.wbc.soles_mid_W()[:2]))
 
     def _uncaptured(self, sim) -> bool:
