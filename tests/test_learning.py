@@ -538,6 +538,7 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
             {"trial": 1, "cost": cost, "params": params, "info": {}}])
 
     class State:
+        from fallbench_controllers.directional import SIDE as contract
         trial0_fixed: dict = {}
 
     results = [result(35.0, 0.5, 0.0), result(42.0, 2.0, 800.0), result(49.0, 0.7, 200.0)]

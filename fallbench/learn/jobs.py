@@ -231,13 +231,8 @@ class JobState:
         """The values trial 1 of a warm-started job runs: the other job's best, each
         offset parameter (the step point, from the GFPE) moved with this job's key."""
         source = self.warm_from
-        best = source.result().best
-        key_there, key_here = source.trials[0]["info"]["key"], self.trials[0]["info"]["key"]
-        values = {k: float(best["params"][k]) for k in self.names}
-        for name, component in self.contract.offsets.items():
-            i = list(self.contract.key).index(component)
-            values[name] += float(key_here[i]) - float(key_there[i])
-        return self.contract.clip(values)
+        return moved_values(self.contract, source.result().best["params"],
+                            source.trials[0]["info"]["key"], self.trials[0]["info"]["key"])
 
     @property
     def stopped(self) -> bool:
@@ -327,6 +322,17 @@ class JobState:
         return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header,
                          self.warm_from.job.key if self.warm_from is not None else None,
                          self.stopped, self.unused)
+
+
+def moved_values(contract: LearnableContract, params: dict, key_there, key_here
+                 ) -> dict[str, float]:
+    """Values learned for the push at ``key_there``, for the push at ``key_here``: each
+    offset parameter (the step point, from the GFPE) moved with the key, within bounds."""
+    values = {k: float(params[k]) for k in contract.names}
+    for name, component in contract.offsets.items():
+        i = list(contract.key).index(component)
+        values[name] += float(key_here[i]) - float(key_there[i])
+    return contract.clip(values)
 
 
 def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job]:
@@ -446,7 +452,8 @@ def neighbours(job: Job, jobs: list[Job]) -> list[Job]:
 def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], executor,
                     states: dict, report=None) -> list[JobResult]:
     """``learning.neighbour_check``: each learned push tries its neighbours' best values
-    (one trial each, not checkpointed: rerun on a resume, the same numbers); a trial
+    (offsets moved with its key, as a warm start's; one trial each, not checkpointed:
+    rerun on a resume, the same numbers); a trial
     that costs less than the push's own best becomes its best. The trials are appended
     to the push's, marked with ``neighbour``."""
     from fallbench.core.executor import map_tasks
@@ -454,12 +461,16 @@ def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], exec
 
     by_job = {r.job: r for r in results}
     learned = [r for r in results if r.unused is None]
-    items = []
+    items, tried = [], {}
     for res in learned:
-        fixed = states[res.job.key].trial0_fixed
+        state = states[res.job.key]
         for other in neighbours(res.job, [r.job for r in learned]):
-            params = {**fixed, **by_job[other].best["params"]}
-            items.append(((res.job, other), (scenario, spec, res.job, params)))
+            values = moved_values(state.contract, by_job[other].best["params"],
+                                  by_job[other].trials[0]["info"]["key"],
+                                  res.trials[0]["info"]["key"])
+            tried[(res.job, other)] = values
+            items.append(((res.job, other),
+                          (scenario, spec, res.job, {**state.trial0_fixed, **values})))
     extra: dict[Job, list[tuple[Job, dict]]] = {}
     for (job, other), ok, value in map_tasks(executor, run_trial, items):
         if not ok:
@@ -471,7 +482,7 @@ def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], exec
         trials = list(res.trials)
         for other, value in sorted(extra.get(res.job, []), key=lambda x: x[0].key):
             trials.append({"trial": len(trials), "u": None, "neighbour": other.key,
-                           "params": dict(by_job[other].best["params"]), **value})
+                           "params": tried[(res.job, other)], **value})
             if report:
                 report(res.job, len(trials) - 1, value["cost"],
                        min(t["cost"] for t in trials))
