@@ -33,6 +33,7 @@ learning:
   trials: 60
   warm_start: first_simulator
   start: store             # trial 0: the NAO tripod store's values for the push
+  neighbour_check: true     # then each push tries its neighbours' best values
   stop: {patience_trials: 20, min_improvement: 0.01, min_trials: 30}
   cost:
     peak: 10ms
