@@ -128,6 +128,14 @@ def _rules(spec) -> str:
         rule += (" Warm start: per engine and angle the middle magnitude is learned first; "
                  "for the other magnitudes trial 1 runs its best values and the search goes "
                  f"on around them with the scales x {spec.warm_scale:g}.")
+    if spec.neighbour_check:
+        rule += (" Neighbour check: after its trials, each push tried the best values of "
+                 "the pushes next to it (one trial each, counted in its trials) and kept "
+                 "the cheapest.")
+    if spec.mirror:
+        rule += (" Mirror: in the stores, each push and its mirror image keep the better "
+                 "of their learned values (`provenance.mirrored_from`); this table gives "
+                 "each push's own.")
     return rule
 
 
@@ -182,6 +190,12 @@ class LearningReport(Report):
                 f"{r['best_trial']} | {r['trials_to_5pct']} | {r['peak_10ms_initial_N']:.0f} | "
                 f"{r['peak_10ms_learned_N']:.0f} | {r['final_com_learned_m']:.3f} |")
         lines.append("")
+        taken = [r for r in view.results if r.unused is None and r.best.get("neighbour")]
+        if view.spec.neighbour_check:
+            which = ", ".join(f"{r.job.key} <- {r.best['neighbour']}" for r in taken)
+            lines.append(f"- neighbour check: {len(taken)} of "
+                         f"{sum(r.unused is None for r in view.results)} pushes kept a "
+                         "neighbour's values" + (f" ({which})" if taken else ""))
         for res in view.results:
             if res.unused is not None:
                 lines.append(f"- not learned: {res.job.key} {res.unused}")
