@@ -461,10 +461,11 @@ def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], exec
 
     by_job = {r.job: r for r in results}
     learned = [r for r in results if r.unused is None]
+    learned_jobs = [r.job for r in learned]
     items, tried = [], {}
     for res in learned:
         state = states[res.job.key]
-        for other in neighbours(res.job, [r.job for r in learned]):
+        for other in neighbours(res.job, learned_jobs):
             values = moved_values(state.contract, by_job[other].best["params"],
                                   by_job[other].trials[0]["info"]["key"],
                                   res.trials[0]["info"]["key"])

@@ -21,7 +21,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 
-from fallbench.core.robot import SIDES
+from fallbench.core.robot import SIDES, Robot
 
 STEP_RAD = 0.2
 #: A motion must be at least this share of the whole displacement to count (else unclear).
@@ -73,11 +73,10 @@ class SignCheck:
 
 def check_signs(robot, kin) -> list[SignCheck]:
     """Every signed joint of ``robot`` checked by what it moves (module docstring)."""
-    from fallbench.core.robot import Robot
-
     posture = robot.standing_posture()
     posture.update({j: robot.straight_arm(j) for side in SIDES
                     for j in robot.group(f"{side}_arm")})
+    root = kin.standing_q()[:7]  # the standing robot's height and yaw: it faces +x
     out = []
     for group, functions in robot.meta.joints.items():
         side = next((s for s in SIDES if group.startswith(s)), None)
@@ -86,18 +85,11 @@ def check_signs(robot, kin) -> list[SignCheck]:
             sign = robot.sign(group, function)
             if key not in EXPECTED or not sign:
                 continue
-            out.append(_check(robot, kin, posture, key, side, joint, int(sign)))
+            out.append(_check(robot, kin, root, posture, key, side, joint, int(sign)))
     return out
 
 
-def _standing(kin, posture: dict[str, float]) -> np.ndarray:
-    """``posture`` on the standing robot's root (its height and yaw: it faces +x)."""
-    q = kin.neutral_q(posture)
-    q[:7] = kin.standing_q()[:7]
-    return q
-
-
-def _check(robot, kin, posture, key, side, joint, sign) -> SignCheck:
+def _check(robot, kin, root, posture, key, side, joint, sign) -> SignCheck:
     what, kind, axis, expect, words = EXPECTED[key]
     if expect == "out":
         expect = +1 if side == "left" else -1
@@ -113,7 +105,8 @@ def _check(robot, kin, posture, key, side, joint, sign) -> SignCheck:
     link = (kin.model.frames[_child_frame(kin, joint)].name if what == "child"
             else robot.link(f"{side}_{what}" if what in ("foot", "hand") else what))
     fid = kin.model.getFrameId(link)
-    q0, q1 = _standing(kin, posture), _standing(kin, {**posture, joint: at + step})
+    q0, q1 = kin.neutral_q(posture), kin.neutral_q({**posture, joint: at + step})
+    q0[:7] = q1[:7] = root
     point = np.array(robot.urdf.links[robot.link_names.index(link)].com_xyz)
     p0, R0 = _pose(kin, q0, fid, point)
     p1, R1 = _pose(kin, q1, fid, point)

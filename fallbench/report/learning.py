@@ -190,8 +190,8 @@ class LearningReport(Report):
                 f"{r['best_trial']} | {r['trials_to_5pct']} | {r['peak_10ms_initial_N']:.0f} | "
                 f"{r['peak_10ms_learned_N']:.0f} | {r['final_com_learned_m']:.3f} |")
         lines.append("")
-        taken = [r for r in view.results if r.unused is None and r.best.get("neighbour")]
         if view.spec.neighbour_check:
+            taken = [r for r in view.results if r.unused is None and r.best.get("neighbour")]
             which = ", ".join(f"{r.job.key} <- {r.best['neighbour']}" for r in taken)
             lines.append(f"- neighbour check: {len(taken)} of "
                          f"{sum(r.unused is None for r in view.results)} pushes kept a "
