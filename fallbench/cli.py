@@ -57,19 +57,40 @@ def cmd_validate(args) -> int:
 
 
 def cmd_schema(args) -> int:
+    """The JSON schema of a scenario, of robot.yaml, or of a controller's parameters."""
     from fallbench.config.scenario import Scenario
+    from fallbench.core.plugins import get_plugin_manager
+    from fallbench.core.robot import RobotMeta
 
-    print(json.dumps(Scenario.model_json_schema(), indent=2))
+    if args.what == "scenario":
+        model = Scenario
+    elif args.what == "robot":
+        model = RobotMeta
+    else:
+        try:
+            model = get_plugin_manager().controller(args.what).Params
+        except FallbenchError as exc:
+            raise InputError.at("command line", "schema", (
+                f"'{args.what}' is neither 'scenario', 'robot' nor a controller: {exc}")) from None
+    print(json.dumps(model.model_json_schema(), indent=2))
     return EXIT_OK
 
 
 def cmd_plugins(args) -> int:
     from fallbench.core.plugins import get_plugin_manager
 
+    pm = get_plugin_manager()
     table = Table("kind", "name", "provider", "available", "description")
-    for entry in get_plugin_manager().entries():
-        avail = "yes" if entry.available else f"no: {entry.install_hint or 'missing deps'}"
+    for entry in pm.entries():
+        if entry.available:
+            avail = "yes"
+        elif entry.missing:
+            avail = f"no: {entry.install_hint or 'missing deps'}"
+        else:
+            avail = f"no: {entry.factory_problem}"
         table.add_row(entry.kind, entry.name, entry.provider, avail, entry.description)
+    for plugin, why in pm.broken.items():
+        table.add_row("plugin", plugin, plugin, f"no: did not load ({why})", "")
     out.print(table)
     return EXIT_OK
 
@@ -412,8 +433,11 @@ def cmd_check_robot(args) -> int:
     from fallbench.physics.signs import check_signs
     from fallbench.testing import check_engine, standing_height_m
 
+    from fallbench.config.validate import check_robot_controllers
+
     robot = load_robot(args.robot)
     pm = get_plugin_manager()
+    check_robot_controllers(robot, pm)
     registry = pm.registry("simulator")
     engines = args.simulators or [e.name for e in registry.entries.values() if e.available]
     for name in engines:
@@ -508,13 +532,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--simulators", nargs="+", help="engines to check (default: every one "
                    "installed)")
     p.set_defaults(func=cmd_check_robot)
-    p = sub.add_parser("schema", help="print the scenario JSON schema")
+    p = sub.add_parser("schema", help="print the JSON schema of a scenario, of robot.yaml "
+                       "or of a controller's parameters")
+    p.add_argument("what", nargs="?", default="scenario",
+                   help="scenario (the default), robot, or a controller's name")
     p.set_defaults(func=cmd_schema)
     return parser
 
 
+def _warn_broken_plugins() -> None:
+    """One line on stderr per installed plugin that did not load (it was left out)."""
+    from fallbench.core import plugins
+
+    manager = plugins._default
+    for plugin, why in (manager.broken.items() if manager is not None else ()):
+        err.print(f"warning: plugin '{plugin}' did not load and was left out ({why}); fix "
+                  f"or uninstall it, or leave it out with {plugins.ENV_VAR}", markup=False)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    try:
+        return _main(args)
+    finally:
+        _warn_broken_plugins()
+
+
+def _main(args) -> int:
     try:
         return args.func(args)
     except InputError as exc:

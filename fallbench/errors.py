@@ -39,3 +39,8 @@ class DivergenceError(FallbenchError):
     def __init__(self, message: str, time_s: float | None = None):
         self.time_s = time_s
         super().__init__(message if time_s is None else f"{message} at t={time_s:.4f} s")
+
+
+class NonFiniteCommandError(DivergenceError):
+    """A joint command with a NaN or an infinity: the controller's fault where the state
+    it read was finite (the runner then records an ``error``), else a divergence."""

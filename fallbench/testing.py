@@ -22,7 +22,10 @@ Checks (limits in the :data:`LIMITS` table):
 - ``torque_command``: ``JointCommand(kp = 0, kd = 0, tau_ff)`` is a pure torque command,
   clipped to the effort: on the robot in free fall (no contact; uniform gravity makes no
   joint acceleration), a torque on one joint changes its speed as pinocchio's
-  free-floating dynamics predict, within 5 %, with
+  free-floating dynamics predict, within 5 % (the URDF joint damping integrated
+  explicitly, as pybullet does, or backward against the whole mass matrix, as MuJoCo's
+  implicitfast and DART do: the closer of the two; they part where the damping is large
+  against a light subtree, 5 % on the iCub's torso), with
   ``q_des`` far away (kp = 0 must ignore it); 3x the effort moves it as the effort does,
   and the recorded actuator torque is the clipped one (:func:`check_torque_command`).
 """
@@ -194,16 +197,32 @@ def check_torque_command(sim: Simulator, robot: Robot, kin: Kinematics | None = 
     model.gravity.linear = np.array([0.0, 0.0, -sim.gravity_mps2])
     nj, dt = len(robot.joint_names), sim.timestep_s
     worst, details = 0.0, []
+
+    def predicted(tau_v: np.ndarray, implicit: bool) -> float:
+        """The joint's speed after the steps: the URDF damping integrated explicitly
+        (pybullet) or backward (MuJoCo's implicitfast, DART), ``(M + h D) dv = h (tau - C
+        - D v)``."""
+        q, v = q0.copy(), np.zeros(model.nv)
+        for _ in range(TORQUE_STEPS):
+            if implicit:
+                M = pin.crba(model, data, q)
+                M = np.triu(M) + np.triu(M, 1).T
+                bias = pin.rnea(model, data, q, v, np.zeros(model.nv))
+                v = v + dt * np.linalg.solve(M + dt * np.diag(damping),
+                                             tau_v - bias - damping * v)
+            else:
+                v = v + dt * pin.aba(model, data, q, v, tau_v - damping * v)
+            q = pin.integrate(model, q, v * dt)
+        return float(v[vj])
+
     try:
         for tau_asked, tau_applied in ((TORQUE_FRACTION * effort, TORQUE_FRACTION * effort),
                                        (-3.0 * effort, -effort)):
-            q, v = q0.copy(), np.zeros(model.nv)
             tau_v = np.zeros(model.nv)
             tau_v[vj] = tau_applied
-            for _ in range(TORQUE_STEPS):
-                v = v + dt * pin.aba(model, data, q, v, tau_v - damping * v)
-                q = pin.integrate(model, q, v * dt)
-            expected = float(v[vj])
+            expected = predicted(tau_v, implicit=False)
+            expected_implicit = (predicted(tau_v, implicit=True) if damping.any()
+                                 else expected)
             sim.reset(kin.standing_base_height() + TORQUE_LIFT_M)
             qd0 = sim.state().joint_vel_radps[j]
             tau = np.zeros(nj)
@@ -213,12 +232,15 @@ def check_torque_command(sim: Simulator, robot: Robot, kin: Kinematics | None = 
             for _ in range(TORQUE_STEPS):
                 sim.step()
             dqd = float(sim.state().joint_vel_radps[j] - qd0)
-            rel = abs(dqd - expected) / abs(expected)
+            rel = min(abs(dqd - expected) / abs(expected),
+                      abs(dqd - expected_implicit) / abs(expected_implicit))
             recorded = float(sim.joint_torques()[j])
             if np.isfinite(recorded):  # a backend that records torques records the clipped one
                 rel = max(rel, abs(recorded - tau_applied) / abs(tau_applied))
             worst = max(worst, rel)
-            details.append(f"{tau_asked:+.1f} N m: dqd {dqd:+.4f} rad/s vs {expected:+.4f}, "
+            against = (f"{expected:+.4f}" if expected_implicit == expected else
+                       f"{expected:+.4f} (damping implicit: {expected_implicit:+.4f})")
+            details.append(f"{tau_asked:+.1f} N m: dqd {dqd:+.4f} rad/s vs {against}, "
                            f"recorded {recorded:+.2f} N m")
     finally:
         model.gravity.linear = model_gravity

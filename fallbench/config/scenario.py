@@ -192,6 +192,17 @@ class Scenario(StrictModel):
                              "or use a lean trigger")
         return trigger
 
+    @field_validator("push")
+    @classmethod
+    def _push_fits(cls, push: PushSpec, info: ValidationInfo) -> PushSpec:
+        duration_s = info.data.get("duration_s")
+        if duration_s is not None and push.duration_s is not None and (
+                push.duration_s >= duration_s):
+            raise ValueError(f"the push ({push.duration_s:g} s) outlasts the episode "
+                             f"(duration_s {duration_s:g} s): give a longer duration_s, long "
+                             "enough for the fall")
+        return push
+
     @field_validator("timestep_s")
     @classmethod
     def _timesteps(cls, value):

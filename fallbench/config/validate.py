@@ -49,6 +49,7 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
         robot = pm.robot(scenario.robot)()
     except (PluginError, MissingDependencyError) as exc:
         raise InputError.at(source, "robot", str(exc)) from None
+    check_robot_controllers(robot, pm)
     if scenario.push.body not in robot.meta.roles and scenario.push.body not in robot.link_names:
         raise InputError.at(source, "push.body", (
             f"'{scenario.push.body}' is neither a role nor a link of robot '{robot.name}' "
@@ -75,6 +76,7 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
         params = check_controller_params(cls, robot, spec.params, source, f"{field}.params")
         for sim in scenario.simulators:
             check_controller_files(cls, robot, params, sim, source, f"{field}.params")
+        check_controller_builds(cls, robot, spec.params, source, field)
     for name, settings in scenario.engine.items():
         if name not in sims:
             known = ", ".join(scenario.simulators)
@@ -84,7 +86,47 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
             sims[name].Settings.model_validate(settings)
         except ValidationError as exc:
             raise format_validation_error(source, exc, f"engine.{name}") from None
+    check_report(scenario, source, pm)
     check_learning(scenario, source, pm, robot)
+
+
+def check_report(scenario: Scenario, source: str, pm) -> None:
+    """The ``report:`` section: the reports it writes or skips are registered ones, and
+    a baseline it names is one of the scenario's controllers (by label)."""
+    spec = scenario.report
+    registry = pm.registry("report")
+    for key in ("write", "skip"):
+        for i, name in enumerate(getattr(spec, key)):
+            if name not in registry.entries:
+                raise InputError.at(source, f"report.{key}[{i}]", registry.unknown_message(name))
+    labels = [c.display for c in scenario.controller_specs()]
+    default = type(spec).model_fields["baseline"].default  # no baseline run: no ratios
+    if spec.baseline != default and spec.baseline not in labels:
+        raise InputError.at(source, "report.baseline", (
+            f"'{spec.baseline}' is not a controller of this scenario (its labels: "
+            f"{', '.join(labels)})"))
+
+
+def check_robot_controllers(robot, manager=None) -> None:
+    """robot.yaml's ``controllers:`` section: every name a registered controller, its
+    defaults valid parameters of it (whether or not a scenario runs it)."""
+    from fallbench.core.plugins import get_plugin_manager
+
+    pm = manager or get_plugin_manager()
+    where = str(robot.source)
+    registry = pm.registry("controller")
+    for name, defaults in robot.meta.controllers.items():
+        if name not in registry.entries:
+            raise InputError.at(where, f"controllers.{name}", registry.unknown_message(name))
+        try:
+            cls = registry.load(name)
+        except (PluginError, MissingDependencyError):
+            continue  # not installed here: its defaults cannot be checked, nor used
+        try:
+            cls.Params.model_validate(defaults)
+        except ValidationError as exc:
+            raise format_validation_error(where, exc, f"controllers.{name}",
+                                          keys=_params_keys(name)) from None
 
 
 def check_controller_params(cls, robot, params: dict, source: str, field: str):
@@ -94,11 +136,32 @@ def check_controller_params(cls, robot, params: dict, source: str, field: str):
         cls.Params.model_validate(defaults)
     except ValidationError as exc:
         raise format_validation_error(str(robot.root / "robot.yaml"), exc,
-                                      f"controllers.{cls.name}") from None
+                                      f"controllers.{cls.name}",
+                                      keys=_params_keys(cls.name)) from None
     try:
         return cls.resolved_params(robot, params)
     except ValidationError as exc:
-        raise format_validation_error(source, exc, field) from None
+        raise format_validation_error(source, exc, field, keys=_params_keys(cls.name)) from None
+
+
+def _params_keys(controller: str) -> str:
+    return f"`fallbench schema {controller}` lists its parameters"
+
+
+def check_controller_builds(cls, robot, params: dict, source: str, field: str) -> None:
+    """Build the controller once for the robot, as every episode will: a constructor
+    that refuses the robot or its parameters (a joint name it does not find, a model
+    file it cannot read) fails here, once, and not in every episode."""
+    from fallbench.core.plugins import _one_line
+
+    try:
+        cls(robot, dict(params))
+    except InputError as exc:
+        raise InputError(*(f"{source}: {field}: {line}" for line in exc.lines)) from None
+    except Exception as exc:  # a third party's constructor: any error, one line
+        raise InputError.at(source, field, (
+            f"controller '{cls.name}' cannot be built for robot '{robot.name}' "
+            f"({_one_line(exc)})")) from None
 
 
 def check_controller_files(cls, robot, params, engine: str, source: str, field: str) -> None:

@@ -64,11 +64,21 @@ class Entry:
         return [req for req in self.requires if not _installed(req)]
 
     @property
+    def factory_problem(self) -> str | None:
+        """Why a lazy ``"module:attribute"`` factory cannot load (its module is not
+        found), without importing it; None when it can or is already loaded."""
+        if not isinstance(self.factory, str):
+            return None
+        module = self.factory.partition(":")[0]
+        return None if _findable(module) else f"its module '{module}' is not found"
+
+    @property
     def available(self) -> bool:
-        return not self.missing
+        return not self.missing and self.factory_problem is None
 
     def load(self) -> Any:
-        """Import and return the factory; raise ``MissingDependencyError`` if unavailable."""
+        """Import and return the factory; raise ``MissingDependencyError`` if unavailable,
+        ``PluginError`` (one line, naming the plugin) if its factory does not import."""
         missing = self.missing
         if missing:
             hint = self.install_hint or f"pip install {' '.join(missing)}"
@@ -78,9 +88,15 @@ class Entry:
             )
         if isinstance(self.factory, str):
             module_name, _, attr = self.factory.partition(":")
-            obj = importlib.import_module(module_name)
-            for part in attr.split(".") if attr else ():
-                obj = getattr(obj, part)
+            try:
+                obj = importlib.import_module(module_name)
+                for part in attr.split(".") if attr else ():
+                    obj = getattr(obj, part)
+            except Exception as exc:  # a third party's module: any error, one line
+                raise PluginError(
+                    f"{self.kind} '{self.name}' of plugin {self.provider}: its factory "
+                    f"'{self.factory}' does not load ({_one_line(exc)}); fix or uninstall "
+                    "the plugin") from None
             self.factory = obj
         return self.factory
 
@@ -92,6 +108,8 @@ class Registry:
     kind: str
     entries: dict[str, Entry] = field(default_factory=dict)
     _provider: str = "?"
+    #: plugins that failed to load (name -> why), named when a name is unknown
+    broken: dict[str, str] = field(default_factory=dict)
 
     def __call__(
         self,
@@ -153,8 +171,11 @@ class Registry:
 
     def unknown_message(self, name: str) -> str:
         close = difflib.get_close_matches(str(name), self.names(), n=1, cutoff=0.5)
-        hint = f"did you mean '{close[0]}'?" if close else f"known: {', '.join(self.names())}"
-        return f"unknown {self.kind} '{name}'; {hint} (see `fallbench plugins`)"
+        hint = (f"did you mean '{close[0]}'?" if close
+                else f"known: {', '.join(self.names()) or 'none'}")
+        broken = "".join(f"; plugin '{plugin}' did not load ({why})"
+                         for plugin, why in self.broken.items())
+        return f"unknown {self.kind} '{name}'; {hint} (see `fallbench plugins`){broken}"
 
     def load(self, name: str) -> Any:
         return self.get(name).load()
@@ -168,6 +189,9 @@ class PluginManager:
         self.pm.add_hookspecs(hookspecs)
         #: plugin name -> "distribution==version" (or "module <name>" when not packaged)
         self.versions: dict[str, str] = {}
+        #: installed plugins whose module raised on import or whose hooks are invalid
+        #: (name -> the error, one line): left out, and reported (``fallbench plugins``)
+        self.broken: dict[str, str] = {}
         if load_entry_points:
             self._load_entry_points()
         for plugin in plugins:
@@ -175,7 +199,7 @@ class PluginManager:
             name = self.pm.get_name(plugin)
             self.versions[name] = _module_version(plugin)
         self.pm.check_pending()
-        self.registries = {kind: Registry(kind) for kind in KINDS}
+        self.registries = {kind: Registry(kind, broken=self.broken) for kind in KINDS}
         self._collect()
 
     def _allowed(self) -> set[str] | None:
@@ -191,8 +215,14 @@ class PluginManager:
                 continue
             if self.pm.get_plugin(ep.name) is not None:
                 continue
-            self.pm.register(ep.load(), name=ep.name)
             dist = getattr(ep, "dist", None)
+            try:
+                module = ep.load()
+                self.pm.register(module, name=ep.name)
+            except Exception as exc:  # a third party's module: left out, reported
+                where = f"{dist.name} {dist.version}, " if dist is not None else ""
+                self.broken[ep.name] = f"{where}{ep.value}: {_one_line(exc)}"
+                continue
             self.versions[ep.name] = (f"{dist.name}=={dist.version}" if dist is not None
                                       else _module_version(self.pm.get_plugin(ep.name)))
         # Running from a source checkout that is not installed: same modules, same hooks.
@@ -208,8 +238,19 @@ class PluginManager:
             registry = self.registries[kind]
             hook = getattr(self.pm.hook, hook_name)
             for impl in hook.get_hookimpls():
+                if impl.plugin_name in self.broken:
+                    continue
                 registry._provider = impl.plugin_name
-                impl.function(register=registry)
+                try:
+                    impl.function(register=registry)
+                except PluginError:
+                    raise
+                except Exception as exc:  # a third party's hook: its parts left out
+                    self.broken[impl.plugin_name] = f"{hook_name}: {_one_line(exc)}"
+                    for reg in self.registries.values():
+                        for name in [n for n, e in reg.entries.items()
+                                     if e.provider == impl.plugin_name]:
+                            del reg.entries[name]
             registry._provider = "?"
 
     def registry(self, kind: str) -> Registry:
@@ -279,8 +320,14 @@ def _installed(requirement: str) -> bool:
 def _findable(module: str) -> bool:
     try:
         return importlib.util.find_spec(module) is not None
-    except ModuleNotFoundError:
+    except (ModuleNotFoundError, ValueError):
         return False
+
+
+def _one_line(exc: BaseException) -> str:
+    """An exception as ``Type: first line of its message``."""
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
 
 
 def _fallbench_version() -> str:

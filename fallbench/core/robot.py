@@ -174,6 +174,10 @@ class RobotMeta(StrictModel):
         return self
 
 
+#: How far outside a joint's URDF limits a declared posture angle may be (rounding).
+LIMIT_TOL_RAD = 1e-4
+
+
 def _suggest(name: str, known) -> str:
     close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""
@@ -238,7 +242,8 @@ class Robot:
         try:
             meta = RobotMeta.model_validate(data)
         except ValidationError as exc:
-            raise format_validation_error(str(path), exc) from None
+            raise format_validation_error(str(path), exc,
+                                          keys="`fallbench schema robot` lists the keys") from None
         return cls(meta, path.parent, path)
 
     # Checks against the URDF ---------------------------------------------------------
@@ -261,10 +266,17 @@ class Robot:
                         f"no actuated joint '{joint}' in {self.source_urdf.name}"
                         + _suggest(joint, actuated)))
         for field in ("standing_posture_rad", "straight_arms_rad"):
-            for joint in getattr(meta, field):
+            for joint, angle in getattr(meta, field).items():
                 if joint not in actuated:
                     raise bad(f"{field}.{joint}", f"no actuated joint '{joint}' in "
                               f"{self.source_urdf.name}" + _suggest(joint, actuated))
+                spec = urdf.joint(joint)
+                if spec.type != "continuous" and spec.lower_rad < spec.upper_rad and not (
+                        spec.lower_rad - LIMIT_TOL_RAD <= angle <= spec.upper_rad + LIMIT_TOL_RAD):
+                    raise bad(f"{field}.{joint}", (
+                        f"{angle:g} rad is outside the joint's limits in "
+                        f"{self.source_urdf.name} ({spec.lower_rad:g} to {spec.upper_rad:g} "
+                        "rad); give an angle within them"))
         for name in meta.gains:
             if name not in actuated and name not in meta.joints:
                 raise bad(f"gains.{name}", "neither an actuated joint nor a joint group"

@@ -26,7 +26,7 @@ from pydantic import Field
 
 from fallbench.core.params import StrictModel
 from fallbench.core.robot import Robot
-from fallbench.errors import DivergenceError
+from fallbench.errors import DivergenceError, NonFiniteCommandError
 
 
 @dataclass(frozen=True)
@@ -168,8 +168,8 @@ class Simulator(ABC):
                 raise ValueError(f"{self.name}: JointCommand.{name} has shape "
                                  f"{np.shape(value)}, expected ({nj},)")
             if not np.all(np.isfinite(value)):
-                raise DivergenceError(f"{self.name}: non-finite joint command ({name})",
-                                      self.time_s)
+                raise NonFiniteCommandError(f"{self.name}: non-finite joint command ({name})",
+                                            self.time_s)
         self._apply(command)
 
     @abstractmethod

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import re
 from typing import Any
 
@@ -32,11 +33,39 @@ def _shown(value: Any) -> str:
 _YAML_TEXT_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE]\d+$")
 
 
-def format_validation_error(source: str, exc: ValidationError, prefix: str = "") -> InputError:
+#: Where the keys of a scenario are listed (the default ``keys`` of the message).
+SCENARIO_KEYS = "`fallbench schema` lists the keys"
+
+
+def _misspelt(errors: list[dict]) -> dict[int, str]:
+    """Unknown keys that are a misspelling of a required key missing beside them:
+    error index of the unknown key -> the required key's name (the missing error is
+    then not reported on its own)."""
+    out = {}
+    for i, err in enumerate(errors):
+        if err["type"] != "extra_forbidden" or not err["loc"]:
+            continue
+        parent, key = tuple(err["loc"][:-1]), str(err["loc"][-1])
+        missing = [str(e["loc"][-1]) for e in errors
+                   if e["type"] == "missing" and tuple(e["loc"][:-1]) == parent]
+        close = difflib.get_close_matches(key, missing, n=1, cutoff=0.6)
+        if close:
+            out[i] = close[0]
+    return out
+
+
+def format_validation_error(source: str, exc: ValidationError, prefix: str = "",
+                            keys: str = SCENARIO_KEYS) -> InputError:
+    """One line per field; ``keys`` says where the valid keys are listed (an unknown
+    key's message)."""
     lines = []
     errors = exc.errors()
     fields = [_loc(tuple(e["loc"])) for e in errors]
-    for err, field_name in zip(errors, fields):
+    misspelt = _misspelt(errors)
+    meant = {(tuple(errors[i]["loc"][:-1]), name) for i, name in misspelt.items()}
+    for index, (err, field_name) in enumerate(zip(errors, fields)):
+        if err["type"] == "missing" and (tuple(err["loc"][:-1]), str(err["loc"][-1])) in meant:
+            continue  # reported as the misspelt key's fix
         if err["type"] == "string_type" and isinstance(err.get("input"), dict):
             continue  # a mapping was meant as the model branch of a `str | Model` union
         others = [e for e, f in zip(errors, fields) if e is not err and (
@@ -52,12 +81,17 @@ def format_validation_error(source: str, exc: ValidationError, prefix: str = "")
         loc = _loc(tuple(err["loc"]))
         field = f"{prefix}.{loc}" if prefix and loc != "-" else (prefix or loc)
         msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key (check the spelling; `fallbench schema` lists the keys)"
+        if err["type"] == "value_error":  # our validators' own sentence
+            msg = msg.removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden" and index in misspelt:
+            msg = f"unknown key; did you mean '{misspelt[index]}' (required)?"
+        elif err["type"] == "extra_forbidden":
+            msg = f"unknown key (check the spelling; {keys})"
         elif err["type"] == "string_pattern_mismatch":
             msg = ("must be a name of letters, digits, '_', '-' and '.' (not '.' or '..')"
                    f" (got {_shown(err.get('input'))})")
-        elif "input" in err and err["type"] not in ("missing",) and not unset:
+        elif "input" in err and err["type"] not in ("missing",) and not unset and not (
+                err["type"] == "value_error" and isinstance(err["input"], dict | list)):
             msg = f"{msg} (got {_shown(err['input'])})"
             if isinstance(err["input"], str) and _YAML_TEXT_NUMBER.match(err["input"]):
                 msg += "; YAML reads an exponent without its sign as text: write 1.0e+9"

@@ -25,7 +25,7 @@ from fallbench.core.intent import check_landing
 from fallbench.core.recording import EpisodeRecord
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import Simulator
-from fallbench.errors import DivergenceError
+from fallbench.errors import DivergenceError, NonFiniteCommandError
 from fallbench.metrics.context import EpisodeData
 from fallbench.metrics.imu import derive_imu
 from fallbench.physics.kinematics import Kinematics
@@ -253,6 +253,11 @@ class EpisodeRunner:
             sim.check()
         except DivergenceError as exc:
             status, error = "diverged", str(exc)
+            if isinstance(exc, NonFiniteCommandError) and not sim.diverged():
+                # The state the controller read was finite: its own fault.
+                status = "error"
+                error = (f"controller '{spec.controller.display}' sent a non-finite joint "
+                         f"command: {exc}")
         meta["push_end_s"] = (k_end if k_end is not None else n_total) * dt
         meta.update({key: value for key, value in trigger.info.items() if key != "trigger"})
         meta["controller_info"] = _jsonable(dict(getattr(controller, "info", {}) or {}))
