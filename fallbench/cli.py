@@ -568,6 +568,10 @@ def _main(args) -> int:
     except FallbenchError as exc:
         err.print(f"error: {exc}", markup=False)
         return EXIT_FAILURE
+    except BrokenPipeError:  # `fallbench show ... | head`: the reader has what it wanted
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout
+        return EXIT_OK
     except OSError as exc:  # the environment: a folder not writable, a full disk
         where = exc.filename or "-"
         err.print(f"error: {where}: {exc.strerror or exc} (files already written are "

@@ -12,7 +12,7 @@ controllers:
   - none
   - knee
   - tripod                 # learned parameters (robots/fullsize/stores/tripod-fullsize-<engine>.json)
-  - {name: policy, label: ppo, params: {model_path: results/ppo_fall/policy.onnx}}
+  - {name: policy, label: ppo, params: {model_path: ../results/ppo_fall/policy.onnx}}
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0

@@ -241,3 +241,26 @@ def test_the_icub_worked_example_passes_the_torque_command_check():
     sim = get_plugin_manager().simulator("mujoco")(robot, 0.001)
     check = check_torque_command(sim, robot)
     assert check.passed and check.value < 1e-6, check
+
+
+def test_a_store_path_is_found_beside_the_scenario_from_any_working_directory(
+        tmp_path, monkeypatch, capsys):
+    """A relative file a controller parameter names: beside the scenario file first, then
+    in the working directory (results land there)."""
+    pytest.importorskip("placo")
+    store = ROOT / "robots" / "fullsize" / "stores" / "tripod-fullsize-mujoco.json"
+    (tmp_path / "stores").mkdir()
+    shutil.copy(store, tmp_path / "stores" / "mine.json")
+    path = write(tmp_path, controllers=[{"name": "tripod",
+                                         "params": {"store": "stores/mine.json"}}])
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert main(["validate", str(path)]) == 0, capsys.readouterr().err
+    from fallbench.config.loading import load_scenario
+
+    spec = load_scenario(path).controller_specs()[0]
+    assert spec.params["store"] == str((tmp_path / "stores" / "mine.json").resolve())
+    (tmp_path / "stores" / "mine.json").unlink()
+    line = one_line(capsys, ["validate", str(path)], f"{path}: controllers[0].params.store: ")
+    assert "no store file" in line

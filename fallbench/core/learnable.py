@@ -26,7 +26,7 @@ from typing import ClassVar, Literal
 
 from pydantic import Field
 
-from fallbench.core.params import ControllerParams
+from fallbench.core.params import FILE, ControllerParams
 
 #: ``params_source`` values besides ``store:...`` (see :meth:`Controller.resolve_learnable`)
 INITIAL, EXPLICIT = "initial", "explicit"
@@ -81,7 +81,9 @@ class LearnableParams(ControllerParams):
         "controller's initial values")
     store: str | None = Field(
         None, description="a parameter store file (default: the robot's own, "
-        "<robot folder>/stores/<controller>-<robot>-<engine>.json)")
+        "<robot folder>/stores/<controller>-<robot>-<engine>.json); a relative path is "
+        "looked for beside the scenario file, then in the working directory",
+        json_schema_extra=FILE)
     store_engine: str | None = Field(
         None, description="use the robot's store learned on this engine (sim-to-sim "
         "transfer); default: the engine the episode runs on")

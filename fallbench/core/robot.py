@@ -239,6 +239,10 @@ class Robot:
         data = load_yaml(path, "robot.yaml")
         if not isinstance(data, dict):
             raise InputError.at(str(path), "-", "a robot.yaml is a mapping of keys to values")
+        if "push" in data and "simulators" in data and "urdf" not in data:
+            raise InputError.at(str(path), "-", (
+                "this is a scenario, not a robot.yaml: run it with `fallbench run "
+                f"{path}`; check-robot takes a robot's name or its robot.yaml"))
         try:
             meta = RobotMeta.model_validate(data)
         except ValidationError as exc:

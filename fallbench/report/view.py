@@ -73,7 +73,9 @@ def read_summary(root: str | Path) -> list[dict[str, str]]:
         if path.stat().st_size > MAX_SUMMARY_BYTES:
             raise InputError.at(str(path), "-", "too large to be a summary")
         text = path.read_text()
-        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows = list(reader)
+        header = set(reader.fieldnames or ())
     except (UnicodeDecodeError, csv.Error) as exc:
         raise InputError.at(str(path), "-", f"not a summary written by fallbench "
                             f"({type(exc).__name__}); rerun `fallbench run`") from None
@@ -81,7 +83,6 @@ def read_summary(root: str | Path) -> list[dict[str, str]]:
         raise InputError.at(str(path), "-", f"cannot read ({exc.strerror})") from None
     needed = {"episode_id", "simulator", "controller", "push_N", "angle_deg", "status",
               "timestep_s"}
-    header = set(rows[0]) if rows else needed
     if not needed <= header or any(None in r for r in rows):
         raise InputError.at(str(path), "-", (
             f"not a summary written by fallbench (needs the columns "

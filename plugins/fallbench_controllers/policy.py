@@ -32,6 +32,7 @@ from pydantic import Field, ValidationError
 from pydantic_core import PydanticCustomError
 
 from fallbench.core.controller import Controller, ControllerParams
+from fallbench.core.params import FILE
 from fallbench.envs.layout import PolicyLayout, default_layout, sidecar_path
 from fallbench.envs.observation import ActionMap, ObservationBuilder
 from fallbench.errors import InputError
@@ -48,9 +49,11 @@ class PolicyParams(ControllerParams):
     """Parameters of the policy controller (unknown keys are rejected)."""
 
     model_path: str | None = Field(None, description="the ONNX model (required; a relative "
-                                   "path is taken from the working directory)")
+                                   "path is looked for beside the scenario file, then in "
+                                   "the working directory)", json_schema_extra=FILE)
     layout_path: str | None = Field(None, description="the layout file (default: "
-                                    "<model>.layout.json beside the model, if there is one)")
+                                    "<model>.layout.json beside the model, if there is one)",
+                                    json_schema_extra=FILE)
     observation_layout: list[str] | None = Field(None, description="observation entries, in "
                                                  "order (docs/policies.md)")
     action_layout: list[str] | None = Field(None, description="the joints the model's "
@@ -147,7 +150,8 @@ def load_policy(params: PolicyParams, robot) -> tuple[PolicyLayout, OnnxPolicy, 
     if not path.is_file():
         raise PolicyProblem("model_path", "no such ONNX file (export the policy first, e.g. "
                             "examples/train_ppo.py, or fix the path; a relative path is "
-                            "taken from the working directory)", params.model_path)
+                            "looked for beside the scenario, then in the working "
+                            "directory)", params.model_path)
     policy, sha = _open(path)
     if params.model_sha256 is not None and params.model_sha256 != sha:
         raise PolicyProblem("model_sha256", f"{path} has hash {sha}, not the pinned one "
