@@ -147,6 +147,7 @@ class MujocoSimulator(Simulator):
         self._torque_adr = np.array([m.sensor_adr[m.sensor(f"torque_{j}").id]
                                      for j in self.joint_names])
         self._nstate = mujoco.mj_stateSize(m, FULL)
+        self._ninputs = mujoco.mj_stateSize(m, INPUTS)
         self._rollout = rollout.Rollout(nthread=0)  # runs on this thread; built once
 
     # Lifecycle ---------------------------------------------------------------------
@@ -186,9 +187,12 @@ class MujocoSimulator(Simulator):
             out_f = np.empty((1, n_steps, m.nsensordata))
         # `data` is rollout's scratch and keeps the last step's warm start; the state
         # vector does not hold it, so pass it in, as mj_step would use it. The inputs
-        # (controls, applied forces) are declared given (`control_spec`) and passed as
-        # none, so rollout keeps the ones `data` holds instead of tiling them per step.
-        self._rollout.rollout([m], [d], state0, None, control_spec=INPUTS, skip_checks=True,
+        # (controls, applied forces) are held: passed once, as one step's row that
+        # rollout tiles (MuJoCo 4.2 no longer keeps the ones `data` holds when none
+        # are passed).
+        inputs = np.empty((1, 1, self._ninputs))
+        mujoco.mj_getState(m, d, inputs[0, 0], INPUTS)
+        self._rollout.rollout([m], [d], state0, inputs, control_spec=INPUTS,
                               nstep=n_steps, initial_warmstart=d.qacc_warmstart[None].copy(),
                               state=out_state, sensordata=out_f)
         mujoco.mj_setState(m, d, out_state[0, -1], FULL)
