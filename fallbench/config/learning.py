@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from fallbench.core.params import StrictModel
 
@@ -55,6 +55,23 @@ class StopSpec(StrictModel):
     min_trials: int = Field(0, ge=0, le=100_000, description="trials run in any case")
 
 
+class RestSpec(StrictModel):
+    """When a trial counts as over: the robot at rest after the landing. From the trigger
+    (or the push's end) on, the whole body's kinetic energy is read every ``check_s``;
+    once it has stayed under ``kinetic_energy_J_per_kg`` times the robot's mass for
+    ``window_s``, the trial ends there. What the cost reads is then final: the impact
+    peaks are behind, the CoM stays where it is (``final_com_height_m`` is read at the
+    stop). Energy, not joint speeds: on the rigid engines light links (wrists, ankle
+    rolls) chatter at several rad/s with the robot at rest."""
+
+    window_s: float = Field(0.25, gt=0, le=10, description="how long the robot must stay "
+                            "under the threshold, s")
+    kinetic_energy_J_per_kg: float = Field(
+        0.001, gt=0, description="the threshold, J per kg of robot (0.001: the whole "
+        "robot moving at 4.5 cm/s)")
+    check_s: float = Field(0.01, gt=0, le=1, description="how often it is read, s")
+
+
 class LearningSpec(StrictModel):
     """The ``learning:`` section of a scenario: what ``fallbench learn`` learns per push."""
 
@@ -91,12 +108,24 @@ class LearningSpec(StrictModel):
         "(the same engine; the next magnitude either side at its angle, the next angle either "
         "side at its magnitude) and keep whichever costs least: one trial per neighbour, "
         "for a search that stalled far from what the pushes around it found")
+    end_at_rest: RestSpec | None = Field(
+        None, description="end each trial once the robot is at rest after the landing "
+        "(the thresholds, or {} for the defaults); none: every trial runs the scenario's "
+        "duration_s. Not with effort_limit_weight_N_per_s, which a held posture keeps adding to")
     warm_scale: float = Field(
         0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
     start: Literal["initial", "store"] = Field(
         "initial", description="trial 0 of every push: the controller's initial values, or "
         "the values the robot's store gives it (parameters: learned), to refine a store or "
         "to start a setting from another one's (compliant arms from the stiff tripod's)")
+
+    @model_validator(mode="after")
+    def _rest_and_effort(self):
+        if self.end_at_rest is not None and self.cost.effort_limit_weight_N_per_s > 0:
+            raise ValueError("end_at_rest cannot be combined with "
+                             "cost.effort_limit_weight_N_per_s > 0 (a joint held at its "
+                             "limit at rest keeps adding to that term): drop one of them")
+        return self
 
 
 class ReportSpec(StrictModel):

@@ -25,7 +25,8 @@ def run_trial(args) -> dict:
     ctrl = ControllerSpec(name=spec.controller, params={
         **spec.controller_params, "parameters": trial0_parameters(spec), **params})
     ep = EpisodeSpec(job.engine, ctrl, job.push_N, job.angle_deg, scenario.timesteps_s[0])
-    result = runner.run(ep, link_poses=False)  # no recording: no link poses
+    result = runner.run(ep, link_poses=False,  # no recording: no link poses
+                        end_at_rest=spec.end_at_rest)
     cost, parts = trial_cost(result.row, result.per_link, runner.robot, spec.cost,
                              runner.standing_com_m)
     info = json.loads(result.row["controller_info"] or "{}")

@@ -70,6 +70,11 @@ class Kinematics:
         return (self.q(state.base_pos_W, quat, state.joint_pos_rad),
                 self.v(quat, state.base_linvel_W, state.base_angvel_W, state.joint_vel_radps))
 
+    def kinetic_energy_J(self, state) -> float:
+        """The whole body's kinetic energy at a :class:`fallbench.core.simulator.State`."""
+        q, v = self.q_v_of(state)
+        return float(pin.computeKineticEnergy(self.model, self.data, q, v))
+
     def neutral_q(self, posture: dict[str, float], base_pos_W=(0.0, 0.0, 0.0)) -> np.ndarray:
         joints = [posture.get(j, 0.0) for j in self.robot.joint_names]
         return self.q(base_pos_W, (0.0, 0.0, 0.0, 1.0), joints)

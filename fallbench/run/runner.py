@@ -92,10 +92,13 @@ class EpisodeRunner:
     def columns(self) -> list[str]:
         return summary_columns(self.pm)
 
-    def run(self, spec: EpisodeSpec, *, link_poses: bool = True) -> EpisodeResult:
+    def run(self, spec: EpisodeSpec, *, link_poses: bool = True,
+            end_at_rest=None) -> EpisodeResult:
         """Simulate one episode and compute its metrics. ``link_poses=False`` skips the
         100 Hz link poses (for recordings and pictures; no metric uses them), which a
-        learning trial does not need.
+        learning trial does not need. ``end_at_rest`` (a
+        :class:`fallbench.config.learning.RestSpec`) ends the episode once the robot is at
+        rest after the trigger (a learning trial's ``learning.end_at_rest``).
 
         Every episode gets a row, whatever happens: a diverged or failed episode has its
         reason in ``error`` and its metrics blank (the finite part of a diverged episode
@@ -111,7 +114,7 @@ class EpisodeRunner:
         try:
             sim = self.simulator(spec.simulator, spec.timestep_s)
             controller = self.controller(spec.controller)
-            record, status, error = self._simulate(sim, controller, spec)
+            record, status, error = self._simulate(sim, controller, spec, end_at_rest)
             # What it aimed for, asked after the episode: a controller that chooses its
             # landing when the fall is detected (directional) declares the one it chose.
             intent = controller.intent()
@@ -176,13 +179,17 @@ class EpisodeRunner:
                 nxt = min(nxt, n_settle + profile.constant_until(j))
         return max(1, min(nxt - k, BULK_STEPS))
 
-    def _simulate(self, sim: Simulator, controller: Controller, spec: EpisodeSpec):
+    def _simulate(self, sim: Simulator, controller: Controller, spec: EpisodeSpec,
+                  rest=None):
         """Settle, push, trigger, run; the trigger and the push follow the scenario.
 
         Step ``k`` integrates from ``k dt`` to ``(k + 1) dt``. The push starts at step
         ``n_settle``. From then on the trigger is asked at the start of every step, with
         the state at that time; when it fires, a steady push stops from that step on and
-        the controller's ``trigger`` is called before the step's ``command``.
+        the controller's ``trigger`` is called before the step's ``command``. With
+        ``rest``, once the trigger has fired and the push is over, the state is read
+        every ``rest.check_s``; the episode ends when it has been at rest for
+        ``rest.window_s``.
         """
         sc = self.scenario
         dt = sim.timestep_s
@@ -208,9 +215,25 @@ class EpisodeRunner:
         status, error = "ok", ""
         pushing, applied = True, None  # is the push still on; the force last set (N)
         k_end = None  # the first step without push force
+        rest_check = rest_window = 0
+        if rest is not None:
+            rest_check = max(1, int(round(rest.check_s / dt)))
+            rest_window = int(round(rest.window_s / dt))
+            rest_J = rest.kinetic_energy_J_per_kg * self.kin.mass_kg
+        rest_since = None  # the first step of the current stretch at rest
+        meta["ended_at_rest_s"] = None
         try:
             k = 0
             while k < n_total:
+                watching = rest_check and not pushing and meta["trigger_s"] is not None
+                if watching and k % rest_check == 0:
+                    if self.kin.kinetic_energy_J(sim.state()) < rest_J:
+                        rest_since = k if rest_since is None else rest_since
+                        if k - rest_since >= rest_window:
+                            meta["ended_at_rest_s"] = k * dt
+                            break
+                    else:
+                        rest_since = None
                 j = k - n_settle  # steps since the push start
                 if j >= 0:
                     if meta["trigger_s"] is None and trigger.check(j, sim):
@@ -241,6 +264,8 @@ class EpisodeRunner:
                 if command is None and controller.holding:
                     n = self._held_steps(k, n_settle, n_total, trigger, profile, pushing,
                                          meta["trigger_s"] is None)
+                    if watching:  # up to the next look at the speeds
+                        n = min(n, rest_check - k % rest_check)
                 if n == 1:
                     sim.step()
                     if k % DIVERGENCE_CHECK_STEPS == 0:

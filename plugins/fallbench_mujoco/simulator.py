@@ -55,8 +55,8 @@ _CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCon
 FLOOR_CONTYPE, ROBOT_CONTYPE = 1, 2  # robot geoms collide with the floor, not each other
 TOUCH_SITE_RADIUS_M = 10.0  # touch-sensor zone: every contact of the link lies inside
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # time, qpos, qvel, act, ...: what a step changes
-INPUTS = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED | \
-    mujoco.mjtState.mjSTATE_QFRC_APPLIED
+CTRL = int(mujoco.mjtState.mjSTATE_CTRL)  # the inputs a held stretch passes to rollout
+PUSHED = CTRL | int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)  # ... and while a push is on
 MIN_ROLLOUT_STEPS = 8  # shorter stretches are stepped one by one
 
 
@@ -147,7 +147,6 @@ class MujocoSimulator(Simulator):
         self._torque_adr = np.array([m.sensor_adr[m.sensor(f"torque_{j}").id]
                                      for j in self.joint_names])
         self._nstate = mujoco.mj_stateSize(m, FULL)
-        self._ninputs = mujoco.mj_stateSize(m, INPUTS)
         self._rollout = rollout.Rollout(nthread=0)  # runs on this thread; built once
 
     # Lifecycle ---------------------------------------------------------------------
@@ -186,16 +185,20 @@ class MujocoSimulator(Simulator):
             out_state = np.empty((1, n_steps, self._nstate))
             out_f = np.empty((1, n_steps, m.nsensordata))
         # `data` is rollout's scratch and keeps the last step's warm start; the state
-        # vector does not hold it, so pass it in, as mj_step would use it. The inputs
-        # (controls, applied forces) are held: passed once, as one step's row that
-        # rollout tiles (MuJoCo 4.2 no longer keeps the ones `data` holds when none
-        # are passed).
-        inputs = np.empty((1, 1, self._ninputs))
-        mujoco.mj_getState(m, d, inputs[0, 0], INPUTS)
-        self._rollout.rollout([m], [d], state0, inputs, control_spec=INPUTS,
+        # vector does not hold it, so pass it in, as mj_step would use it. The held
+        # inputs go in as the same row for every step: MuJoCo 4.2 runs a rollout given
+        # no controls with zero inputs (4.1 kept the ones `data` held). Only what is set:
+        # the controls, and the applied forces while a push is on (qfrc_applied is never
+        # used), so that the tiled array stays small (26 values a step, not 218).
+        spec = PUSHED if d.xfrc_applied.any() else CTRL
+        held = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, held, spec)
+        inputs = np.ascontiguousarray(np.broadcast_to(held, (1, n_steps, held.size)))
+        self._rollout.rollout([m], [d], state0, inputs, control_spec=spec, skip_checks=True,
                               nstep=n_steps, initial_warmstart=d.qacc_warmstart[None].copy(),
                               state=out_state, sensordata=out_f)
         mujoco.mj_setState(m, d, out_state[0, -1], FULL)
+        mujoco.mj_setState(m, d, held, spec)  # the inputs stay as they were set
         d.sensordata[:] = out_f[0, -1]
         if self._rec_n:
             self._rec_k = k + n_steps
