@@ -2,16 +2,16 @@
 # direction: the pushes of scenarios/g1_directions.yaml that fall sideways, with the
 # landing's four joint angles (plugins/fallbench_controllers/directional.py, LANDINGS)
 # learned per push by CMA-ES and stored by the push's GFPE, as the tripod's six are.
-#   fallbench learn scenarios/g1_learn_directional_side.yaml   # robots/g1/stores/directional_side-g1-mujoco.json
+#   fallbench learn scenarios/g1_learn_directional_side.yaml   # robots/g1/stores/directional_side-g1-<engine>.json
 # The cost: the 10 ms windowed peak of every link's impact force (the hand, forearm, hip
 # or pelvis landings all count), 30 N per J of peak kinetic energy, and Gamma when the
 # landing is not the declared one (the head, or the trunk backward, touched), and 2000 N
 # per second that a joint is held at its effort limit (a learned sit-down held the hip
 # saturated for 2.9 s without it). No CoM term: these landings end on the floor by design.
 name: g1_learn_directional_side
-description: on the Unitree G1 (MuJoCo), the directional controller's sideways landing learned per push direction
+description: on the Unitree G1 (MuJoCo and PyBullet), the directional controller's sideways landing learned per push direction
 robot: g1
-simulators: [mujoco]
+simulators: [mujoco, pybullet]
 controllers: [directional]
 timestep_s: 0.001
 settle_s: 0.5
@@ -28,7 +28,7 @@ learning:
   controller_params: {learn_landing: side}
   learner: cma
   trials: 24
-  # MuJoCo only (a G1 episode takes 2.6 s on PyBullet and 8 s on DART, 0.4 s here);
+  # MuJoCo and PyBullet (a G1 episode takes 2.6 s on PyBullet, 8 s on DART, 0.4 s on MuJoCo);
   # a push stops when 8 trials bring under 1 % (after at least 10).
   stop: {patience_trials: 8, min_improvement: 0.01, min_trials: 10}
   cost:
