@@ -428,12 +428,11 @@ def load_robot(name_or_yaml: str):
 
 
 def cmd_check_robot(args) -> int:
+    from fallbench.config.validate import check_robot_controllers
     from fallbench.core.plugins import get_plugin_manager
     from fallbench.physics.kinematics import Kinematics
     from fallbench.physics.signs import check_signs
     from fallbench.testing import check_engine, standing_height_m
-
-    from fallbench.config.validate import check_robot_controllers
 
     robot = load_robot(args.robot)
     pm = get_plugin_manager()

@@ -235,7 +235,7 @@ def test_the_icub_worked_example_passes_the_torque_command_check():
 
     try:
         robot = Robot.from_yaml(ROOT / "docs" / "examples" / "icub" / "robot.yaml")
-        robot.urdf_path
+        assert robot.urdf_path.exists()  # resolving the package raises InputError
     except InputError as exc:  # example-robot-data not installed
         pytest.skip(str(exc))
     sim = get_plugin_manager().simulator("mujoco")(robot, 0.001)
