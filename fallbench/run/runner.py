@@ -187,9 +187,9 @@ class EpisodeRunner:
         ``n_settle``. From then on the trigger is asked at the start of every step, with
         the state at that time; when it fires, a steady push stops from that step on and
         the controller's ``trigger`` is called before the step's ``command``. With
-        ``rest``, once the trigger has fired and the push is over, the state is read
-        every ``rest.check_s``; the episode ends when it has been at rest for
-        ``rest.window_s``.
+        ``rest``, once the trigger has fired and the push is over, the kinetic energy is
+        read every ``rest.check_s``; the episode ends when it has stayed under the
+        threshold for ``rest.window_s``.
         """
         sc = self.scenario
         dt = sim.timestep_s
@@ -264,7 +264,7 @@ class EpisodeRunner:
                 if command is None and controller.holding:
                     n = self._held_steps(k, n_settle, n_total, trigger, profile, pushing,
                                          meta["trigger_s"] is None)
-                    if watching:  # up to the next look at the speeds
+                    if watching:  # up to the next look at the kinetic energy
                         n = min(n, rest_check - k % rest_check)
                 if n == 1:
                     sim.step()
