@@ -216,6 +216,7 @@ class EpisodeRunner:
         pushing, applied = True, None  # is the push still on; the force last set (N)
         k_end = None  # the first step without push force
         rest_check = rest_window = 0
+        rest_J = 0.0
         if rest is not None:
             rest_check = max(1, int(round(rest.check_s / dt)))
             rest_window = int(round(rest.window_s / dt))

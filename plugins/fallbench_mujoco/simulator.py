@@ -147,6 +147,7 @@ class MujocoSimulator(Simulator):
         self._torque_adr = np.array([m.sensor_adr[m.sensor(f"torque_{j}").id]
                                      for j in self.joint_names])
         self._nstate = mujoco.mj_stateSize(m, FULL)
+        self._ninputs = {spec: mujoco.mj_stateSize(m, spec) for spec in (CTRL, PUSHED)}
         self._rollout = rollout.Rollout(nthread=0)  # runs on this thread; built once
 
     # Lifecycle ---------------------------------------------------------------------
@@ -191,7 +192,7 @@ class MujocoSimulator(Simulator):
         # the controls, and the applied forces while a push is on (qfrc_applied is never
         # used), so that the tiled array stays small (26 values a step, not 218).
         spec = PUSHED if d.xfrc_applied.any() else CTRL
-        held = np.empty(mujoco.mj_stateSize(m, spec))
+        held = np.empty(self._ninputs[spec])
         mujoco.mj_getState(m, d, held, spec)
         inputs = np.ascontiguousarray(np.broadcast_to(held, (1, n_steps, held.size)))
         self._rollout.rollout([m], [d], state0, inputs, control_spec=spec, skip_checks=True,
