@@ -52,6 +52,24 @@ def test_check_robot_passes_on_every_engine(tmp_path, capsys, engine):
     assert "problem" not in out.err
 
 
+def test_dart_collides_meshes_with_ode_and_primitives_with_bullet(tmp_path, robot):
+    """``collision_detector: auto``: DART's Bullet detector collides a mesh as a concave
+    triangle mesh (5-7x slower on the G1 and the Talos), so a robot with mesh collisions
+    gets ODE's; one with only primitives keeps Bullet; an explicit setting wins."""
+    pytest.importorskip("dartpy")
+    from fallbench_dart.simulator import DartSimulator
+
+    meshes = Robot.from_yaml(build_outside_robot(tmp_path))
+    assert any(c.kind == "mesh" for link in meshes.urdf.links for c in link.collisions)
+    assert DartSimulator(meshes, 0.001).report()["collision_detector"] == "ode"
+    forced = DartSimulator(meshes, 0.001, {"collision_detector": "bullet"}).report()
+    assert forced["collision_detector"] == "bullet"
+    assert forced["collision_detector_setting"] == "bullet"
+    report = DartSimulator(robot, 0.001).report()  # the full-size robot: primitives
+    assert report["collision_detector"] == "bullet"
+    assert report["collision_detector_setting"] == "auto"
+
+
 def test_a_scenario_names_the_robot_yaml(tmp_path):
     pytest.importorskip("mujoco")
     build_outside_robot(tmp_path)

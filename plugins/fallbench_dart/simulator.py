@@ -21,8 +21,13 @@ These are set on purpose, because DART's defaults differ from the other engines:
   combines the two coefficients of a pair with ``min`` (MuJoCo takes the max, PyBullet
   the product), so equal values give the same pair coefficient in all three. Restitution
   is 0 everywhere (DART combines restitution as a product);
-- collision detector: Bullet by default. The FCL and DART detectors gave asymmetric
-  left/right impulses on a symmetric fall (docs/engines.md); Bullet and ODE did not.
+- collision detector: ``auto`` by default: Bullet for a robot that collides only with
+  boxes, cylinders and spheres, ODE for one with mesh collisions (every mesh is a convex
+  hull by then, fallbench.core.description). DART hands a mesh to Bullet as a concave
+  GImpact triangle mesh: an episode of the Unitree G1 (26 hulls, 53 000 triangles) took
+  14.3 s with Bullet and 2.0 s with ODE's trimesh collider, the Talos's 6.6 s and 3.4 s,
+  with the same 10 ms peak to 1 % (docs/engines.md). The FCL and DART detectors gave
+  asymmetric left/right impulses on a symmetric fall; Bullet and ODE did not.
 
 Joint PD (the ``JointCommand``): tau = kp (q_des - q) - kd qd + tau_ff, clipped to the
 URDF effort, is computed with numpy each step and set with ``Skeleton.setForces``.
@@ -105,10 +110,12 @@ _ROT, _POS = slice(0, 3), slice(3, 6)
 
 
 class DartSettings(SimSettings):
-    collision_detector: Literal["bullet", "ode", "fcl", "dart"] = Field(
-        "bullet", description="DART collision detector. 'bullet' (default) and 'ode' gave "
-        "left/right-symmetric impulses on a symmetric fall; 'fcl' (DART's own default) and "
-        "'dart' did not (docs/engines.md)")
+    collision_detector: Literal["auto", "bullet", "ode", "fcl", "dart"] = Field(
+        "auto", description="DART collision detector. 'auto' (default): 'bullet' for a robot "
+        "with only box, cylinder and sphere collisions, 'ode' for one with mesh collisions "
+        "(Bullet collides DART's meshes as concave triangle meshes, 5-7x slower). 'bullet' "
+        "and 'ode' gave left/right-symmetric impulses on a symmetric fall; 'fcl' (DART's own "
+        "default) and 'dart' did not (docs/engines.md)")
     lcp_solver: Literal["dantzig"] = Field(
         "dantzig", description="boxed-LCP solver of the contact and joint-limit constraints: "
         "Dantzig, with DART's PGS as fallback (DART's default; Dantzig never failed here). "
@@ -248,10 +255,20 @@ class DartSimulator(Simulator):
                 dyn.setFrictionCoeff(s.friction)
                 dyn.setRestitutionCoeff(RESTITUTION)
 
+    @property
+    def collision_detector(self) -> str:
+        """The detector in use: the setting, with ``auto`` resolved for this robot."""
+        chosen = self.settings.collision_detector
+        if chosen != "auto":
+            return chosen
+        meshes = any(c.kind == "mesh" for link in self.robot.urdf.links
+                     for c in link.collisions)
+        return "ode" if meshes else "bullet"
+
     def _set_collision_detector(self) -> None:
         """A fresh detector (also on reset, so no contact cache outlives an episode)."""
         self.world.getConstraintSolver().setCollisionDetector(
-            _DETECTORS[self.settings.collision_detector]())
+            _DETECTORS[self.collision_detector]())
         # CollisionObject wrapper -> link index. Holding the wrappers keeps pybind11
         # returning the same Python object for the same engine object.
         self._link_of_object: dict[Any, int] = {}
@@ -441,6 +458,7 @@ class DartSimulator(Simulator):
             "restitution_combination": "product of the two shapes",
             "contact_model": "rigid (boxed LCP, DART's built-in ERP/CFM)",
             "collision_detector": self.world.getCollisionDetector().getType(),
+            "collision_detector_setting": s.collision_detector,
             "lcp_solver": solver.getBoxedLcpSolver().getType(),
             "secondary_lcp_solver": secondary.getType() if secondary is not None else None,
             "split_impulse": bool(solver.isSplitImpulseEnabled()),
