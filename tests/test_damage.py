@@ -111,12 +111,19 @@ def test_the_directions_report_marks_what_a_controller_is_not_built_for(tmp_path
     text = (folder / "compare" / "directions.md").read_text()
     (tripod_row,) = [line for line in text.splitlines()
                      if line.startswith("| tripod |")][:1]
-    cells = [c.strip() for c in tripod_row.strip("|").split("|")]
-    assert cells[2:5] == ["n/a", "n/a", "n/a"] and float(cells[1]) < 1.0  # 0 deg: a ratio
+    tripod_cells = [c.strip() for c in tripod_row.strip("|").split("|")]
+    assert tripod_cells[2:5] == ["n/a", "n/a", "n/a"] and float(tripod_cells[1]) < 1.0
     rows = list(csv.DictReader(open(folder / "compare" / "directions.csv")))
     assert {(r["angle_deg"], r["applicable"]) for r in rows} == {
         ("0.0", "True"), ("90.0", "False"), ("180.0", "False"), ("270.0", "False")}
     assert (folder / "plots" / "directions_mujoco.png").stat().st_size > 10_000
+    # The strategies table averages the tripod over the one push it is built for (0 deg),
+    # not over the three it is not: its mean is its 0 deg ratio.
+    strategies = (folder / "compare" / "strategies.md").read_text()
+    (row,) = [line for line in strategies.splitlines() if line.startswith("| mujoco | tripod |")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2] == "1" and float(cells[3]) == pytest.approx(float(tripod_cells[1]), abs=0.01)
+    assert cells[5].endswith("/1 (3 not applicable)")
 
 
 def test_the_directional_controller_lands_by_the_fall_direction():

@@ -7,6 +7,11 @@ to (``landing_as_intended``: a controller that declares nothing is *unchecked*, 
 "ok"), the peak kinetic energy at the push of interest and the final CoM height; and
 ``strategies.png``, the mean windowed and raw peaks per controller and engine (like the
 paper's Fig. 7).
+
+A controller that declares a push outside what it is built for (``not_applicable``, e.g.
+the tripod pushed from the side) still runs there, but its mean and worst ratio are
+taken over the pushes it is built for, with their number beside them; the figure
+averages every controller over the same pushes: those every controller is built for.
 """
 
 from __future__ import annotations
@@ -52,26 +57,27 @@ class StrategiesReport(Report):
                  "the links that must not touch); *unchecked*: the controller declares "
                  f"nothing. KE ratio at the push of interest ({focus[0]:g} N, {focus[1]:g} "
                  "deg).", ""]
-        summary = ["| engine | controller | mean ratio | worst ratio | as intended | "
+        summary = ["| engine | controller | pushes | mean ratio | worst ratio | as intended | "
                    f"KE ratio at {focus[0]:g} N, {focus[1]:g} deg | mean final CoM m | "
-                   "min final CoM m |", "|---|---|---|---|---|---|---|---|"]
+                   "min final CoM m |", "|---|---|---|---|---|---|---|---|---|"]
         detail = []
-        means: dict = defaultdict(dict)
+        peaks: dict = defaultdict(dict)  # engine -> controller -> push -> (10 ms, raw)
         csv_rows = []
         for e in engines:
             for c in [base, *controllers]:
-                ratios, verdicts, finals, raws, wins = [], [], [], [], []
+                ratios, verdicts, finals = [], [], []
                 for push in pushes:
                     r, n = view.get(e, c, push), view.get(e, base, push)
                     if r is None or n is None:
                         continue
                     ratio = ratio_or_nan(num(r, "peak_force_10ms_N"), num(n, "peak_force_10ms_N"))
                     verdict = r.get("landing_as_intended") or "unchecked"
-                    ratios.append(ratio)
                     verdicts.append(verdict)
-                    finals.append(num(r, "final_com_height_m"))
-                    raws.append(num(r, "peak_force_N"))
-                    wins.append(num(r, "peak_force_10ms_N"))
+                    if verdict != "not_applicable":
+                        ratios.append(ratio)
+                        finals.append(num(r, "final_com_height_m"))
+                        peaks[e].setdefault(c, {})[push] = (num(r, "peak_force_10ms_N"),
+                                                            num(r, "peak_force_N"))
                     raw_ratio = ratio_or_nan(num(r, "peak_force_N"), num(n, "peak_force_N"))
                     csv_rows.append([e, c, push[0], push[1], r["peak_force_10ms_N"],
                                      n["peak_force_10ms_N"], f"{ratio:.4f}", r["peak_force_N"],
@@ -81,16 +87,17 @@ class StrategiesReport(Report):
                         detail.append(f"- {e}, {c}, {push[0]:g} N at {push[1]:g} deg: "
                                       f"{r.get('landing_detail', '')} (order "
                                       f"`{r['contact_order']}`)")
-                if not ratios:
-                    continue
-                means[e][c] = (statistics.mean(wins), statistics.mean(raws))
-                if c == base:
+                if c == base or not verdicts:
                     continue
                 rf, nf = view.get(e, c, focus), view.get(e, base, focus)
                 ke_key = "max_kinetic_energy_J"
                 ke = (f"{ratio_or_nan(num(rf, ke_key), num(nf, ke_key)):.2f}"
                       if rf and nf else "-")
-                summary.append(f"| {e} | {c} | {statistics.mean(ratios):.2f} | "
+                if not ratios:
+                    summary.append(f"| {e} | {c} | 0 | - | - | {intended_cell(verdicts)} | "
+                                   f"{ke} | - | - |")
+                    continue
+                summary.append(f"| {e} | {c} | {len(ratios)} | {statistics.mean(ratios):.2f} | "
                                f"{max(ratios):.2f} | {intended_cell(verdicts)} | {ke} | "
                                f"{statistics.mean(finals):.2f} | {min(finals):.2f} |")
         csv_path = view.write_csv("compare/strategies.csv", [
@@ -101,14 +108,23 @@ class StrategiesReport(Report):
                             ""]
         lines += detail or ["- none"]
         md_path = view.write_text("compare/strategies.md", "\n".join(lines) + "\n")
-        return [csv_path, md_path, self._plot(view, engines, means)]
+        return [csv_path, md_path, self._plot(view, engines, peaks)]
 
     @staticmethod
-    def _plot(view: RunView, engines, means) -> Path:
+    def _plot(view: RunView, engines, peaks) -> Path:
         import numpy as np
         from matplotlib.figure import Figure
 
-        controllers = list(dict.fromkeys(c for e in engines for c in means[e]))
+        controllers = list(dict.fromkeys(c for e in engines for c in peaks[e]))
+        means: dict = defaultdict(dict)
+        counts = []
+        for e in engines:
+            common = set.intersection(*(set(p) for p in peaks[e].values())) if peaks[e] else set()
+            counts.append(len(common))
+            for c, by_push in peaks[e].items():
+                if common:
+                    means[e][c] = tuple(statistics.mean(by_push[p][i] for p in common)
+                                        for i in (0, 1))
         fig = Figure(figsize=(3.2 * len(engines) + 1, 3.4), layout="constrained")
         axes = np.atleast_1d(fig.subplots(1, len(engines), sharey=True))
         for ax, e in zip(axes, engines):
@@ -123,5 +139,7 @@ class StrategiesReport(Report):
             ax.grid(axis="y", alpha=0.3)
         axes[0].set_ylabel("mean max impact force over the pushes (N)")
         axes[0].legend(fontsize=7)
-        fig.suptitle("Maximum impact force by strategy (mean over the pushes)", fontsize=10)
+        over = (f"the {counts[0]} pushes" if len(set(counts)) == 1
+                else "the pushes") + " every controller is built for"
+        fig.suptitle(f"Maximum impact force by strategy\n(mean over {over})", fontsize=9)
         return view.save_figure(fig, "compare/strategies.png")
