@@ -9,9 +9,9 @@
 # per second that a joint is held at its effort limit (a learned sit-down held the hip
 # saturated for 2.9 s without it). No CoM term: these landings end on the floor by design.
 name: g1_learn_directional_backward
-description: on the Unitree G1 (MuJoCo and PyBullet), the directional controller's backward landing learned per push direction
+description: on the Unitree G1 (MuJoCo, PyBullet and DART), the directional controller's backward landing learned per push direction
 robot: g1
-simulators: [mujoco, pybullet]
+simulators: [mujoco, pybullet, dart]
 controllers: [directional]
 timestep_s: 0.001
 settle_s: 0.5
@@ -28,7 +28,7 @@ learning:
   controller_params: {learn_landing: backward}
   learner: cma
   trials: 24
-  # MuJoCo and PyBullet (a G1 episode takes 2.6 s on PyBullet, 8 s on DART, 0.4 s on MuJoCo);
+  # (a G1 episode takes 2.6 s on PyBullet, 2-3 s on DART with ODE collisions, 0.4 s on MuJoCo);
   # a push stops when 8 trials bring under 1 % (after at least 10).
   stop: {patience_trials: 8, min_improvement: 0.01, min_trials: 10}
   cost:

@@ -3,16 +3,16 @@
 # N: above the G1 push sweep's 145-218 N, whose pushes the tripod's own stores hold). The
 # six tripod parameters go into the directional controller's own store
 # (robots/g1/stores/directional-g1-<engine>.json), which its forward landing reads before
-# the tripod's; the tripod keeps its stores. MuJoCo and PyBullet, as the G1's other landings.
+# the tripod's; the tripod keeps its stores. Three engines, as the G1's other landings.
 #   fallbench learn scenarios/g1_learn_directional_forward.yaml
 # The cost: the 10 ms windowed peak of every link's impact force, 30 N per J of peak
 # kinetic energy, 2000 N per second that a joint is held at its effort limit, and Gamma
 # when the landing is not the declared tripod (the head, trunk, pelvis, a knee or an arm
 # above the hand touched) or the CoM ends under half its standing height.
 name: g1_learn_directional_forward
-description: on the Unitree G1 (MuJoCo and PyBullet), the directional controller's forward landing learned for the direction pushes
+description: on the Unitree G1 (MuJoCo, PyBullet and DART), the directional controller's forward landing learned for the direction pushes
 robot: g1
-simulators: [mujoco, pybullet]
+simulators: [mujoco, pybullet, dart]
 controllers: [directional]
 timestep_s: 0.001
 settle_s: 0.5
