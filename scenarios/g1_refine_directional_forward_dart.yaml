@@ -1,0 +1,34 @@
+# The G1's forward landing on DART refined from its store: the pushes of
+# scenarios/g1_learn_directional_forward.yaml on DART only, trial 0 from the DART store that
+# scenario installs (robots/g1/stores/directional-g1-dart.json), the neighbour check; it
+# installs the refined DART store in its place. Run after g1_learn_directional_forward.yaml:
+#   fallbench learn scenarios/g1_refine_directional_forward_dart.yaml
+name: g1_refine_directional_forward_dart
+description: on the Unitree G1 (DART), the directional controller's forward landing refined from its store
+robot: g1
+simulators: [dart]
+controllers: [directional]
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+mcap: false
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [181.86, 227.33, 272.79]
+  angles_deg: [0, 30, 330]
+learning:
+  controller: directional
+  controller_params: {learn_landing: forward}
+  learner: cma
+  # A push stops when 20 trials bring under 1 % (after at least 30).
+  trials: 60
+  start: store             # trial 0: the DART directional store's values for the push
+  neighbour_check: true    # then each push tries its neighbours' best values
+  stop: {patience_trials: 20, min_improvement: 0.01, min_trials: 30}
+  cost:
+    peak: 10ms
+    ke_weight_N_per_J: 30.0
+    effort_limit_weight_N_per_s: 2000.0
+    intent_penalty: true
