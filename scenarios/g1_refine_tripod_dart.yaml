@@ -6,6 +6,8 @@
 # (collision_detector: auto, docs/engines.md) its values landed fewer tripods. Run after
 # g1_push_sweep.yaml's learning:
 #   fallbench learn scenarios/g1_refine_tripod_dart.yaml
+# (2026-12-23: 630 s on 2 cores; with ODE collisions the store's values went from 3 to 8 of
+# 21 real tripods, 0.60x to 0.43x `none`'s 10 ms peak, worst 1.03x to 0.57x.)
 name: g1_refine_tripod_dart
 description: on the Unitree G1 (DART), the tripod's store refined from its values
 robot: g1

@@ -6,6 +6,8 @@
 # (collision_detector: auto, docs/engines.md) its values landed fewer tripods. Run after
 # talos_push_sweep.yaml's learning:
 #   fallbench learn scenarios/talos_refine_tripod_dart.yaml
+# (2026-12-23: 516 s on 2 cores; with ODE collisions the store's values went from 0 to 2 of
+# 21 real tripods, 0.60x to 0.47x `none`'s 10 ms peak, worst 1.20x to 0.65x.)
 name: talos_refine_tripod_dart
 description: on the PAL Talos (DART), the tripod's store refined from its values
 robot: talos
