@@ -3,6 +3,9 @@
 # scenario installs (robots/g1/stores/directional_side-g1-dart.json), the neighbour check; it
 # installs the refined DART store in its place. Run after g1_learn_directional_side.yaml:
 #   fallbench learn scenarios/g1_refine_directional_side_dart.yaml
+# (2026-12-23: 338 s on 2 cores; in scenarios/g1_directions.yaml on DART, 90 deg went from
+# 0.63x to 0.49x `none`'s 10 ms peak, 270 deg from 0.51x to 0.49x, 240 deg 0.47x to 0.38x,
+# but 60 deg from 0.33x to 0.51x.)
 name: g1_refine_directional_side_dart
 description: on the Unitree G1 (DART), the directional controller's sideways landing refined from its store
 robot: g1
