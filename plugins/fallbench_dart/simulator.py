@@ -25,8 +25,9 @@ These are set on purpose, because DART's defaults differ from the other engines:
   boxes, cylinders and spheres, ODE for one with mesh collisions (every mesh is a convex
   hull by then, fallbench.core.description). DART hands a mesh to Bullet as a concave
   GImpact triangle mesh: an episode of the Unitree G1 (26 hulls, 53 000 triangles) took
-  14.3 s with Bullet and 2.0 s with ODE's trimesh collider, the Talos's 6.6 s and 3.4 s,
-  with the same 10 ms peak to 1 % (docs/engines.md). The FCL and DART detectors gave
+  14.3 s with Bullet and 2.0 s with ODE's trimesh collider, the Talos's 6.6 s and 3.4 s;
+  on the G1's 36 `none` falls of every direction the peak kinetic energy agreed to 2 %
+  and the impulse to 10 % (docs/engines.md). The FCL and DART detectors gave
   asymmetric left/right impulses on a symmetric fall; Bullet and ODE did not.
 
 Joint PD (the ``JointCommand``): tau = kp (q_des - q) - kd qd + tau_ff, clipped to the
