@@ -166,6 +166,14 @@ def _floor_skeleton(friction: float) -> dart.dynamics.Skeleton:
     return floor
 
 
+def _detector_for(robot: Robot, setting: str) -> str:
+    """``auto``: Bullet for primitives only, ODE where any collision is a mesh."""
+    if setting != "auto":
+        return setting
+    meshes = any(c.kind == "mesh" for link in robot.urdf.links for c in link.collisions)
+    return "ode" if meshes else "bullet"
+
+
 def _index(indices: np.ndarray) -> slice | np.ndarray:
     """A slice where the indices are contiguous (views are cheaper than fancy indexing)."""
     if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
@@ -199,6 +207,8 @@ class DartSimulator(Simulator):
         world.addSkeleton(skel)
         self.floor = _floor_skeleton(s.friction)
         world.addSkeleton(self.floor)
+        #: the detector in use: the setting, with ``auto`` resolved for this robot once
+        self.collision_detector = _detector_for(robot, s.collision_detector)
         self._set_collision_detector()
 
         if skel.getRootBodyNode().getName() != robot.urdf.root:
@@ -255,16 +265,6 @@ class DartSimulator(Simulator):
                 dyn = shape.getDynamicsAspect() or shape.createDynamicsAspect()
                 dyn.setFrictionCoeff(s.friction)
                 dyn.setRestitutionCoeff(RESTITUTION)
-
-    @property
-    def collision_detector(self) -> str:
-        """The detector in use: the setting, with ``auto`` resolved for this robot."""
-        chosen = self.settings.collision_detector
-        if chosen != "auto":
-            return chosen
-        meshes = any(c.kind == "mesh" for link in self.robot.urdf.links
-                     for c in link.collisions)
-        return "ode" if meshes else "bullet"
 
     def _set_collision_detector(self) -> None:
         """A fresh detector (also on reset, so no contact cache outlives an episode)."""
