@@ -472,7 +472,8 @@ def test_mirror_images_share_the_better_values():
     assert entries["40N_90deg"]["params"]["side_knee_rad"] == 0.2
 
 
-def test_mirror_is_refused_for_offsets(tmp_path, capsys):
+@pytest.mark.parametrize("field", ["mirror", "mirror_check"])
+def test_mirror_is_refused_for_offsets(tmp_path, capsys, field):
     """The tripod's step point is an offset from the push's key: no mirror image."""
     from fallbench.cli import main
 
@@ -481,10 +482,11 @@ def test_mirror_is_refused_for_offsets(tmp_path, capsys):
         "name: m\nrobot: fullsize\nsimulators: [mujoco]\ncontrollers: [tripod]\n"
         "timestep_s: 0.001\nsettle_s: 0.5\nduration_s: 1.0\n"
         "push: {magnitudes_N: [280], angles_deg: [0], duration_s: 0.1}\n"
-        "learning: {controller: tripod, learner: cma, mirror: true}\n")
+        f"learning: {{controller: tripod, learner: cma, {field}: true}}\n")
     assert main(["validate", str(path)]) == 2
     err = " ".join(capsys.readouterr().err.split())
-    assert "learning.mirror" in err and "step_x_m, step_y_m are offsets" in err, err
+    assert f"learning.{field}:" in err and "step_x_m, step_y_m are offsets" in err, err
+    assert f"set {field}: false" in err, err
 
 
 def test_neighbours_and_the_neighbour_check(monkeypatch):
@@ -554,6 +556,71 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     entry = next(e for e in store_from_results(load_robot("nao"), "mujoco", spec, checked)
                  .entries if e["id"] == "42N_180deg")
     assert entry["provenance"]["from_neighbour"] == "mujoco__35N_180deg"
+
+
+def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch):
+    """learning.mirror_check: a push tries its mirror image's best values (angle ->
+    -angle, same engine and magnitude) in a trial of its own and keeps them only if that
+    trial costs less; 0 and 180 deg are their own mirror images and try nothing."""
+    import fallbench.learn.tasks as tasks
+    from fallbench.core.executor import Executor
+    from fallbench.learn.jobs import Job, JobResult, candidates, neighbour_check
+
+    jobs = [Job(e, 40.0, a) for e in ("mujoco", "dart") for a in (0, 60, 90, 270, 300)]
+    spec = LearningSpec(controller="directional", learner="cma", mirror_check=True,
+                        controller_params={"learn_landing": "side"})
+    assert [j.key for j in candidates(Job("mujoco", 40.0, 90), jobs, spec)] == [
+        "mujoco__40N_270deg"]
+    assert candidates(Job("mujoco", 40.0, 0), jobs, spec) == []
+    both = spec.model_copy(update={"neighbour_check": True})
+    assert [j.key for j in candidates(Job("dart", 40.0, 60), jobs, both)] == [
+        "dart__40N_0deg", "dart__40N_90deg", "dart__40N_300deg"]
+
+    # A stub trial on a robot that is not symmetric: the cost is how far the knee is from
+    # 0.5 at 90 deg and from 0.9 at 270 deg, so the mirror's values help only one way.
+    target = {90.0: 0.5, 270.0: 0.9}
+    monkeypatch.setattr(tasks, "run_trial", lambda args: {
+        "cost": 1000.0 * abs(args[3]["side_knee_rad"] - target[args[2].angle_deg]),
+        "parts": {}, "info": {}, "metrics": {}})
+    names = ("side_hip_flexion_rad", "side_knee_rad", "side_arm_abduction_rad",
+             "side_elbow_flexion_rad")
+
+    def result(angle, knee):
+        params = dict.fromkeys(names, knee)
+        cost = 1000.0 * abs(knee - target[angle])
+        return JobResult(Job("mujoco", 40.0, angle), [
+            {"trial": 0, "cost": 900.0, "params": params, "info": {"key": [0.0, 0.0]}},
+            {"trial": 1, "cost": cost, "params": params, "info": {}}])
+
+    class Inline(Executor):  # runs each task at once, in this process
+        def __init__(self):
+            super().__init__(1)
+            self.done, self.waited = [], 0
+
+        def submit(self, fn, arg):
+            self.done.append(fn(arg))
+            return len(self.done) - 1
+
+        def wait(self):
+            self.waited += 1
+            return self.waited - 1, True, self.done[self.waited - 1]
+
+        def pending(self):
+            return len(self.done) - self.waited
+
+    class State:
+        from fallbench_controllers.directional import SIDE as contract
+        trial0_fixed: dict = {}
+
+    results = [result(90.0, 0.1), result(270.0, 0.7)]
+    states = {r.job.key: State() for r in results}
+    left, right = neighbour_check(None, spec, results, Inline(), states)
+    assert [t.get("neighbour") for t in left.trials] == [None, None, "mujoco__40N_270deg"]
+    assert left.best["params"]["side_knee_rad"] == 0.7  # 0.2 off instead of 0.4
+    assert left.best["cost"] == pytest.approx(200.0)
+    # 0.1 is 0.8 off at 270 deg (a symmetric robot would have said 0.4): its own stays
+    assert right.trials[-1]["cost"] == pytest.approx(800.0)
+    assert right.best["trial"] == 1 and right.best["params"]["side_knee_rad"] == 0.7
 
 
 def test_warm_sources():

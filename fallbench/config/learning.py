@@ -108,6 +108,12 @@ class LearningSpec(StrictModel):
         "(the same engine; the next magnitude either side at its angle, the next angle either "
         "side at its magnitude) and keep whichever costs least: one trial per neighbour, "
         "for a search that stalled far from what the pushes around it found")
+    mirror_check: bool = Field(
+        False, description="after learning, try on each push the best values of its mirror "
+        "image (angle -> -angle, the same engine and magnitude) and keep them if they cost "
+        "less: one trial, run on the push itself, so unlike mirror it assumes no symmetry "
+        "(for a robot that is only nearly symmetric). Only for values by function (no "
+        "offsets such as the step point's)")
     end_at_rest: RestSpec | None = Field(
         None, description="end each trial once the robot is at rest after the landing "
         "(the thresholds, or {} for the defaults); none: every trial runs the scenario's "

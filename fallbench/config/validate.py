@@ -226,10 +226,12 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
     check_controller_params(cls, robot, spec.controller_params, source,
                             "learning.controller_params")
     contract = cls.learnable_for(cls.resolved_params(robot, spec.controller_params))
-    if spec.mirror and contract.offsets:
-        raise InputError.at(source, "learning.mirror", (
-            f"{name}'s {', '.join(contract.offsets)} are offsets from the push's key, not "
-            "values by function, so a mirror image cannot share them: set mirror: false"))
+    for field_name in ("mirror", "mirror_check"):
+        if getattr(spec, field_name) and contract.offsets:
+            raise InputError.at(source, f"learning.{field_name}", (
+                f"{name}'s {', '.join(contract.offsets)} are offsets from the push's key, not "
+                "values by function, so a mirror image cannot share them: set "
+                f"{field_name}: false"))
     unknown = sorted(set(spec.scales) - set(contract.names))
     if unknown:
         raise InputError.at(source, "learning.scales", (

@@ -165,7 +165,7 @@ class JobState:
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
                        # (not what only runs after the trials: mirror, the check)
                        "learning": spec.model_dump(mode="json", exclude={
-                           "trials", "stop", "mirror", "neighbour_check"}),
+                           "trials", "stop", "mirror", "neighbour_check", "mirror_check"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -431,7 +431,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
         for state in states.values():
             state.close()
     results = [states[job.key].result() for job in jobs]
-    if spec.neighbour_check:
+    if spec.neighbour_check or spec.mirror_check:
         results = neighbour_check(scenario, spec, results, executor, states, report)
     return results
 
@@ -449,13 +449,32 @@ def neighbours(job: Job, jobs: list[Job]) -> list[Job]:
     return out
 
 
+def mirror_image(job: Job, jobs: list[Job]) -> list[Job]:
+    """The push's mirror image among ``jobs`` (angle -> -angle, the same engine and
+    magnitude), none for a push that is its own (0 and 180 deg) or has none."""
+    key = _mirror_key(job.push_N, -job.angle_deg)
+    if key == _mirror_key(job.push_N, job.angle_deg):
+        return []
+    return [j for j in jobs if j.engine == job.engine
+            and _mirror_key(j.push_N, j.angle_deg) == key][:1]
+
+
+def candidates(job: Job, jobs: list[Job], spec: LearningSpec) -> list[Job]:
+    """The pushes whose best values ``job`` tries after its trials: its neighbours
+    (``neighbour_check``), then its mirror image (``mirror_check``)."""
+    out = neighbours(job, jobs) if spec.neighbour_check else []
+    if spec.mirror_check:
+        out += [j for j in mirror_image(job, jobs) if j not in out]
+    return out
+
+
 def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], executor,
                     states: dict, report=None) -> list[JobResult]:
-    """``learning.neighbour_check``: each learned push tries its neighbours' best values
-    (offsets moved with its key, as a warm start's; one trial each, not checkpointed:
-    rerun on a resume, the same numbers); a trial
-    that costs less than the push's own best becomes its best. The trials are appended
-    to the push's, marked with ``neighbour``."""
+    """``learning.neighbour_check`` and ``mirror_check``: each learned push tries its
+    neighbours' and its mirror image's best values (offsets moved with its key, as a
+    warm start's; one trial each, not checkpointed: rerun on a resume, the same
+    numbers); a trial that costs less than the push's own best becomes its best. The
+    trials are appended to the push's, marked with ``neighbour``."""
     from fallbench.core.executor import map_tasks
     from fallbench.learn.tasks import run_trial
 
@@ -465,7 +484,7 @@ def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], exec
     items, tried = [], {}
     for res in learned:
         state = states[res.job.key]
-        for other in neighbours(res.job, learned_jobs):
+        for other in candidates(res.job, learned_jobs, spec):
             values = moved_values(state.contract, by_job[other].best["params"],
                                   by_job[other].trials[0]["info"]["key"],
                                   res.trials[0]["info"]["key"])

@@ -132,6 +132,9 @@ def _rules(spec) -> str:
         rule += (" Neighbour check: after its trials, each push tried the best values of "
                  "the pushes next to it (one trial each, counted in its trials) and kept "
                  "the cheapest.")
+    if spec.mirror_check:
+        rule += (" Mirror check: after its trials, each push tried its mirror image's best "
+                 "values (one trial, counted in its trials) and kept them if cheaper.")
     if spec.mirror:
         rule += (" Mirror: in the stores, each push and its mirror image keep the better "
                  "of their learned values (`provenance.mirrored_from`); this table gives "
