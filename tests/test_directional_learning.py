@@ -348,3 +348,27 @@ def test_learning_searches_the_angles_only_where_the_robots_joints_reach():
     assert bounds("talos", "backward", "back_shoulder_flexion_rad") == pytest.approx(
         (1.5, 2.88), abs=0.01)
     assert bounds("nao", "side", "side_hip_flexion_rad")[1] < 2.0  # its hips: 88 deg
+
+
+def test_the_forward_landing_can_step_with_the_foot_on_the_falls_side():
+    """forward_step: fall_side: a forward fall toward the robot's left steps with the
+    left foot (recorded as the swing foot), one toward its right and one nearly straight
+    ahead with swing_foot; the default steps with swing_foot whatever the side (MuJoCo,
+    the full-size robot, initial values)."""
+    scenario = Scenario.model_validate(dict(
+        name="fs", robot="fullsize", simulators=["mujoco"], timestep_s=0.001,
+        settle_s=0.3, duration_s=1.0, mcap=False,
+        controllers=["directional", {"name": "directional", "label": "fs", "params": {
+            "forward_step": "fall_side", "parameters": "initial"}}],
+        push=dict(duration_s=0.1, magnitudes_N=[300.0], angles_deg=[0, 30, 330])))
+    runner = EpisodeRunner(scenario, manager=MANAGER)
+    rows = {(s.controller.display, s.angle_deg): runner.run(s, link_poses=False).row
+            for s in scenario.episodes()}
+    for angle in (0.0, 30.0, 330.0):
+        assert json.loads(rows["directional", angle]["controller_info"])["landing"] == "forward"
+        assert rows["directional", angle]["swing_foot"] == "r_foot"
+    direction = {a: json.loads(rows["fs", a]["controller_info"])["fall_direction_deg"]
+                 for a in (0.0, 30.0, 330.0)}
+    assert abs(direction[0.0]) < 10.0 < direction[30.0] and direction[330.0] < -10.0
+    assert [rows["fs", a]["swing_foot"] for a in (0.0, 30.0, 330.0)] == [
+        "r_foot", "r_foot", "l_foot"]

@@ -62,6 +62,14 @@ class DirectionalParams(TripodParams):
                                "straight ahead lands forward, in a tripod (deg)")
     side_deg: float = Field(130.0, gt=0, lt=180, description="beyond forward_deg and up to "
                             "this, sideways; beyond it, backward (deg)")
+    forward_step: Literal["swing_foot", "fall_side"] = Field(
+        "swing_foot", description="the forward landing's stepping foot: the tripod's "
+        "swing_foot whatever the direction, or the foot on the side the fall goes "
+        "(fall_side: a fall toward the robot's left steps with the left foot; within "
+        "fall_side_min_deg of straight ahead, swing_foot). The learned values are those of "
+        "the foot that stepped, so a store learned with one setting does not serve the other")
+    fall_side_min_deg: float = Field(10.0, ge=0, lt=90, description="fall_side: a fall "
+                                     "this close to straight ahead steps with swing_foot (deg)")
     learn_landing: Landing = Field(
         "forward", description="the landing whose parameters `fallbench learn` learns: "
         "forward, the tripod's six (read from the tripod's stores until the directional "
@@ -246,6 +254,7 @@ class Directional(Tripod):
     # The landing ---------------------------------------------------------------------
     def reset(self, sim):
         self.landing, self.fall_side = None, None
+        self.use_swing_side(self.params.swing_foot)
         return super().reset(sim)
 
     def choose(self, direction_deg: float) -> Landing:
@@ -265,6 +274,9 @@ class Directional(Tripod):
         # This landing's parameters: from its own store (or explicit, or initial).
         self.params = self.params.model_copy(update={"learn_landing": self.landing})
         if self.landing == "forward":
+            p = self.params
+            if p.forward_step == "fall_side" and abs(direction) >= p.fall_side_min_deg:
+                self.use_swing_side("right" if direction > 0 else "left")
             return super().trigger(t_s, sim, est=est)
         Controller.trigger(self, t_s, sim)  # the bookkeeping, not the tripod's motion
         values = self.resolve_learnable(est.point_W[:2],

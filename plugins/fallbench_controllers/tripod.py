@@ -255,11 +255,8 @@ class Tripod(Controller):
         self.arms = robot.group("left_arm") + robot.group("right_arm")
         self.leg_idx = np.array([self.idx[j] for j in self.legs])
         self.arm_idx = np.array([self.idx[j] for j in self.arms])
-        self.swing_side = self.params.swing_foot
-        self.stance_side = "left" if self.swing_side == "right" else "right"
-        self.stance_foot = robot.link(f"{self.stance_side}_foot")
-        self.swing_foot = robot.link(f"{self.swing_side}_foot")  # the paper's: right
-        self.swing_link = robot.link_names.index(self.swing_foot)
+        self.stand_pos_W = None  # the links' positions standing (at reset)
+        self.use_swing_side(self.params.swing_foot)  # the paper's: right
         self.hand_links = np.array([robot.link_names.index(link) for side in ("left", "right")
                                     for link in robot.role_links(f"{side}_hand")])
         # Joints that are one motor on the real robot (robot.yaml `equal_joints`) and that
@@ -268,6 +265,17 @@ class Tripod(Controller):
                            for group in robot.meta.equal_joints]
         self.equal_legs = [group for group in self.equal_legs if len(group) > 1]
         self.equal_idx = [np.array([self.idx[j] for j in group]) for group in self.equal_legs]
+
+    def use_swing_side(self, side: str) -> None:
+        """Step with the ``side`` foot and stand on the other one."""
+        r = self.robot
+        self.swing_side = side
+        self.stance_side = "left" if side == "right" else "right"
+        self.stance_foot = r.link(f"{self.stance_side}_foot")
+        self.swing_foot = r.link(f"{side}_foot")
+        self.swing_link = r.link_names.index(self.swing_foot)
+        if self.stand_pos_W is not None:
+            self.swing_foot_stand_W = self.stand_pos_W[self.swing_link].copy()
 
     def intent(self) -> LandingIntent:
         """The swing foot, then both hands; never the trunk, pelvis, head, knees or the
@@ -288,9 +296,8 @@ class Tripod(Controller):
     # Episode phases ------------------------------------------------------------------
     def reset(self, sim):
         cmd = super().reset(sim)
-        q_stand = self.kin.standing_q()
-        pos, _ = self.kin.link_poses(q_stand)
-        self.swing_foot_stand_W = pos[self.robot.link_names.index(self.swing_foot)].copy()
+        self.stand_pos_W, _ = self.kin.link_poses(self.kin.standing_q())
+        self.swing_foot_stand_W = self.stand_pos_W[self.swing_link].copy()
         self.phase = "stand"
         self.info = {}
         return cmd
