@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from fallbench.config.learning import CostSpec, LearningSpec
+from fallbench.core.executor import Executor
 from fallbench.core.plugins import PluginManager
 from fallbench.core.store import ParameterStore
 from fallbench.learn.cost import trial_cost
@@ -25,6 +26,25 @@ SIX = ("step_x_m", "step_y_m", "left_shoulder_pitch_deg", "left_shoulder_roll_de
 MANAGER = PluginManager()
 ROBOT = MANAGER.robot("fullsize")()
 ROOT = Path(__file__).resolve().parents[1]
+
+
+class InlineExecutor(Executor):
+    """Runs each task at once, in this process."""
+
+    def __init__(self):
+        super().__init__(1)
+        self.done, self.waited = [], 0
+
+    def submit(self, fn, arg):
+        self.done.append(fn(arg))
+        return len(self.done) - 1
+
+    def wait(self):
+        self.waited += 1
+        return self.waited - 1, True, self.done[self.waited - 1]
+
+    def pending(self):
+        return len(self.done) - self.waited
 
 
 def impact(link: str, peak_N: float) -> LinkImpact:
@@ -495,7 +515,6 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     its own engine); one that costs less becomes its best and the store says so."""
     import fallbench.learn.tasks as tasks
     from fallbench.cli import load_robot
-    from fallbench.core.executor import Executor
     from fallbench.learn.jobs import (
         Job,
         JobResult,
@@ -509,22 +528,6 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
         "mujoco__35N_180deg", "mujoco__49N_180deg", "mujoco__42N_150deg"]
     assert [j.key for j in neighbours(Job("dart", 35, 150), jobs)] == [
         "dart__42N_150deg", "dart__35N_180deg"]
-
-    class Inline(Executor):  # runs each task at once, in this process
-        def __init__(self):
-            super().__init__(1)
-            self.done, self.waited = [], 0
-
-        def submit(self, fn, arg):
-            self.done.append(fn(arg))
-            return len(self.done) - 1
-
-        def wait(self):
-            self.waited += 1
-            return self.waited - 1, True, self.done[self.waited - 1]
-
-        def pending(self):
-            return len(self.done) - self.waited
 
     # A stub trial: the cost is how far the knee value is from 0.5 (in N, say).
     monkeypatch.setattr(tasks, "run_trial", lambda args: {
@@ -547,7 +550,7 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     spec = LearningSpec(controller="directional", learner="cma", neighbour_check=True,
                         controller_params={"learn_landing": "side"})
     states = {r.job.key: State() for r in results}
-    checked = neighbour_check(None, spec, results, Inline(), states)
+    checked = neighbour_check(None, spec, results, InlineExecutor(), states)
     middle = checked[1]
     assert [t.get("neighbour") for t in middle.trials[2:]] == [
         "mujoco__35N_180deg", "mujoco__49N_180deg"]
@@ -563,7 +566,6 @@ def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch)
     -angle, same engine and magnitude) in a trial of its own and keeps them only if that
     trial costs less; 0 and 180 deg are their own mirror images and try nothing."""
     import fallbench.learn.tasks as tasks
-    from fallbench.core.executor import Executor
     from fallbench.learn.jobs import Job, JobResult, candidates, neighbour_check
 
     jobs = [Job(e, 40.0, a) for e in ("mujoco", "dart") for a in (0, 60, 90, 270, 300)]
@@ -592,29 +594,13 @@ def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch)
             {"trial": 0, "cost": 900.0, "params": params, "info": {"key": [0.0, 0.0]}},
             {"trial": 1, "cost": cost, "params": params, "info": {}}])
 
-    class Inline(Executor):  # runs each task at once, in this process
-        def __init__(self):
-            super().__init__(1)
-            self.done, self.waited = [], 0
-
-        def submit(self, fn, arg):
-            self.done.append(fn(arg))
-            return len(self.done) - 1
-
-        def wait(self):
-            self.waited += 1
-            return self.waited - 1, True, self.done[self.waited - 1]
-
-        def pending(self):
-            return len(self.done) - self.waited
-
     class State:
         from fallbench_controllers.directional import SIDE as contract
         trial0_fixed: dict = {}
 
     results = [result(90.0, 0.1), result(270.0, 0.7)]
     states = {r.job.key: State() for r in results}
-    left, right = neighbour_check(None, spec, results, Inline(), states)
+    left, right = neighbour_check(None, spec, results, InlineExecutor(), states)
     assert [t.get("neighbour") for t in left.trials] == [None, None, "mujoco__40N_270deg"]
     assert left.best["params"]["side_knee_rad"] == 0.7  # 0.2 off instead of 0.4
     assert left.best["cost"] == pytest.approx(200.0)
