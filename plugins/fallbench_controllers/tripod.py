@@ -255,7 +255,8 @@ class Tripod(Controller):
         self.arms = robot.group("left_arm") + robot.group("right_arm")
         self.leg_idx = np.array([self.idx[j] for j in self.legs])
         self.arm_idx = np.array([self.idx[j] for j in self.arms])
-        self.stand_pos_W = None  # the links' positions standing (at reset)
+        pos, _ = self.kin.link_poses(self.kin.standing_q())
+        self.stand_pos_W = pos.copy()  # the links' positions, the robot standing
         self.use_swing_side(self.params.swing_foot)  # the paper's: right
         self.hand_links = np.array([robot.link_names.index(link) for side in ("left", "right")
                                     for link in robot.role_links(f"{side}_hand")])
@@ -274,8 +275,7 @@ class Tripod(Controller):
         self.stance_foot = r.link(f"{self.stance_side}_foot")
         self.swing_foot = r.link(f"{side}_foot")
         self.swing_link = r.link_names.index(self.swing_foot)
-        if self.stand_pos_W is not None:
-            self.swing_foot_stand_W = self.stand_pos_W[self.swing_link].copy()
+        self.swing_foot_stand_W = self.stand_pos_W[self.swing_link].copy()
 
     def intent(self) -> LandingIntent:
         """The swing foot, then both hands; never the trunk, pelvis, head, knees or the
@@ -296,8 +296,6 @@ class Tripod(Controller):
     # Episode phases ------------------------------------------------------------------
     def reset(self, sim):
         cmd = super().reset(sim)
-        self.stand_pos_W, _ = self.kin.link_poses(self.kin.standing_q())
-        self.swing_foot_stand_W = self.stand_pos_W[self.swing_link].copy()
         self.phase = "stand"
         self.info = {}
         return cmd
