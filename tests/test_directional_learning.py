@@ -35,6 +35,25 @@ def test_each_landing_has_its_own_contract_and_store():
     assert [s.learn_landing for s in settings] == ["forward", "side", "backward"]
 
 
+
+def test_the_forward_landing_with_compliant_arms_learns_the_compliant_tripods_eight():
+    from fallbench_controllers.tripod import SIX_AND_ARMS
+
+    robot = MANAGER.robot("g1")()
+    stiff = DIRECTIONAL.resolved_params(robot, {})
+    compliant = DIRECTIONAL.resolved_params(robot, {"arms": "compliant"})
+    assert DIRECTIONAL.learnable_for(compliant) is SIX_AND_ARMS
+    assert DIRECTIONAL.store_name(compliant) == "directional_compliant"
+    # The sideways landing holds joint targets: its arms are not compliant.
+    side = compliant.model_copy(update={"learn_landing": "side"})
+    assert DIRECTIONAL.store_name(side) == "directional_side"
+    # Its own store where the robot has one, else the stiff forward landing's six.
+    own = DIRECTIONAL.store_file(robot, stiff, "mujoco")
+    assert own.is_file() and own.name == "directional-g1-mujoco.json"
+    mine = own.with_name("directional_compliant-g1-mujoco.json")
+    expected = mine if mine.is_file() else own
+    assert DIRECTIONAL.store_file(robot, compliant, "mujoco") == expected
+
 LEARN = """name: side
 robot: fullsize
 simulators: [mujoco]

@@ -49,7 +49,7 @@ from fallbench.core.store import ParameterStore
 from fallbench.physics.gfpe import gfpe
 from fallbench_controllers.baselines import set_by_function
 from fallbench_controllers.tripod import NEEDS as TRIPOD_NEEDS
-from fallbench_controllers.tripod import SIX, Tripod, TripodParams
+from fallbench_controllers.tripod import SIX, SIX_AND_ARMS, Tripod, TripodParams
 
 Landing = Literal["forward", "side", "backward"]
 
@@ -172,6 +172,8 @@ def landing_contract(landing: str, params) -> tuple[LearnableContract, dict[str,
     """What ``landing`` learns with these params, and its initial values."""
     if landing == "backward" and params.back_arms == "overhead":
         return BACK_OVERHEAD, BACK_OVERHEAD_INITIAL
+    if landing == "forward" and params.arms == "compliant":  # the tripod's eight
+        return SIX_AND_ARMS, {}
     return LANDINGS[landing], LANDING_INITIAL.get(landing, {})
 
 
@@ -222,8 +224,13 @@ class Directional(Tripod):
 
     @classmethod
     def store_name(cls, params):
+        """``directional`` (the forward landing; with compliant arms, whose eight
+        parameters are the compliant tripod's, ``directional_compliant``), else
+        ``directional_<landing>``."""
         landing = params.learn_landing
-        return cls.name if landing == "forward" else f"{cls.name}_{landing}"
+        if landing == "forward":
+            return f"{cls.name}_compliant" if params.arms == "compliant" else cls.name
+        return f"{cls.name}_{landing}"
 
     @classmethod
     def store_settings(cls, params):
@@ -236,7 +243,7 @@ class Directional(Tripod):
             # An explicit store serves the landing whose parameters it holds; the other
             # landings read the robot's own.
             held = set(ParameterStore.load_cached(params.store).params)
-            if not held <= set(LANDINGS[params.learn_landing].names):
+            if not held <= set(landing_contract(params.learn_landing, params)[0].names):
                 params = params.model_copy(update={"store": None})
         path = super().store_file(robot, params, engine)
         if (path is not None and not path.is_file() and not params.store
