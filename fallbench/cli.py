@@ -375,7 +375,8 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
         if args.install:
             target = store_path(robot.root, store_name, robot.name, sim)
             if args.merge:
-                store = _merged(store, target, scenario.name)
+                defaults = ctrl_cls.resolved_params(robot, {}).model_dump(mode="json")
+                store = _merged(store, target, scenario.name, defaults)
             store.save(target)
             out.print(f"installed: {target}")
     view = LearnView(folder, results, spec, scenario, robot, pm)
@@ -389,10 +390,16 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     return EXIT_OK
 
 
-def _merged(store, target: Path, scenario_name: str):
+def _merged(store, target: Path, scenario_name: str, defaults: dict | None = None):
     """``store``'s entries, tagged with the scenario, added to the store at ``target``
-    in place of that scenario's earlier entries (``learn --merge``)."""
+    in place of that scenario's earlier entries and of any entry for the same push (the
+    same push id at the same key: a refinement of it; ``learn --merge``). The two must
+    have been learned with the same fixed settings; a setting one of them predates
+    counts as its default (``defaults``: the controller's, for the robot)."""
     from fallbench.core.store import ParameterStore
+
+    def push(entry) -> tuple:
+        return entry["id"].split(":")[-1], tuple(round(float(x), 6) for x in entry["key"])
 
     for entry in store.entries:
         entry["scenario"] = scenario_name
@@ -400,12 +407,19 @@ def _merged(store, target: Path, scenario_name: str):
     if not target.is_file():
         return store
     old = ParameterStore.load(target)
-    kept = [e for e in old.entries if e.get("scenario") != scenario_name]
+    refined = {push(e) for e in store.entries}
+    kept = [e for e in old.entries
+            if e.get("scenario") != scenario_name and push(e) not in refined]
     fixed_old, fixed_new = old.controller_params, store.controller_params
-    if kept and fixed_old and fixed_new and fixed_old != fixed_new:
+    defaults = defaults or {}
+    differ = sorted(k for k in set(fixed_old) | set(fixed_new)
+                    if fixed_old.get(k, defaults.get(k)) != fixed_new.get(k, defaults.get(k)))
+    if kept and fixed_old and fixed_new and differ:
+        changes = ", ".join(f"{k}: {fixed_old.get(k, defaults.get(k))} -> "
+                            f"{fixed_new.get(k, defaults.get(k))}" for k in differ)
         raise InputError.at(str(target), "controller_params", (
-            f"its other entries were learned with other fixed settings ({fixed_old}, now "
-            f"{fixed_new}); relearn them too, or install without --merge"))
+            f"its other entries were learned with other fixed settings ({changes}); "
+            "relearn them too, or install without --merge"))
     merged = ParameterStore.from_json(store.to_json(), str(target))
     merged.entries = kept + store.entries
     merged.k, merged.radius, merged.eps = old.k, old.radius, old.eps
@@ -510,7 +524,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="do not install the learned stores with the robot")
     p.add_argument("--merge", action="store_true",
                    help="install by adding this scenario's entries to the robot's store, "
-                   "in place of its earlier ones, instead of replacing the whole store")
+                   "in place of its earlier ones and of those for the same pushes, instead "
+                   "of replacing the whole store")
     p.set_defaults(func=cmd_learn)
     p = sub.add_parser("validate", help="check a scenario file without running it")
     p.add_argument("scenario")

@@ -621,3 +621,47 @@ def test_warm_sources():
     assert around["mujoco__360N_30deg"].key == "mujoco__300N_30deg"
     assert "mujoco__300N_0deg" not in around  # the seeds start cold
     assert warm_sources(jobs, "none", "mujoco") == {}
+
+
+def test_merge_replaces_the_entries_of_the_pushes_it_refines(tmp_path):
+    from fallbench.cli import _merged
+
+    installed = tripod_store()
+    installed.add("240N_0deg", (0.10, 0.0), params(0.05, -0.10, 0.0))
+    installed.add("280N_0deg", (0.20, 0.0), params(0.12, -0.12, 10.0))
+    installed.add("slow:240N_0deg", (0.15, 0.0), params(0.08, -0.11, 5.0), scenario="slow")
+    target = tmp_path / "store.json"
+    installed.save(target)
+    refined = tripod_store()
+    refined.add("240N_0deg", (0.10, 0.0), params(0.06, -0.09, 2.0))
+    merged = _merged(refined, target, "refine")
+    ids = [e["id"] for e in merged.entries]
+    # The refined push replaces its untagged entry; another push, and a push of the same
+    # name at another key (another scenario's slow push), stay.
+    assert sorted(ids) == ["280N_0deg", "refine:240N_0deg", "slow:240N_0deg"]
+    assert merged.lookup((0.10, 0.0)).params["step_x_m"] == pytest.approx(0.06)
+
+
+def test_merge_refuses_other_fixed_settings_but_not_a_setting_the_store_predates(tmp_path):
+    from fallbench.cli import _merged
+    from fallbench.errors import InputError
+
+    installed = tripod_store()
+    installed.controller_params = {"trunk_pitch_deg": 55.0}
+    installed.add("240N_0deg", (0.10, 0.0), params(0.05, -0.10, 0.0))
+    target = tmp_path / "store.json"
+    installed.save(target)
+
+    def refined(**fixed):
+        store = tripod_store()
+        store.controller_params = {"trunk_pitch_deg": 55.0, **fixed}
+        store.add("280N_0deg", (0.20, 0.0), params(0.12, -0.12, 10.0))
+        return store
+
+    # A setting added after the installed store was learned, at its default: the same.
+    merged = _merged(refined(swing_foot="right"), target, "r", {"swing_foot": "right"})
+    assert len(merged.entries) == 2
+    with pytest.raises(InputError, match=r"swing_foot: right -> left"):
+        _merged(refined(swing_foot="left"), target, "r", {"swing_foot": "right"})
+    with pytest.raises(InputError, match=r"trunk_pitch_deg: 55.0 -> 40.0"):
+        _merged(refined(trunk_pitch_deg=40.0), target, "r")
