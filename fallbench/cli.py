@@ -398,12 +398,15 @@ def _merged(store, target: Path, scenario_name: str, defaults: dict | None = Non
     counts as its default (``defaults``: the controller's, for the robot)."""
     from fallbench.core.store import ParameterStore
 
+    def push_id(entry) -> str:  # the push, without the scenario a merge tagged it with
+        return entry["id"].split(":")[-1]
+
     def push(entry) -> tuple:
-        return entry["id"].split(":")[-1], tuple(round(float(x), 6) for x in entry["key"])
+        return push_id(entry), tuple(round(float(x), 6) for x in entry["key"])
 
     for entry in store.entries:
         entry["scenario"] = scenario_name
-        entry["id"] = f"{scenario_name}:{entry['id'].split(':')[-1]}"
+        entry["id"] = f"{scenario_name}:{push_id(entry)}"
     if not target.is_file():
         return store
     old = ParameterStore.load(target)
@@ -412,11 +415,15 @@ def _merged(store, target: Path, scenario_name: str, defaults: dict | None = Non
             if e.get("scenario") != scenario_name and push(e) not in refined]
     fixed_old, fixed_new = old.controller_params, store.controller_params
     defaults = defaults or {}
+
+    def setting(fixed: dict, key: str):
+        return fixed.get(key, defaults.get(key))
+
     differ = sorted(k for k in set(fixed_old) | set(fixed_new)
-                    if fixed_old.get(k, defaults.get(k)) != fixed_new.get(k, defaults.get(k)))
+                    if setting(fixed_old, k) != setting(fixed_new, k))
     if kept and fixed_old and fixed_new and differ:
-        changes = ", ".join(f"{k}: {fixed_old.get(k, defaults.get(k))} -> "
-                            f"{fixed_new.get(k, defaults.get(k))}" for k in differ)
+        changes = ", ".join(f"{k}: {setting(fixed_old, k)} -> {setting(fixed_new, k)}"
+                            for k in differ)
         raise InputError.at(str(target), "controller_params", (
             f"its other entries were learned with other fixed settings ({changes}); "
             "relearn them too, or install without --merge"))

@@ -35,7 +35,6 @@ def test_each_landing_has_its_own_contract_and_store():
     assert [s.learn_landing for s in settings] == ["forward", "side", "backward"]
 
 
-
 def test_the_forward_landing_with_compliant_arms_learns_the_compliant_tripods_eight():
     from fallbench_controllers.tripod import SIX_AND_ARMS
 
@@ -53,6 +52,7 @@ def test_the_forward_landing_with_compliant_arms_learns_the_compliant_tripods_ei
     mine = own.with_name("directional_compliant-g1-mujoco.json")
     expected = mine if mine.is_file() else own
     assert DIRECTIONAL.store_file(robot, compliant, "mujoco") == expected
+
 
 LEARN = """name: side
 robot: fullsize
