@@ -360,6 +360,8 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     atomic_write_text(folder / "learn.json", json.dumps(info, indent=1) + "\n")
     ctrl_cls = pm.controller(spec.controller)
     store_name = ctrl_cls.store_name(ctrl_cls.resolved_params(robot, spec.controller_params))
+    # --merge: a fixed setting an installed store predates counts as the controller's default
+    defaults = ctrl_cls.resolved_params(robot, {}).model_dump(mode="json") if args.merge else {}
     for sim in scenario.simulators:
         mine = [r for r in results if r.job.engine == sim]
         for res in mine:
@@ -375,7 +377,6 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
         if args.install:
             target = store_path(robot.root, store_name, robot.name, sim)
             if args.merge:
-                defaults = ctrl_cls.resolved_params(robot, {}).model_dump(mode="json")
                 store = _merged(store, target, scenario.name, defaults)
             store.save(target)
             out.print(f"installed: {target}")
