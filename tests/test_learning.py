@@ -609,6 +609,75 @@ def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch)
     assert right.best["trial"] == 1 and right.best["params"]["side_knee_rad"] == 0.7
 
 
+def test_the_engine_check_tries_the_same_push_learned_on_the_other_engines(monkeypatch):
+    """learning.engine_check: each push tries the best values the other engines of the
+    run found for the same push (the tripod's step point moved with this engine's GFPE
+    key) and keeps them only if they cost less here."""
+    import fallbench.learn.tasks as tasks
+    from fallbench.learn.jobs import Job, JobResult, candidates, neighbour_check
+    from fallbench_controllers.tripod import SIX
+
+    jobs = [Job(e, m, a) for e in ("mujoco", "pybullet", "dart") for m in (240, 300)
+            for a in (0, 30)]
+    spec = LearningSpec(controller="tripod", learner="cma", engine_check=True)
+    assert [j.key for j in candidates(Job("pybullet", 300, 30), jobs, spec)] == [
+        "mujoco__300N_30deg", "dart__300N_30deg"]
+    both = spec.model_copy(update={"neighbour_check": True})
+    assert [j.key for j in candidates(Job("dart", 240, 0), jobs, both)] == [
+        "dart__300N_0deg", "dart__240N_30deg", "mujoco__240N_0deg", "pybullet__240N_0deg"]
+
+    # A stub trial: the cost is how far the step point lands from 0.4 m past the key on
+    # MuJoCo and PyBullet, and from 0.3 m past it on DART.
+    target = {"mujoco": 0.4, "pybullet": 0.4, "dart": 0.3}
+
+    def cost(engine, key_x, step_x):
+        return 1000.0 * abs(step_x - key_x - target[engine])
+
+    monkeypatch.setattr(tasks, "run_trial", lambda args: {
+        "cost": cost(args[2].engine, args[3]["key_x"], args[3]["step_x_m"]), "parts": {},
+        "info": {}, "metrics": {}})
+
+    def result(engine, key_x, step_x):
+        params = {**dict.fromkeys(SIX.names, 0.1), "step_x_m": step_x}
+        return JobResult(Job(engine, 300.0, 0.0), [
+            {"trial": 0, "cost": 900.0, "params": params, "info": {"key": [key_x, 0.0]}},
+            {"trial": 1, "cost": cost(engine, key_x, step_x), "params": params, "info": {}}])
+
+    class State:
+        contract = SIX
+
+        def __init__(self, key_x):
+            self.trial0_fixed = {"key_x": key_x}  # (handed to the stub trial)
+
+    # MuJoCo found its 0.4 m; PyBullet's search stalled 0.2 m short; DART's is right.
+    results = [result("mujoco", 0.50, 0.90), result("pybullet", 0.55, 0.75),
+               result("dart", 0.60, 0.90)]
+    states = {r.job.key: State(r.trials[0]["info"]["key"][0]) for r in results}
+    mujoco, pybullet, dart = neighbour_check(None, spec, results, InlineExecutor(), states)
+    assert [t.get("neighbour") for t in pybullet.trials[2:]] == [
+        "dart__300N_0deg", "mujoco__300N_0deg"]
+    # MuJoCo's step, 0.4 m past its key, moved to PyBullet's key: 0.95 m, cost 0
+    assert pybullet.best["neighbour"] == "mujoco__300N_0deg"
+    assert pybullet.best["params"]["step_x_m"] == pytest.approx(0.95)
+    assert pybullet.best["cost"] == pytest.approx(0.0)
+    assert dart.best["trial"] == 1  # the others' 0.4 m is worse on DART: its own stays
+    assert mujoco.best["trial"] == 1
+
+
+def test_the_engine_check_needs_two_engines(tmp_path, capsys):
+    from fallbench.cli import main
+
+    path = tmp_path / "e.yaml"
+    path.write_text(
+        "name: e\nrobot: fullsize\nsimulators: [mujoco]\ncontrollers: [tripod]\n"
+        "timestep_s: 0.001\nsettle_s: 0.5\nduration_s: 1.0\n"
+        "push: {magnitudes_N: [280], angles_deg: [0], duration_s: 0.1}\n"
+        "learning: {controller: tripod, learner: cma, engine_check: true}\n")
+    assert main(["validate", str(path)]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "learning.engine_check:" in err and "mujoco alone" in err, err
+
+
 def test_warm_sources():
     from fallbench.learn.jobs import Job, warm_sources
 

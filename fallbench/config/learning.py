@@ -114,6 +114,11 @@ class LearningSpec(StrictModel):
         "less: one trial, run on the push itself, so unlike mirror it assumes no symmetry "
         "(for a robot that is only nearly symmetric). Only for values by function (no "
         "offsets such as the step point's)")
+    engine_check: bool = Field(
+        False, description="after learning, try on each push the best values the other "
+        "engines of the run found for the same push (offsets moved with this engine's key) "
+        "and keep them if they cost less: one trial per engine, for a landing whose outcome "
+        "turns on details one engine's search never reached. Needs two or more simulators")
     end_at_rest: RestSpec | None = Field(
         None, description="end each trial once the robot is at rest after the landing "
         "(the thresholds, or {} for the defaults); none: every trial runs the scenario's "

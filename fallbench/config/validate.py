@@ -232,6 +232,11 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
                 f"{name}'s {', '.join(contract.offsets)} are offsets from the push's key, not "
                 "values by function, so a mirror image cannot share them: set "
                 f"{field_name}: false"))
+    if spec.engine_check and len(scenario.simulators) < 2:
+        raise InputError.at(source, "learning.engine_check", (
+            f"it tries the other engines' values, and this run learns on "
+            f"{', '.join(scenario.simulators)} alone: name two or more simulators, or set "
+            "engine_check: false"))
     unknown = sorted(set(spec.scales) - set(contract.names))
     if unknown:
         raise InputError.at(source, "learning.scales", (

@@ -165,7 +165,8 @@ class JobState:
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
                        # (not what only runs after the trials: mirror, the check)
                        "learning": spec.model_dump(mode="json", exclude={
-                           "trials", "stop", "mirror", "neighbour_check", "mirror_check"}),
+                           "trials", "stop", "mirror", "neighbour_check", "mirror_check",
+                           "engine_check"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -431,7 +432,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
         for state in states.values():
             state.close()
     results = [states[job.key].result() for job in jobs]
-    if spec.neighbour_check or spec.mirror_check:
+    if spec.neighbour_check or spec.mirror_check or spec.engine_check:
         results = neighbour_check(scenario, spec, results, executor, states, report)
     return results
 
@@ -459,21 +460,30 @@ def mirror_image(job: Job, jobs: list[Job]) -> list[Job]:
             and _mirror_key(j.push_N, j.angle_deg) == key][:1]
 
 
+def same_push(job: Job, jobs: list[Job]) -> list[Job]:
+    """The same push on the other engines among ``jobs``, in their order."""
+    return [j for j in jobs if j.engine != job.engine
+            and _mirror_key(j.push_N, j.angle_deg) == _mirror_key(job.push_N, job.angle_deg)]
+
+
 def candidates(job: Job, jobs: list[Job], spec: LearningSpec) -> list[Job]:
     """The pushes whose best values ``job`` tries after its trials: its neighbours
-    (``neighbour_check``), then its mirror image (``mirror_check``)."""
+    (``neighbour_check``), its mirror image (``mirror_check``), then the same push on
+    the other engines (``engine_check``)."""
     out = neighbours(job, jobs) if spec.neighbour_check else []
     if spec.mirror_check:
         out += [j for j in mirror_image(job, jobs) if j not in out]
+    if spec.engine_check:
+        out += same_push(job, jobs)
     return out
 
 
 def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], executor,
                     states: dict, report=None) -> list[JobResult]:
-    """``learning.neighbour_check`` and ``mirror_check``: each learned push tries its
-    neighbours' and its mirror image's best values (offsets moved with its key, as a
-    warm start's; one trial each, not checkpointed: rerun on a resume, the same
-    numbers); a trial that costs less than the push's own best becomes its best. The
+    """``learning.neighbour_check``, ``mirror_check`` and ``engine_check``: each learned
+    push tries its neighbours', its mirror image's and the other engines' best values
+    for it (offsets moved with its key, as a warm start's; one trial each, not
+    checkpointed: rerun on a resume, the same numbers); a trial that costs less than the push's own best becomes its best. The
     trials are appended to the push's, marked with ``neighbour``."""
     from fallbench.core.executor import map_tasks
     from fallbench.learn.tasks import run_trial
@@ -494,7 +504,7 @@ def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], exec
     extra: dict[Job, list[tuple[Job, dict]]] = {}
     for (job, other), ok, value in map_tasks(executor, run_trial, items):
         if not ok:
-            raise LearningFailed(f"{job.key}: the neighbour check with {other.key}'s values: "
+            raise LearningFailed(f"{job.key}: the check with {other.key}'s values: "
                                  f"{type(value).__name__}: {value}")
         extra.setdefault(job, []).append((other, value))
     out = []

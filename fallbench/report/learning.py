@@ -135,6 +135,10 @@ def _rules(spec) -> str:
     if spec.mirror_check:
         rule += (" Mirror check: after its trials, each push tried its mirror image's best "
                  "values (one trial, counted in its trials) and kept them if cheaper.")
+    if spec.engine_check:
+        rule += (" Engine check: after its trials, each push tried the best values the "
+                 "other engines found for it (one trial each, counted in its trials) and "
+                 "kept them if cheaper.")
     if spec.mirror:
         rule += (" Mirror: in the stores, each push and its mirror image keep the better "
                  "of their learned values (`provenance.mirrored_from`); this table gives "
@@ -193,12 +197,13 @@ class LearningReport(Report):
                 f"{r['best_trial']} | {r['trials_to_5pct']} | {r['peak_10ms_initial_N']:.0f} | "
                 f"{r['peak_10ms_learned_N']:.0f} | {r['final_com_learned_m']:.3f} |")
         lines.append("")
-        if view.spec.neighbour_check:
+        spec = view.spec
+        if spec.neighbour_check or spec.mirror_check or spec.engine_check:
             taken = [r for r in view.results if r.unused is None and r.best.get("neighbour")]
             which = ", ".join(f"{r.job.key} <- {r.best['neighbour']}" for r in taken)
-            lines.append(f"- neighbour check: {len(taken)} of "
-                         f"{sum(r.unused is None for r in view.results)} pushes kept a "
-                         "neighbour's values" + (f" ({which})" if taken else ""))
+            lines.append(f"- checks: {len(taken)} of "
+                         f"{sum(r.unused is None for r in view.results)} pushes kept "
+                         "another push's values" + (f" ({which})" if taken else ""))
         for res in view.results:
             if res.unused is not None:
                 lines.append(f"- not learned: {res.job.key} {res.unused}")
