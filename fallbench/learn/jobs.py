@@ -483,8 +483,9 @@ def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], exec
     """``learning.neighbour_check``, ``mirror_check`` and ``engine_check``: each learned
     push tries its neighbours', its mirror image's and the other engines' best values
     for it (offsets moved with its key, as a warm start's; one trial each, not
-    checkpointed: rerun on a resume, the same numbers); a trial that costs less than the push's own best becomes its best. The
-    trials are appended to the push's, marked with ``neighbour``."""
+    checkpointed: rerun on a resume, the same numbers); a trial that costs less than the
+    push's own best becomes its best. The trials are appended to the push's, marked with
+    ``neighbour`` (the job whose values they ran)."""
     from fallbench.core.executor import map_tasks
     from fallbench.learn.tasks import run_trial
 
