@@ -179,6 +179,25 @@ def test_the_cost_can_count_time_at_the_effort_limit():
     assert cost == 0.0
 
 
+def test_the_cost_can_count_protected_part_hits_on_top_of_gamma():
+    """``protected_hit_penalty_N``: each protected part hit adds to the cost even when
+    Gamma is already paid for a low CoM, so the search can still tell a landing that
+    spares the head from one that does not; off by default."""
+    from fallbench.config.learning import CostSpec
+    from fallbench.learn.cost import trial_cost
+
+    robot = MANAGER.robot("fullsize")()
+    row = {"status": "ok", "final_com_height_m": 0.1, "max_kinetic_energy_J": 0.0,
+           "initial_com_height_m": 0.7, "protected_part_hits": "2"}
+    assert trial_cost(row, [], robot, CostSpec(), 0.7)[0] == 5000.0
+    spec = CostSpec(protected_hit_penalty_N=3000.0)
+    cost, parts = trial_cost(row, [], robot, spec, 0.7)
+    assert parts["protected_hits_N"] == 6000.0 and cost == 11000.0
+    for empty in ("", None, "nan"):
+        assert trial_cost({**row, "protected_part_hits": empty}, [], robot, spec,
+                          0.7)[0] == 5000.0
+
+
 def test_a_new_sideways_store_reruns_the_cached_episodes(tmp_path: Path):
     """The results cache keys an episode by every store its controller may read: a
     changed sideways store reruns the directional episodes, the others stay cached."""

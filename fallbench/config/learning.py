@@ -40,6 +40,11 @@ class CostSpec(StrictModel):
         0.0, ge=0, description="weight of the longest time a joint spends at its effort "
         "limit (time_at_effort_limit_s): a posture held against a saturated motor costs "
         "this per second (0: not counted)")
+    protected_hit_penalty_N: float = Field(
+        0.0, ge=0, description="added for each protected part hit (protected_part_hits: "
+        "robot.yaml's protected_parts), on top of Gamma, so that among landings that "
+        "already pay Gamma (a low CoM) the search still prefers one that spares the head "
+        "(0: not counted)")
     diverged_cost_N: float = Field(1.0e5, gt=0, description="cost of a diverged trial")
 
 

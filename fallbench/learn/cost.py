@@ -5,6 +5,7 @@
     cost = alpha F_foot + beta F_hand + other_weight F_other
            + Gamma [final CoM height < Z_thresh] + ke_weight max KE
            + effort_limit_weight (longest time a joint spends at its effort limit)
+           + protected_hit_penalty (protected parts hit)
 
 ``F_foot`` is the largest impact force on either foot (the swing foot's landing, or the
 stance foot's if it lifts and lands again), ``F_hand`` on either hand and ``F_other``
@@ -20,7 +21,9 @@ With ``body_contact_penalty`` (off by default), Gamma is also added when the tru
 pelvis or head touches the ground: the other half of the tripod check, for robots whose
 impact forces are small beside Gamma's job of ruling such landings out. With
 ``intent_penalty``, Gamma is added when the landing is not what the controller declares
-it aims for (``landing_as_intended`` is ``no``).
+it aims for (``landing_as_intended`` is ``no``). Gamma is added once, whatever the
+reasons; ``protected_hit_penalty_N`` (off by default) is added for each protected part
+hit (``protected_part_hits``), on top of it.
 """
 
 from __future__ import annotations
@@ -74,7 +77,17 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec, standing_com_m:
     at_limit_s = float(row.get("time_at_effort_limit_s") or 0.0)
     parts["effort_limit_N"] = cost.effort_limit_weight_N_per_s * (
         at_limit_s if math.isfinite(at_limit_s) else 0.0)
+    hits = _count(row.get("protected_part_hits"))
+    parts["protected_hits_N"] = cost.protected_hit_penalty_N * hits
     total = (cost.alpha * parts["foot_N"] + cost.beta * parts["hand_N"]
              + cost.other_weight * parts["other_N"] + parts["penalty_N"] + parts["ke_N"]
-             + parts["effort_limit_N"])
+             + parts["effort_limit_N"] + parts["protected_hits_N"])
     return float(total), parts
+
+
+def _count(value) -> int:
+    """A count column of a summary row (empty or missing: 0)."""
+    try:
+        return int(float(value))
+    except (TypeError, ValueError):
+        return 0
