@@ -179,10 +179,11 @@ def test_the_cost_can_count_time_at_the_effort_limit():
     assert cost == 0.0
 
 
-def test_the_cost_can_count_protected_part_hits_on_top_of_gamma():
+def test_the_cost_can_count_protected_part_hits_and_take_the_largest_peak():
     """``protected_hit_penalty_N``: each protected part hit adds to the cost even when
     Gamma is already paid for a low CoM, so the search can still tell a landing that
-    spares the head from one that does not; off by default."""
+    spares the head from one that does not; off by default. ``combine: max`` takes the
+    largest weighted peak instead of the sum."""
     from fallbench.config.learning import CostSpec
     from fallbench.learn.cost import trial_cost
 
@@ -193,6 +194,13 @@ def test_the_cost_can_count_protected_part_hits_on_top_of_gamma():
     spec = CostSpec(protected_hit_penalty_N=3000.0)
     cost, parts = trial_cost(row, [], robot, spec, 0.7)
     assert parts["protected_hits_N"] == 6000.0 and cost == 11000.0
+    # combine: max, the largest weighted peak (the benchmark's peak impact force)
+    per_link = [type("Impact", (), {"link": link, "peak_10ms_N": f})()
+                for link, f in ((robot.role_links("left_foot")[0], 490.0),
+                                (robot.role_links("right_hand")[0], 1590.0))]
+    ok = {**row, "final_com_height_m": 0.6, "protected_part_hits": "0"}
+    assert trial_cost(ok, per_link, robot, CostSpec(), 0.7)[0] == 2080.0
+    assert trial_cost(ok, per_link, robot, CostSpec(combine="max"), 0.7)[0] == 1590.0
     for empty in ("", None, "nan"):
         assert trial_cost({**row, "protected_part_hits": empty}, [], robot, spec,
                           0.7)[0] == 5000.0

@@ -19,6 +19,10 @@ class CostSpec(StrictModel):
     beta: float = Field(1.0, ge=0, description="weight of the hand impact force")
     other_weight: float = Field(1.0, ge=0, description="weight of any other link's impact")
     peak: Literal["10ms", "raw"] = Field("10ms", description="windowed (10 ms) or raw peak")
+    combine: Literal["sum", "max"] = Field(
+        "sum", description="how the weighted foot, hand and other-link peaks add up: sum "
+        "(the paper's eq. 3) or max (the largest of them: the peak impact force the "
+        "benchmark reports, which a sum can trade for a lower other peak)")
     penalty_N: float = Field(5000.0, ge=0, description="Gamma: added if the CoM drops too low")
     com_threshold_m: float | None = Field(
         None, gt=0, description="Z_thresh on the final CoM height, m (default: "

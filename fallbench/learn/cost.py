@@ -11,7 +11,10 @@
 stance foot's if it lifts and lands again), ``F_hand`` on either hand and ``F_other``
 on any other link (knees, forearms, trunk, ...): landing on the forearms or the knees
 is not a tripod, and costs what it hits. ``F`` is the 10 ms windowed peak by default
-(``peak: raw`` uses the per-step peak, as the paper does). ``Z_thresh`` is
+(``peak: raw`` uses the per-step peak, as the paper does); ``combine: max`` takes the
+largest of the three weighted peaks instead of their sum (the peak impact force the
+benchmark reports: a sum prefers 490 N on the foot and 1590 N on the hands to 1090 N on
+each). ``Z_thresh`` is
 ``com_threshold_m``, or by default half the CoM height at the push start (the robot
 standing, settled on its engine; ``com_threshold_fraction``); ``com_penalty: false``
 drops that term (a landing that ends on the floor by design). A diverged or failed
@@ -79,8 +82,10 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec, standing_com_m:
         at_limit_s if math.isfinite(at_limit_s) else 0.0)
     hits = _count(row.get("protected_part_hits"))
     parts["protected_hits_N"] = cost.protected_hit_penalty_N * hits
-    total = (cost.alpha * parts["foot_N"] + cost.beta * parts["hand_N"]
-             + cost.other_weight * parts["other_N"] + parts["penalty_N"] + parts["ke_N"]
+    peaks = (cost.alpha * parts["foot_N"], cost.beta * parts["hand_N"],
+             cost.other_weight * parts["other_N"])
+    total = ((sum(peaks) if cost.combine == "sum" else max(peaks))
+             + parts["penalty_N"] + parts["ke_N"]
              + parts["effort_limit_N"] + parts["protected_hits_N"])
     return float(total), parts
 
