@@ -12,7 +12,7 @@
 # the forward directions, head hits 0 / 4 / 4 -> 0 / 0 / 0 (MuJoCo / PyBullet / DART), but
 # 30 deg 0.49 / 0.46 / 0.46x -> 0.50 / 0.56 / 0.56x `none`'s 10 ms peak and MuJoCo's 0 deg
 # 0.47x -> 0.50x: the kinetic-energy and effort terms trade peaks for energy and time at
-# the limit; the _fine scenario refines 0 and 30 deg without them.)
+# the limit; the _max scenario refines 0 and 30 deg without them.)
 name: g1_refine_directional_forward_head
 description: on the Unitree G1 (three engines), the directional controller's forward landing refined with head hits in the cost
 robot: g1
