@@ -14,11 +14,10 @@ is not a tripod, and costs what it hits. ``F`` is the 10 ms windowed peak by def
 (``peak: raw`` uses the per-step peak, as the paper does); ``combine: max`` takes the
 largest of the three weighted peaks instead of their sum (the peak impact force the
 benchmark reports: a sum prefers 490 N on the foot and 1590 N on the hands to 1090 N on
-each). ``Z_thresh`` is
-``com_threshold_m``, or by default half the CoM height at the push start (the robot
-standing, settled on its engine; ``com_threshold_fraction``); ``com_penalty: false``
-drops that term (a landing that ends on the floor by design). A diverged or failed
-trial costs ``diverged_cost_N``.
+each). ``Z_thresh`` is ``com_threshold_m``, or by default half the CoM height at the
+push start (the robot standing, settled on its engine; ``com_threshold_fraction``);
+``com_penalty: false`` drops that term (a landing that ends on the floor by design). A
+diverged or failed trial costs ``diverged_cost_N``.
 
 With ``body_contact_penalty`` (off by default), Gamma is also added when the trunk,
 pelvis or head touches the ground: the other half of the tripod check, for robots whose
@@ -35,6 +34,7 @@ import math
 
 from fallbench.config.learning import CostSpec
 from fallbench.core.robot import BODY_ROLES
+from fallbench.report.view import count
 
 
 def com_threshold_m(cost: CostSpec, standing_com_m: float) -> float:
@@ -80,8 +80,8 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec, standing_com_m:
     at_limit_s = float(row.get("time_at_effort_limit_s") or 0.0)
     parts["effort_limit_N"] = cost.effort_limit_weight_N_per_s * (
         at_limit_s if math.isfinite(at_limit_s) else 0.0)
-    hits = _count(row.get("protected_part_hits"))
-    parts["protected_hits_N"] = cost.protected_hit_penalty_N * hits
+    parts["protected_hits_N"] = (cost.protected_hit_penalty_N
+                                 * count(row, "protected_part_hits"))
     peaks = (cost.alpha * parts["foot_N"], cost.beta * parts["hand_N"],
              cost.other_weight * parts["other_N"])
     total = ((sum(peaks) if cost.combine == "sum" else max(peaks))
@@ -89,10 +89,3 @@ def trial_cost(row: dict, per_link: list, robot, cost: CostSpec, standing_com_m:
              + parts["effort_limit_N"] + parts["protected_hits_N"])
     return float(total), parts
 
-
-def _count(value) -> int:
-    """A count column of a summary row (empty or missing: 0)."""
-    try:
-        return int(float(value))
-    except (TypeError, ValueError):
-        return 0

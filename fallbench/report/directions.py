@@ -25,7 +25,7 @@ import statistics
 from pathlib import Path
 
 from fallbench.core.report import Report
-from fallbench.report.view import RunView, num
+from fallbench.report.view import RunView, count, num
 
 #: A folder is a direction study when its pushes come from at least this many angles.
 MIN_DIRECTIONS = 4
@@ -40,11 +40,6 @@ def _mean(xs: list[float]) -> float:
 def _max(xs: list[float]) -> float:
     xs = [x for x in xs if math.isfinite(x)]
     return max(xs) if xs else math.nan
-
-
-def _count(row: dict, key: str) -> int:
-    x = num(row, key)
-    return int(x) if math.isfinite(x) else 0
 
 
 def direction_cells(view: RunView, engine: str, label: str, angle_deg: float) -> dict | None:
@@ -63,8 +58,8 @@ def direction_cells(view: RunView, engine: str, label: str, angle_deg: float) ->
         "torque_fraction": _max([num(r, "peak_joint_torque_fraction") for r, _ in pairs]),
         "base_torque_fraction": _max([num(b, "peak_joint_torque_fraction") for _, b in pairs]),
         "limit_s": _max([num(r, "time_at_effort_limit_s") for r, _ in pairs]),
-        "hits": sum(_count(r, "protected_part_hits") for r, _ in pairs),
-        "base_hits": sum(_count(b, "protected_part_hits") for _, b in pairs),
+        "hits": sum(count(r, "protected_part_hits") for r, _ in pairs),
+        "base_hits": sum(count(b, "protected_part_hits") for _, b in pairs),
         "damage": _mean([num(r, "damage_score") for r, _ in pairs]),
         "base_damage": _mean([num(b, "damage_score") for _, b in pairs]),
         "yes": sum(v == "yes" for v in verdicts),

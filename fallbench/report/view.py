@@ -44,6 +44,12 @@ def num(row: dict | None, key: str) -> float:
         return math.nan
 
 
+def count(row: dict | None, key: str) -> int:
+    """A count column of a row (``protected_part_hits``); 0 if missing or not a number."""
+    x = num(row, key)
+    return int(x) if math.isfinite(x) else 0
+
+
 def ratio_or_nan(value: float, base: float) -> float:
     """``value / base``; NaN when the baseline is not positive (no impact) or missing."""
     return value / base if base > 0 else math.nan
