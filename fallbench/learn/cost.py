@@ -34,7 +34,7 @@ import math
 
 from fallbench.config.learning import CostSpec
 from fallbench.core.robot import BODY_ROLES
-from fallbench.report.view import count
+from fallbench.run.results import count
 
 
 def com_threshold_m(cost: CostSpec, standing_com_m: float) -> float:

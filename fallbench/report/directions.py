@@ -25,7 +25,8 @@ import statistics
 from pathlib import Path
 
 from fallbench.core.report import Report
-from fallbench.report.view import RunView, count, num
+from fallbench.report.view import RunView, num
+from fallbench.run.results import count
 
 #: A folder is a direction study when its pushes come from at least this many angles.
 MIN_DIRECTIONS = 4

@@ -32,27 +32,10 @@ from pydantic import ValidationError
 from fallbench.config.scenario import Scenario
 from fallbench.errors import InputError, PluginError
 from fallbench.fileio import atomic_write_text, save_figure
+from fallbench.run.results import num, ratio_or_nan
 
 MAX_SUMMARY_BYTES = 200_000_000
 
-
-def num(row: dict | None, key: str) -> float:
-    """A row's value as a float; NaN if the row or the value is missing or not a number."""
-    try:
-        return float(row[key])
-    except (TypeError, KeyError, ValueError):
-        return math.nan
-
-
-def count(row: dict | None, key: str) -> int:
-    """A count column of a row (``protected_part_hits``); 0 if missing or not a number."""
-    x = num(row, key)
-    return int(x) if math.isfinite(x) else 0
-
-
-def ratio_or_nan(value: float, base: float) -> float:
-    """``value / base``; NaN when the baseline is not positive (no impact) or missing."""
-    return value / base if base > 0 else math.nan
 
 
 def parse_source(source: str) -> dict:

@@ -21,6 +21,7 @@ import csv
 import dataclasses
 import io
 import json
+import math
 import os
 import platform
 import subprocess
@@ -188,12 +189,20 @@ def _fmt(value: Any) -> Any:
     return value
 
 
-def row_float(row: dict | None, key: str) -> float:
-    """A summary row's value as a float; NaN if the row or the value is missing."""
+def num(row: dict | None, key: str) -> float:
+    """A summary row's value as a float; NaN if the row or the value is missing or not a
+    number."""
     try:
         return float(row[key])
     except (TypeError, KeyError, ValueError):
         return float("nan")
+
+
+def count(row: dict | None, key: str) -> int:
+    """A count column of a summary row (``protected_part_hits``); 0 if missing or not a
+    number."""
+    x = num(row, key)
+    return int(x) if math.isfinite(x) else 0
 
 
 def ratio_or_nan(value: float, base: float) -> float:
