@@ -518,8 +518,8 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     from fallbench.learn.jobs import (
         Job,
         JobResult,
-        neighbour_check,
         neighbours,
+        run_checks,
         store_from_results,
     )
 
@@ -550,7 +550,7 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     spec = LearningSpec(controller="directional", learner="cma", neighbour_check=True,
                         controller_params={"learn_landing": "side"})
     states = {r.job.key: State() for r in results}
-    checked = neighbour_check(None, spec, results, InlineExecutor(), states)
+    checked = run_checks(None, spec, results, InlineExecutor(), states)
     middle = checked[1]
     assert [t.get("neighbour") for t in middle.trials[2:]] == [
         "mujoco__35N_180deg", "mujoco__49N_180deg"]
@@ -566,7 +566,7 @@ def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch)
     -angle, same engine and magnitude) in a trial of its own and keeps them only if that
     trial costs less; 0 and 180 deg are their own mirror images and try nothing."""
     import fallbench.learn.tasks as tasks
-    from fallbench.learn.jobs import Job, JobResult, candidates, neighbour_check
+    from fallbench.learn.jobs import Job, JobResult, candidates, run_checks
 
     jobs = [Job(e, 40.0, a) for e in ("mujoco", "dart") for a in (0, 60, 90, 270, 300)]
     spec = LearningSpec(controller="directional", learner="cma", mirror_check=True,
@@ -600,7 +600,7 @@ def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch)
 
     results = [result(90.0, 0.1), result(270.0, 0.7)]
     states = {r.job.key: State() for r in results}
-    left, right = neighbour_check(None, spec, results, InlineExecutor(), states)
+    left, right = run_checks(None, spec, results, InlineExecutor(), states)
     assert [t.get("neighbour") for t in left.trials] == [None, None, "mujoco__40N_270deg"]
     assert left.best["params"]["side_knee_rad"] == 0.7  # 0.2 off instead of 0.4
     assert left.best["cost"] == pytest.approx(200.0)
@@ -614,7 +614,7 @@ def test_the_engine_check_tries_the_same_push_learned_on_the_other_engines(monke
     run found for the same push (the tripod's step point moved with this engine's GFPE
     key) and keeps them only if they cost less here."""
     import fallbench.learn.tasks as tasks
-    from fallbench.learn.jobs import Job, JobResult, candidates, neighbour_check
+    from fallbench.learn.jobs import Job, JobResult, candidates, run_checks
     from fallbench_controllers.tripod import SIX
 
     jobs = [Job(e, m, a) for e in ("mujoco", "pybullet", "dart") for m in (240, 300)
@@ -653,7 +653,7 @@ def test_the_engine_check_tries_the_same_push_learned_on_the_other_engines(monke
     results = [result("mujoco", 0.50, 0.90), result("pybullet", 0.55, 0.75),
                result("dart", 0.60, 0.90)]
     states = {r.job.key: State(r.trials[0]["info"]["key"][0]) for r in results}
-    mujoco, pybullet, dart = neighbour_check(None, spec, results, InlineExecutor(), states)
+    mujoco, pybullet, dart = run_checks(None, spec, results, InlineExecutor(), states)
     assert [t.get("neighbour") for t in pybullet.trials[2:]] == [
         "dart__300N_0deg", "mujoco__300N_0deg"]
     # MuJoCo's step, 0.4 m past its key, moved to PyBullet's key: 0.95 m, cost 0

@@ -433,7 +433,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
             state.close()
     results = [states[job.key].result() for job in jobs]
     if spec.neighbour_check or spec.mirror_check or spec.engine_check:
-        results = neighbour_check(scenario, spec, results, executor, states, report)
+        results = run_checks(scenario, spec, results, executor, states, report)
     return results
 
 
@@ -478,8 +478,8 @@ def candidates(job: Job, jobs: list[Job], spec: LearningSpec) -> list[Job]:
     return out
 
 
-def neighbour_check(scenario, spec: LearningSpec, results: list[JobResult], executor,
-                    states: dict, report=None) -> list[JobResult]:
+def run_checks(scenario, spec: LearningSpec, results: list[JobResult], executor,
+               states: dict, report=None) -> list[JobResult]:
     """``learning.neighbour_check``, ``mirror_check`` and ``engine_check``: each learned
     push tries its neighbours', its mirror image's and the other engines' best values
     for it (offsets moved with its key, as a warm start's; one trial each, not

@@ -37,7 +37,6 @@ from fallbench.run.results import num, ratio_or_nan
 MAX_SUMMARY_BYTES = 200_000_000
 
 
-
 def parse_source(source: str) -> dict:
     """A row's ``params_source`` as parts: ``{"kind": "initial" | "explicit" | "store" |
     "mixed", "engine": ..., "robot": ..., "file": ..., "entries": [...]}``."""
