@@ -679,7 +679,7 @@ def test_the_engine_check_needs_two_engines(tmp_path, capsys):
 
 
 def test_warm_sources():
-    from fallbench.learn.jobs import Job, warm_sources
+    from fallbench.learn.jobs import Job, sources_first, warm_sources
 
     jobs = [Job(e, m, a) for e in ("mujoco", "dart") for m in (240, 300, 360) for a in (0, 30)]
     across = warm_sources(jobs, "first_simulator", "mujoco")
@@ -689,6 +689,17 @@ def test_warm_sources():
     assert around["dart__240N_0deg"].key == "dart__300N_0deg"
     assert around["mujoco__360N_30deg"].key == "mujoco__300N_30deg"
     assert "mujoco__300N_0deg" not in around  # the seeds start cold
+    chain = warm_sources(jobs, "chain", "mujoco")
+    assert chain["dart__240N_0deg"].key == "dart__300N_0deg"
+    assert "dart__300N_0deg" not in chain
+    five = [Job("mujoco", m, 0) for m in (240, 260, 280, 300, 320)]
+    chain = warm_sources(five, "chain", "mujoco")
+    assert {k: v.push_N for k, v in chain.items()} == {
+        "mujoco__240N_0deg": 260, "mujoco__260N_0deg": 280, "mujoco__300N_0deg": 280,
+        "mujoco__320N_0deg": 300}
+    order = [j.push_N for j in sources_first(five[::-1], chain)]
+    assert order.index(280) == 0 and order.index(260) < order.index(240)
+    assert order.index(300) < order.index(320)
     assert warm_sources(jobs, "none", "mujoco") == {}
 
 

@@ -100,11 +100,13 @@ class LearningSpec(StrictModel):
         "(default: the controller's own)")
     stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
                                   "every push runs all its trials)")
-    warm_start: Literal["none", "first_simulator", "neighbours"] = Field(
+    warm_start: Literal["none", "first_simulator", "neighbours", "chain"] = Field(
         "none", description="first_simulator: each push is learned first on the scenario's "
         "first simulator; on the others it starts from the best values found there. "
         "neighbours: per engine and push angle, the middle magnitude is learned first and the "
-        "other magnitudes start from its best values. A warm start is trial 1 (offsets such "
+        "other magnitudes start from its best values. chain: the same middle magnitude first, "
+        "then each next magnitude outward starts from the best values of the one inside it "
+        "(a continuation along the magnitudes). A warm start is trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
     mirror: bool = Field(
         False, description="the robot and the learned landing are mirror-symmetric about "

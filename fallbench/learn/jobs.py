@@ -339,7 +339,9 @@ def moved_values(contract: LearnableContract, params: dict, key_there, key_here
 def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job]:
     """job key -> the job whose best values it starts from (``learning.warm_start``):
     ``first_simulator``: the same push on the first engine; ``neighbours``: per engine
-    and angle, the middle magnitude (the lower of two). Sources start cold."""
+    and angle, the middle magnitude (the lower of two); ``chain``: the next magnitude
+    toward that middle one (which starts cold), so each push starts from the push just
+    inside it. Sources learn first."""
     out: dict[str, Job] = {}
     if mode == "first_simulator":
         firsts = {(j.push_N, j.angle_deg): j for j in jobs if j.engine == first_engine}
@@ -347,17 +349,28 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             source = firsts.get((job.push_N, job.angle_deg))
             if job.engine != first_engine and source is not None:
                 out[job.key] = source
-    elif mode == "neighbours":
+    elif mode in ("neighbours", "chain"):
         groups: dict[tuple, list[Job]] = {}
         for job in jobs:
             groups.setdefault((job.engine, job.angle_deg), []).append(job)
         for group in groups.values():
             group.sort(key=lambda j: j.push_N)
-            seed = group[(len(group) - 1) // 2]
-            for job in group:
-                if job is not seed:
-                    out[job.key] = seed
+            middle = (len(group) - 1) // 2
+            for i, job in enumerate(group):
+                if i != middle:
+                    inward = i + 1 if i < middle else i - 1
+                    out[job.key] = group[middle if mode == "neighbours" else inward]
     return out
+
+
+def sources_first(jobs: list[Job], sources: dict[str, Job]) -> list[Job]:
+    """``jobs`` ordered so that every warm start's source comes before it."""
+    def depth(job: Job) -> int:
+        n = 0
+        while job.key in sources:
+            job, n = sources[job.key], n + 1
+        return n
+    return sorted(jobs, key=depth)
 
 
 def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, executor,
@@ -383,9 +396,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
                                     "parameters": trial0_parameters(spec)})
     sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
     states = {}
-    seeds = {source.key for source in sources.values()}
-    # Sources first: a warm start needs its source's state.
-    for job in sorted(jobs, key=lambda j: j.key not in seeds):
+    for job in sources_first(jobs, sources):  # a warm start needs its source's state
         ep = EpisodeSpec(job.engine, trial0, job.push_N, job.angle_deg,
                          scenario.timesteps_s[0])
         source = sources.get(job.key)

@@ -128,6 +128,11 @@ def _rules(spec) -> str:
         rule += (" Warm start: per engine and angle the middle magnitude is learned first; "
                  "for the other magnitudes trial 1 runs its best values and the search goes "
                  f"on around them with the scales x {spec.warm_scale:g}.")
+    elif spec.warm_start == "chain":
+        rule += (" Warm start: per engine and angle the middle magnitude is learned first; "
+                 "then, outward from it, trial 1 of each magnitude runs the best values of "
+                 "the magnitude just inside it and the search goes on around them with the "
+                 f"scales x {spec.warm_scale:g}.")
     if spec.neighbour_check:
         rule += (" Neighbour check: after its trials, each push tried the best values of "
                  "the pushes next to it (one trial each, counted in its trials) and kept "
