@@ -461,6 +461,52 @@ def test_warm_start_and_stopping_rule(tmp_path):
     assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
 
 
+CHAIN = """
+name: chain_test
+robot: fullsize
+simulators: [mujoco]
+controllers: [tripod]
+timestep_s: 0.002
+settle_s: 0.2
+duration_s: 1.6
+push: {body: trunk, duration_s: 0.1, magnitudes_N: [240, 260, 300, 320], angles_deg: [0]}
+learning: {learner: cma, trials: 3, warm_start: chain}
+"""
+
+
+def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
+    """warm_start: chain: 260 N (the middle) starts cold, 240 and 300 N from its best,
+    320 N from 300 N's (trial 1, the step moved with the GFPE); the same stores on 1 and
+    2 workers, and a rerun runs nothing."""
+    pytest.importorskip("mujoco")
+    from fallbench.cli import main
+
+    scenario = tmp_path / "chain.yaml"
+    scenario.write_text(CHAIN)
+    outs = []
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        assert main(["learn", str(scenario), "--out", str(out), "--workers", str(workers),
+                     "--no-install"]) == 0
+        outs.append(out / "learn_cma")
+    one = outs[0]
+    trials = {m: trials_of(one / f"mujoco__{m}N_0deg.jsonl") for m in (240, 260, 300, 320)}
+    for push, source in ((240, 260), (300, 260), (320, 300)):
+        best = min(trials[source], key=lambda t: (t["cost"], t["trial"]))
+        shift = trials[push][0]["info"]["key"][0] - trials[source][0]["info"]["key"][0]
+        assert trials[push][1]["u"] == [0.0] * 6
+        assert trials[push][1]["params"]["step_x_m"] == pytest.approx(
+            best["params"]["step_x_m"] + shift, abs=1e-12)
+    assert trials[260][1]["u"] != [0.0] * 6  # the middle one learns from its initial values
+    md = (one / "learning.md").read_text()
+    assert "warm: mujoco__300N_0deg" in md and "just inside it" in md
+    name = "tripod-fullsize-mujoco.json"
+    assert json.loads((one / name).read_text()) == json.loads((outs[1] / name).read_text())
+    before = {p.name: p.read_text() for p in one.glob("*.jsonl")}
+    assert main(["learn", str(scenario), "--out", str(tmp_path / "w1"), "--no-install"]) == 0
+    assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
+
+
 def test_mirror_images_share_the_better_values():
     """learning.mirror: a push and its mirror image (90 and 270 deg) keep the values of
     the one that learned the lower cost; a push without a mirror keeps its own; the

@@ -1,0 +1,51 @@
+# The tripod's six parameters learned as in learn_tripod.yaml (the same pushes, engines
+# and cost) in half its trials: 30 a push instead of 60, CMA-ES's population at 4, each
+# magnitude warm-started from the best values of the magnitude just inside it (300 N
+# first, per engine and angle), then each push tries the other two engines' best values
+# for it (kept where cheaper), and every trial ends once the robot is at rest. It does not
+# replace the shipped stores (learn_tripod.yaml's 60-trial run, which the README's tables
+# use); to compare, learn without installing and run a Table I with these stores:
+#   fallbench learn scenarios/learn_tripod_chain.yaml --no-install
+# (2026-12-24: 1185 s on 2 cores, on a day when a PyBullet episode took 2.24 s against
+# 1.65 s on 2026-12-16; CMA-ES within 5 % of its final cost in 12.0 / 13.6 / 7.2 trials on
+# average (MuJoCo / PyBullet / DART); 21 of 63 pushes kept another engine's values.
+# Table I's learned/none 10 ms peak with these stores: 0.249 / 0.231 / 0.238, worst
+# 0.281 / 0.287 / 0.308, against the shipped stores' 0.260 / 0.222 / 0.259 and 0.301 /
+# 0.285 / 0.316; real tripods 20 / 21 / 21 of 21, MuJoCo's 240 N at 20 deg ending at
+# 0.350 m against 0.3505 m.)
+name: learn_tripod_chain
+description: The tripod's stores in half the trials (a chain of warm starts, the engine check)
+robot: fullsize
+simulators: [mujoco, pybullet, dart]
+controllers: [tripod]
+timestep_s: 0.001
+settle_s: 0.5
+duration_s: 3.0
+seed: 0
+push:
+  body: trunk
+  duration_s: 0.1
+  magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
+  angles_deg: [0, 20, 30]
+learning:
+  controller: tripod
+  controller_params: {}   # fixed (not learned) tripod settings; saved with the store
+  learner: cma
+  learner_params: {popsize: 4}   # 7 generations in 30 trials (8 by default)
+  trials: 30
+  warm_start: chain       # 300 N first, then outward: each magnitude from the one inside it
+  engine_check: true      # then each push tries the other engines' best values for it
+  end_at_rest: {}         # a trial ends once the robot is at rest after the landing
+  cost:
+    alpha: 1.0            # swing (or re-landing stance) foot
+    beta: 1.0             # hands
+    other_weight: 1.0     # any other link: knees, forearms, trunk
+    peak: 10ms            # or `raw`, as in the paper
+    penalty_N: 5000.0     # Gamma
+    com_threshold_m: 0.35 # Z_thresh, on the final CoM height (half of standing)
+    # Beyond the paper's cost: 30 N per J of peak kinetic energy. Without it the learner
+    # lowers the hand force by letting the CoM fall further (280 N, 0 deg on MuJoCo:
+    # 2.9 kN but 160 J, 0.59x none). 10 N/J was enough on MuJoCo (115 J, 0.42x) but not
+    # on the rigid engines (PyBullet 144 J, 0.53x; DART 0.59x); 30 N/J on that push alone:
+    # PyBullet 102 J, 2.7 kN; DART 115 J, 2.9 kN.
+    ke_weight_N_per_J: 30.0
