@@ -507,6 +507,47 @@ def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
     assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
 
 
+def test_the_chain_over_engines_tries_the_other_engines_values_first(tmp_path):
+    """warm_start: chain_engines: DART's 320 N push runs DART's 300 N best values
+    (trial 1), then MuJoCo's (trial 2, the step moved with the GFPE), and searches around
+    the cheaper; the same stores on 1 and 2 workers, and a rerun runs nothing."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("dartpy")
+    from fallbench.cli import main
+
+    scenario = tmp_path / "chain.yaml"
+    scenario.write_text(CHAIN.replace("[mujoco]", "[mujoco, dart]")
+                        .replace("[240, 260, 300, 320]", "[240, 300, 320]")
+                        .replace("trials: 3, warm_start: chain", "trials: 4, "
+                                 "warm_start: chain_engines"))
+    outs = []
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        assert main(["learn", str(scenario), "--out", str(out), "--workers", str(workers),
+                     "--no-install"]) == 0
+        outs.append(out / "learn_cma")
+    one = outs[0]
+    dart = trials_of(one / "dart__320N_0deg.jsonl")
+    for k, engine in ((1, "dart"), (2, "mujoco")):
+        source = trials_of(one / f"{engine}__300N_0deg.jsonl")
+        best = min(source, key=lambda t: (t["cost"], t["trial"]))
+        shift = dart[0]["info"]["key"][0] - source[0]["info"]["key"][0]
+        assert dart[k]["u"] == [0.0] * 6
+        assert dart[k]["params"]["step_x_m"] == pytest.approx(
+            best["params"]["step_x_m"] + shift, abs=1e-12)
+        assert dart[k]["params"]["right_shoulder_roll_deg"] == pytest.approx(
+            best["params"]["right_shoulder_roll_deg"])
+    assert len(dart) == 5 and dart[3]["u"] != [0.0] * 6
+    md = (one / "learning.md").read_text()
+    assert "warm: dart__300N_0deg, mujoco__300N_0deg" in md
+    for engine in ("mujoco", "dart"):
+        name = f"tripod-fullsize-{engine}.json"
+        assert json.loads((one / name).read_text()) == json.loads((outs[1] / name).read_text())
+    before = {p.name: p.read_text() for p in one.glob("*.jsonl")}
+    assert main(["learn", str(scenario), "--out", str(tmp_path / "w1"), "--no-install"]) == 0
+    assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
+
+
 def test_mirror_images_share_the_better_values():
     """learning.mirror: a push and its mirror image (90 and 270 deg) keep the values of
     the one that learned the lower cost; a push without a mirror keeps its own; the

@@ -100,13 +100,17 @@ class LearningSpec(StrictModel):
         "(default: the controller's own)")
     stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
                                   "every push runs all its trials)")
-    warm_start: Literal["none", "first_simulator", "neighbours", "chain"] = Field(
+    warm_start: Literal["none", "first_simulator", "neighbours", "chain",
+                        "chain_engines"] = Field(
         "none", description="first_simulator: each push is learned first on the scenario's "
         "first simulator; on the others it starts from the best values found there. "
         "neighbours: per engine and push angle, the middle magnitude is learned first and the "
         "other magnitudes start from its best values. chain: the same middle magnitude first, "
         "then each next magnitude outward starts from the best values of the one inside it "
-        "(a continuation along the magnitudes). A warm start is trial 1 (offsets such "
+        "(a continuation along the magnitudes); chain_engines: the same, and trials 2, "
+        "3, ... run the best values the run's other engines found for that inner magnitude "
+        "(each chain level waits for every engine's), the search starting from the "
+        "cheapest. A warm start is trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
     mirror: bool = Field(
         False, description="the robot and the learned landing are mirror-symmetric about "

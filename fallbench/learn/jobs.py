@@ -69,7 +69,8 @@ class JobResult:
     job: Job
     trials: list[dict]  # trial 0 (initial) first
     header: dict = field(default_factory=dict)
-    warm_from: str | None = None  # the job whose best values trial 1 started from
+    #: the job(s) whose best values trials 1, 2, ... started from (comma-separated)
+    warm_from: str | None = None
     stopped: bool = False  # stopped by the stopping rule before the budget
     #: why the push was not learned: its trial 0 did not use the learned parameters (a
     #: landing other than the learned one); None for a learned push
@@ -150,17 +151,20 @@ class JobState:
     only the driver appends to the checkpoint. On creation, a checkpoint's trials are
     replayed through a freshly seeded learner, so it continues exactly where it stopped.
 
-    A warm-started job (``warm_from``: the same push on the scenario's first simulator)
-    runs trial 0 at the initial values (its key and its initial cost), waits for the
-    other job to finish, runs trial 1 at that job's best values (offsets moved with this
-    engine's key), and then learns around trial 1 with the scales times ``warm_scale``.
+    A warm-started job (``warm_from``: one source job, such as the same push on the
+    scenario's first simulator, or a list of them) runs trial 0 at the initial values
+    (its key and its initial cost), waits for its sources to finish, runs trials 1, 2, ...
+    at their best values (offsets moved with this engine's key), and then learns around
+    the cheapest of those with the scales times ``warm_scale``.
     """
 
     def __init__(self, scenario, spec: LearningSpec, contract: LearnableContract, job: Job,
-                 checkpoint: Path, episode: dict, manager, warm_from: JobState | None = None):
+                 checkpoint: Path, episode: dict, manager,
+                 warm_from: JobState | list[JobState] | None = None):
         self.scenario, self.spec, self.job, self.path = scenario, spec, job, checkpoint
         self.contract, self.names, self.manager = contract, contract.names, manager
-        self.warm_from = warm_from
+        self.sources: list[JobState] = ([] if warm_from is None else list(warm_from)
+                                        if isinstance(warm_from, list) else [warm_from])
         self._cold_if_source_unused()
         self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
                        # (not what only runs after the trials: mirror, the check)
@@ -176,12 +180,12 @@ class JobState:
             _append(self._file, {"header": self.header})
         self.learner = None
         self._asked: np.ndarray | None = None
-        if self.warm_from is not None and len(self.trials) >= 2:
-            expected = self.warm_point()
-            got = self.trials[1]["params"]
+        for i, source in enumerate(self.sources[: max(0, len(self.trials) - 1)]):
+            expected = self.warm_point(i)
+            got = self.trials[1 + i]["params"]
             if any(abs(got.get(k, np.nan) - v) > 1e-12 for k, v in expected.items()):
-                raise InputError.at(str(checkpoint), "trial 1", (
-                    f"its warm start is not the best of {self.warm_from.job.key} any more (that "
+                raise InputError.at(str(checkpoint), f"trial {1 + i}", (
+                    f"its warm start is not the best of {source.job.key} any more (that "
                     "push was relearned); delete it or run `fallbench learn --restart`"))
         if len(self.trials) >= self.first_learned and self.unused is None:
             self._start_learner()
@@ -195,27 +199,34 @@ class JobState:
                 self.learner.tell(u, record["cost"])
 
     @property
+    def warm_from(self) -> JobState | None:
+        """The first source of a warm start (None: a cold start)."""
+        return self.sources[0] if self.sources else None
+
+    @property
     def first_learned(self) -> int:
-        """The first trial the learner proposes (trial 0, and a warm start's trial 1, not)."""
-        return 2 if self.warm_from is not None else 1
+        """The first trial the learner proposes (trial 0 and a warm start's trials, not)."""
+        return 1 + len(self.sources)
 
     @property
     def scales(self) -> np.ndarray:
         """Each parameter's learner unit: its scale, times ``warm_scale`` for a warm start."""
-        return self._scales * (self.spec.warm_scale if self.warm_from is not None else 1.0)
+        return self._scales * (self.spec.warm_scale if self.sources else 1.0)
 
     def _cold_if_source_unused(self) -> bool:
-        """A warm start from a push that did not use the parameters starts cold instead;
-        True if it just did."""
-        if self.warm_from is None or self.warm_from.unused is None:
+        """A warm start does not start from a push that did not use the parameters (cold,
+        if no source is left); True if it just dropped one."""
+        used = [source for source in self.sources if source.unused is None]
+        if len(used) == len(self.sources):
             return False
-        self.warm_from = None
+        self.sources = used
         return True
 
     def _start_learner(self) -> None:
-        """The learner, centred on trial 0 (or a warm start's trial 1) and primed with its
-        cost."""
-        centre = self.trials[self.first_learned - 1]
+        """The learner, centred on trial 0 (or the cheapest of a warm start's trials) and
+        primed with its cost."""
+        warm = self.trials[1: self.first_learned]
+        centre = min(warm, key=lambda t: (t["cost"], t["trial"])) if warm else self.trials[0]
         params = centre["params"]
         missing = [k for k in self.names if k not in params]
         if missing:
@@ -228,10 +239,10 @@ class JobState:
         self.learner = cls(np.zeros(len(self.names)), self.spec.learner_params, seed=seed)
         self.learner.prime(centre["cost"])
 
-    def warm_point(self) -> dict[str, float]:
-        """The values trial 1 of a warm-started job runs: the other job's best, each
-        offset parameter (the step point, from the GFPE) moved with this job's key."""
-        source = self.warm_from
+    def warm_point(self, i: int = 0) -> dict[str, float]:
+        """The values trial ``1 + i`` of a warm-started job runs: source ``i``'s best,
+        each offset parameter (the step point, from the GFPE) moved with this job's key."""
+        source = self.sources[i]
         return moved_values(self.contract, source.result().best["params"],
                             source.trials[0]["info"]["key"], self.trials[0]["info"]["key"])
 
@@ -267,8 +278,8 @@ class JobState:
     @property
     def ready(self) -> bool:
         """Whether the next trial can start (a warm start waits for its source)."""
-        return not self.done and not (self.warm_from is not None and len(self.trials) == 1
-                                      and not self.warm_from.done)
+        return not self.done and not (len(self.trials) == 1
+                                      and not all(source.done for source in self.sources))
 
     @property
     def best_cost(self) -> float:
@@ -278,11 +289,11 @@ class JobState:
         """The argument of :func:`fallbench.learn.tasks.run_trial` for the next trial."""
         if not self.trials:  # trial 0: the initial parameters
             return (self.scenario, self.spec, self.job, {})
-        if self._cold_if_source_unused():  # known only now: this push starts cold after all
-            self._start_learner()
-        if len(self.trials) < self.first_learned:  # trial 1 of a warm start
+        if self._cold_if_source_unused() and len(self.trials) == self.first_learned:
+            self._start_learner()  # known only now: no (more) warm trials after all
+        if len(self.trials) < self.first_learned:  # a warm start's trials
             self._asked = np.zeros(len(self.names))
-            self._asked_params = self.warm_point()
+            self._asked_params = self.warm_point(len(self.trials) - 1)
         else:
             self._asked = self.learner.ask()
             self._asked_params = self.contract.clip(
@@ -321,7 +332,7 @@ class JobState:
 
     def result(self) -> JobResult:
         return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header,
-                         self.warm_from.job.key if self.warm_from is not None else None,
+                         ", ".join(source.job.key for source in self.sources) or None,
                          self.stopped, self.unused)
 
 
@@ -349,7 +360,7 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             source = firsts.get((job.push_N, job.angle_deg))
             if job.engine != first_engine and source is not None:
                 out[job.key] = source
-    elif mode in ("neighbours", "chain"):
+    elif mode in ("neighbours", "chain", "chain_engines"):
         groups: dict[tuple, list[Job]] = {}
         for job in jobs:
             groups.setdefault((job.engine, job.angle_deg), []).append(job)
@@ -360,6 +371,22 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
                 if i != middle:
                     inward = i + 1 if i < middle else i - 1
                     out[job.key] = group[middle if mode == "neighbours" else inward]
+    return out
+
+
+def other_engine_sources(jobs: list[Job], sources: dict[str, Job], mode: str
+                         ) -> dict[str, list[Job]]:
+    """``chain_engines``: job key -> its source's push on the run's other engines (tried
+    after its own engine's, before the search starts)."""
+    if mode != "chain_engines":
+        return {}
+    by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
+    out = {}
+    for key, source in sources.items():
+        job = next(j for j in jobs if j.key == key)
+        out[key] = [by_push[(e, source.push_N, source.angle_deg)]
+                    for e in dict.fromkeys(j.engine for j in jobs)
+                    if e != job.engine and (e, source.push_N, source.angle_deg) in by_push]
     return out
 
 
@@ -395,14 +422,15 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
                             params={**spec.controller_params,
                                     "parameters": trial0_parameters(spec)})
     sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
+    extra = other_engine_sources(jobs, sources, spec.warm_start)
     states = {}
     for job in sources_first(jobs, sources):  # a warm start needs its source's state
         ep = EpisodeSpec(job.engine, trial0, job.push_N, job.angle_deg,
                          scenario.timesteps_s[0])
         source = sources.get(job.key)
+        warm = [states[j.key] for j in [source, *extra.get(job.key, [])] if j is not None]
         states[job.key] = JobState(scenario, spec, contract, job, folder / f"{job.key}.jsonl",
-                                   episode_config(scenario, ep, pm, robot), pm,
-                                   states[source.key] if source is not None else None)
+                                   episode_config(scenario, ep, pm, robot), pm, warm or None)
     try:
         dispatcher = Dispatcher(executor)
         waiting: list[str] = []  # warm starts whose source is still learning
