@@ -1,20 +1,22 @@
 # The tripod's six parameters learned as in learn_tripod.yaml (the same pushes, engines
-# and cost) in half its trials: 30 a push instead of 60, CMA-ES's population at 4, each
-# magnitude warm-started from the best values of the magnitude just inside it (300 N
-# first, per engine and angle), then each push tries the other two engines' best values
-# for it (kept where cheaper), and every trial ends once the robot is at rest. It does not
-# replace the shipped stores (learn_tripod.yaml's 60-trial run, which the README's tables
-# use); to compare, learn without installing and run a Table I with these stores:
+# and cost) in 24 trials a push instead of 60, CMA-ES's population at 4: per engine and
+# angle, 300 N is learned first; each magnitude outward from it then runs the best values
+# of the magnitude just inside it, found on its own engine and on the other two (trials
+# 1-3, step points moved with the GFPE), and CMA-ES searches around the cheapest; after
+# its trials each push tries the other engines' best values for itself (two trials, kept
+# where cheaper); every trial ends once the robot is at rest. It does not replace the
+# shipped stores (learn_tripod.yaml's 60-trial run, which the README's tables use); to
+# compare, learn without installing and run a Table I with these stores:
 #   fallbench learn scenarios/learn_tripod_chain.yaml --no-install
-# (2026-12-24: 1185 s on 2 cores, on a day when a PyBullet episode took 2.24 s against
-# 1.65 s on 2026-12-16; CMA-ES within 5 % of its final cost in 12.0 / 13.6 / 7.2 trials on
-# average (MuJoCo / PyBullet / DART); 21 of 63 pushes kept another engine's values.
-# Table I's learned/none 10 ms peak with these stores: 0.249 / 0.231 / 0.238, worst
-# 0.281 / 0.287 / 0.308, against the shipped stores' 0.260 / 0.222 / 0.259 and 0.301 /
-# 0.285 / 0.316; real tripods 20 / 21 / 21 of 21, MuJoCo's 240 N at 20 deg ending at
-# 0.350 m against 0.3505 m.)
+# (2026-12-24: 785 s on 2 cores, on a day when a PyBullet episode took 2.24 s against
+# 1.65 s on 2026-12-16 and learn_tripod.yaml took 1163 s; CMA-ES within 5 % of its final
+# cost in 8.4 / 5.9 / 8.3 trials on average (MuJoCo / PyBullet / DART); 18 of 63 pushes
+# kept another engine's values after their trials. Table I's learned/none 10 ms peak
+# with these stores: 0.241 / 0.220 / 0.235, worst 0.282 / 0.282 / 0.306, against the
+# shipped stores' 0.260 / 0.222 / 0.259 and 0.301 / 0.285 / 0.316; 21 of 21 real tripods
+# on every engine.)
 name: learn_tripod_chain
-description: The tripod's stores in half the trials (a chain of warm starts, the engine check)
+description: The tripod's stores in 24 trials a push (a chain of warm starts over the engines)
 robot: fullsize
 simulators: [mujoco, pybullet, dart]
 controllers: [tripod]
@@ -31,10 +33,12 @@ learning:
   controller: tripod
   controller_params: {}   # fixed (not learned) tripod settings; saved with the store
   learner: cma
-  learner_params: {popsize: 4}   # 7 generations in 30 trials (8 by default)
-  trials: 30
-  warm_start: chain       # 300 N first, then outward: each magnitude from the one inside it
-  engine_check: true      # then each push tries the other engines' best values for it
+  learner_params: {popsize: 4}   # 6 generations in 24 trials (8 by default)
+  trials: 24
+  # 300 N first, then outward: each magnitude starts from the best values of the one
+  # inside it, on this engine and then on the other two (trials 1-3), from the cheapest
+  warm_start: chain_engines
+  engine_check: true      # after its trials each push tries the other engines' values for it
   end_at_rest: {}         # a trial ends once the robot is at rest after the landing
   cost:
     alpha: 1.0            # swing (or re-landing stance) foot
