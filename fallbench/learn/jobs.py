@@ -277,7 +277,7 @@ class JobState:
 
     @property
     def ready(self) -> bool:
-        """Whether the next trial can start (a warm start waits for its source)."""
+        """Whether the next trial can start (a warm start waits for its sources)."""
         return not self.done and not (len(self.trials) == 1
                                       and not all(source.done for source in self.sources))
 
