@@ -474,22 +474,37 @@ learning: {learner: cma, trials: 3, warm_start: chain}
 """
 
 
+def learn_on_one_and_two_workers(scenario: Path) -> tuple[Path, Path]:
+    """``fallbench learn`` of ``scenario`` on 1 and on 2 workers: their learn folders."""
+    from fallbench.cli import main
+
+    outs = []
+    for workers in (1, 2):
+        out = scenario.parent / f"w{workers}"
+        assert main(["learn", str(scenario), "--out", str(out), "--workers", str(workers),
+                     "--no-install"]) == 0
+        outs.append(out / "learn_cma")
+    return outs[0], outs[1]
+
+
+def assert_rerun_runs_nothing(scenario: Path, folder: Path) -> None:
+    """Learning ``scenario`` again into ``folder`` (every push done) changes no checkpoint."""
+    from fallbench.cli import main
+
+    before = {p.name: p.read_text() for p in folder.glob("*.jsonl")}
+    assert main(["learn", str(scenario), "--out", str(folder.parent), "--no-install"]) == 0
+    assert {p.name: p.read_text() for p in folder.glob("*.jsonl")} == before
+
+
 def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
     """warm_start: chain: 260 N (the middle) starts cold, 240 and 300 N from its best,
     320 N from 300 N's (trial 1, the step moved with the GFPE); the same stores on 1 and
     2 workers, and a rerun runs nothing."""
     pytest.importorskip("mujoco")
-    from fallbench.cli import main
 
     scenario = tmp_path / "chain.yaml"
     scenario.write_text(CHAIN)
-    outs = []
-    for workers in (1, 2):
-        out = tmp_path / f"w{workers}"
-        assert main(["learn", str(scenario), "--out", str(out), "--workers", str(workers),
-                     "--no-install"]) == 0
-        outs.append(out / "learn_cma")
-    one = outs[0]
+    one, two = learn_on_one_and_two_workers(scenario)
     trials = {m: trials_of(one / f"mujoco__{m}N_0deg.jsonl") for m in (240, 260, 300, 320)}
     for push, source in ((240, 260), (300, 260), (320, 300)):
         best = min(trials[source], key=lambda t: (t["cost"], t["trial"]))
@@ -501,10 +516,8 @@ def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
     md = (one / "learning.md").read_text()
     assert "warm: mujoco__300N_0deg" in md and "just inside it" in md
     name = "tripod-fullsize-mujoco.json"
-    assert json.loads((one / name).read_text()) == json.loads((outs[1] / name).read_text())
-    before = {p.name: p.read_text() for p in one.glob("*.jsonl")}
-    assert main(["learn", str(scenario), "--out", str(tmp_path / "w1"), "--no-install"]) == 0
-    assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
+    assert json.loads((one / name).read_text()) == json.loads((two / name).read_text())
+    assert_rerun_runs_nothing(scenario, one)
 
 
 def test_the_chain_over_engines_tries_the_other_engines_values_first(tmp_path):
@@ -513,20 +526,13 @@ def test_the_chain_over_engines_tries_the_other_engines_values_first(tmp_path):
     the cheaper; the same stores on 1 and 2 workers, and a rerun runs nothing."""
     pytest.importorskip("mujoco")
     pytest.importorskip("dartpy")
-    from fallbench.cli import main
 
     scenario = tmp_path / "chain.yaml"
     scenario.write_text(CHAIN.replace("[mujoco]", "[mujoco, dart]")
                         .replace("[240, 260, 300, 320]", "[240, 300, 320]")
                         .replace("trials: 3, warm_start: chain", "trials: 4, "
                                  "warm_start: chain_engines"))
-    outs = []
-    for workers in (1, 2):
-        out = tmp_path / f"w{workers}"
-        assert main(["learn", str(scenario), "--out", str(out), "--workers", str(workers),
-                     "--no-install"]) == 0
-        outs.append(out / "learn_cma")
-    one = outs[0]
+    one, two = learn_on_one_and_two_workers(scenario)
     dart = trials_of(one / "dart__320N_0deg.jsonl")
     for k, engine in ((1, "dart"), (2, "mujoco")):
         source = trials_of(one / f"{engine}__300N_0deg.jsonl")
@@ -542,10 +548,8 @@ def test_the_chain_over_engines_tries_the_other_engines_values_first(tmp_path):
     assert "warm: dart__300N_0deg, mujoco__300N_0deg" in md
     for engine in ("mujoco", "dart"):
         name = f"tripod-fullsize-{engine}.json"
-        assert json.loads((one / name).read_text()) == json.loads((outs[1] / name).read_text())
-    before = {p.name: p.read_text() for p in one.glob("*.jsonl")}
-    assert main(["learn", str(scenario), "--out", str(tmp_path / "w1"), "--no-install"]) == 0
-    assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
+        assert json.loads((one / name).read_text()) == json.loads((two / name).read_text())
+    assert_rerun_runs_nothing(scenario, one)
 
 
 def test_mirror_images_share_the_better_values():

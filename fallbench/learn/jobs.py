@@ -381,12 +381,11 @@ def other_engine_sources(jobs: list[Job], sources: dict[str, Job], mode: str
     if mode != "chain_engines":
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
+    engines = dict.fromkeys(j.engine for j in jobs)
     out = {}
     for key, source in sources.items():
-        job = next(j for j in jobs if j.key == key)
-        out[key] = [by_push[(e, source.push_N, source.angle_deg)]
-                    for e in dict.fromkeys(j.engine for j in jobs)
-                    if e != job.engine and (e, source.push_N, source.angle_deg) in by_push]
+        out[key] = [by_push[(e, source.push_N, source.angle_deg)] for e in engines
+                    if e != source.engine and (e, source.push_N, source.angle_deg) in by_push]
     return out
 
 
