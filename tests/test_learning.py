@@ -227,20 +227,27 @@ def test_tripod_looks_up_a_push_between_two_trained_ones(tmp_path):
 SMALL = """
 name: learn_test
 robot: fullsize
-simulators: [mujoco]
+simulators: {simulators}
 controllers: [tripod]
 timestep_s: 0.002
 settle_s: 0.2
 duration_s: 1.6
 push: {{body: trunk, duration_s: 0.1, magnitudes_N: {pushes}, angles_deg: [0]}}
-learning: {{learner: {learner}, trials: {trials}}}
+learning: {{learner: {learner}, trials: {trials}{extra}}}
 """
+
+
+def small(pushes="[280]", learner="cma", trials=8, simulators="[mujoco]", extra="") -> str:
+    """A small learning scenario (MuJoCo, 0 deg, 2 ms steps); ``extra``: more learning
+    settings, e.g. ``", warm_start: chain"``."""
+    return SMALL.format(pushes=pushes, learner=learner, trials=trials,
+                        simulators=simulators, extra=extra)
 
 
 def learn(tmp_path: Path, name: str, *, pushes="[280]", learner="cma", trials=8, workers=1,
           background=False):
     scenario = tmp_path / f"{name}.yaml"
-    scenario.write_text(SMALL.format(pushes=pushes, learner=learner, trials=trials))
+    scenario.write_text(small(pushes, learner, trials))
     cmd = [sys.executable, "-m", "fallbench.cli", "learn", str(scenario), "--out",
            str(tmp_path / name), "--workers", str(workers), "--no-install"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -307,7 +314,7 @@ def test_learn_bad_input_is_one_line(tmp_path, capsys, argv, field):
     from fallbench.cli import main
 
     scenario = tmp_path / "s.yaml"
-    scenario.write_text(SMALL.format(pushes="[280]", learner="pg", trials=2))
+    scenario.write_text(small(learner="pg", trials=2))
     code = main(["learn", str(scenario), "--out", str(tmp_path / "out"), *argv])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and "Traceback" not in err, err
@@ -332,7 +339,7 @@ def test_a_checkpoint_from_other_settings_is_refused(tmp_path):
     from fallbench.errors import InputError
 
     pytest.importorskip("placo")
-    sc = Scenario.model_validate(yaml_of(SMALL.format(pushes="[280]", learner="pg", trials=2)))
+    sc = Scenario.model_validate(yaml_of(small(learner="pg", trials=2)))
     path = tmp_path / "ck.jsonl"
     job_state(sc, LearningSpec(learner="pg"), path).close()
     job_state(sc, LearningSpec(learner="pg"), path).close()  # the same settings: resumes
@@ -461,17 +468,6 @@ def test_warm_start_and_stopping_rule(tmp_path):
     assert {p.name: p.read_text() for p in one.glob("*.jsonl")} == before
 
 
-CHAIN = """
-name: chain_test
-robot: fullsize
-simulators: [mujoco]
-controllers: [tripod]
-timestep_s: 0.002
-settle_s: 0.2
-duration_s: 1.6
-push: {body: trunk, duration_s: 0.1, magnitudes_N: [240, 260, 300, 320], angles_deg: [0]}
-learning: {learner: cma, trials: 3, warm_start: chain}
-"""
 
 
 def learn_on_one_and_two_workers(scenario: Path) -> tuple[Path, Path]:
@@ -503,7 +499,7 @@ def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
     pytest.importorskip("mujoco")
 
     scenario = tmp_path / "chain.yaml"
-    scenario.write_text(CHAIN)
+    scenario.write_text(small("[240, 260, 300, 320]", trials=3, extra=", warm_start: chain"))
     one, two = learn_on_one_and_two_workers(scenario)
     trials = {m: trials_of(one / f"mujoco__{m}N_0deg.jsonl") for m in (240, 260, 300, 320)}
     for push, source in ((240, 260), (300, 260), (320, 300)):
@@ -528,10 +524,8 @@ def test_the_chain_over_engines_tries_the_other_engines_values_first(tmp_path):
     pytest.importorskip("dartpy")
 
     scenario = tmp_path / "chain.yaml"
-    scenario.write_text(CHAIN.replace("[mujoco]", "[mujoco, dart]")
-                        .replace("[240, 260, 300, 320]", "[240, 300, 320]")
-                        .replace("trials: 3, warm_start: chain", "trials: 4, "
-                                 "warm_start: chain_engines"))
+    scenario.write_text(small("[240, 300, 320]", trials=4, simulators="[mujoco, dart]",
+                              extra=", warm_start: chain_engines"))
     one, two = learn_on_one_and_two_workers(scenario)
     dart = trials_of(one / "dart__320N_0deg.jsonl")
     for k, engine in ((1, "dart"), (2, "mujoco")):

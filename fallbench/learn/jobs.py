@@ -352,7 +352,8 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
     ``first_simulator``: the same push on the first engine; ``neighbours``: per engine
     and angle, the middle magnitude (the lower of two); ``chain``: the next magnitude
     toward that middle one (which starts cold), so each push starts from the push just
-    inside it. Sources learn first."""
+    inside it (``chain_engines`` too; :func:`other_engine_sources` adds the other
+    engines' job for that push). Sources learn first."""
     out: dict[str, Job] = {}
     if mode == "first_simulator":
         firsts = {(j.push_N, j.angle_deg): j for j in jobs if j.engine == first_engine}
