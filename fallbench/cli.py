@@ -362,6 +362,7 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     store_name = ctrl_cls.store_name(ctrl_cls.resolved_params(robot, spec.controller_params))
     # --merge: a fixed setting an installed store predates counts as the controller's default
     defaults = ctrl_cls.resolved_params(robot, {}).model_dump(mode="json") if args.merge else {}
+    written_stores: dict[str, Path] = {}
     for sim in scenario.simulators:
         mine = [r for r in results if r.job.engine == sim]
         for res in mine:
@@ -373,6 +374,7 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
             continue
         name = store_path(folder, store_name, robot.name, sim).name
         store.save(folder / name)
+        written_stores[sim] = folder / name
         out.print(f"store: {folder / name}")
         if args.install:
             target = store_path(robot.root, store_name, robot.name, sim)
@@ -380,7 +382,13 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
                 store = _merged(store, target, scenario.name, defaults)
             store.save(target)
             out.print(f"installed: {target}")
-    view = LearnView(folder, results, spec, scenario, robot, pm)
+    holdout = None
+    if spec.holdout is not None and written_stores:
+        from fallbench.learn.holdout import holdout_rows
+
+        with _executor(args, workers) as executor:
+            holdout = holdout_rows(scenario, spec, written_stores, executor)
+    view = LearnView(folder, results, spec, scenario, robot, pm, holdout=holdout)
     written, failed = run_reports(view, "learn")
     for path in written:
         out.print(f"report: {path}")

@@ -22,6 +22,9 @@ learning:
   controller_params: {}   # fixed (not learned) tripod settings; saved with the store
   learner: cma
   trials: 60
+  # after learning, the new stores on the pushes of scenarios/untrained.yaml, which no
+  # run trains on, beside the initial values (learning.md, "Held-out pushes")
+  holdout: {magnitudes_N: [250, 310, 350], angles_deg: [10, 25]}
   cost:
     alpha: 1.0            # swing (or re-landing stance) foot
     beta: 1.0             # hands

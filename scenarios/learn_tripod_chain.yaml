@@ -41,6 +41,9 @@ learning:
   warm_start: chain_engines
   engine_check: true      # after its trials each push tries the other engines' values for it
   end_at_rest: {}         # a trial ends once the robot is at rest after the landing
+  # after learning, the new stores on the pushes of scenarios/untrained.yaml, which no
+  # run trains on, beside the initial values (learning.md, "Held-out pushes")
+  holdout: {magnitudes_N: [250, 310, 350], angles_deg: [10, 25]}
   cost:
     alpha: 1.0            # swing (or re-landing stance) foot
     beta: 1.0             # hands

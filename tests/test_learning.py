@@ -830,3 +830,38 @@ def test_merge_refuses_other_fixed_settings_but_not_a_setting_the_store_predates
         _merged(refined(swing_foot="left"), target, "r", {"swing_foot": "right"})
     with pytest.raises(InputError, match=r"trunk_pitch_deg: 55.0 -> 40.0"):
         _merged(refined(trunk_pitch_deg=40.0), target, "r")
+
+
+def test_held_out_pushes_run_with_the_new_store_and_the_initial_values(tmp_path):
+    """``learning.holdout``: after learning, each held-out push runs with the run's own
+    store (looked up, not installed) and with the initial values, as learning trials;
+    adding it to a finished run reruns no trial."""
+    import csv
+
+    pytest.importorskip("mujoco")
+    from fallbench.cli import main
+
+    plain = tmp_path / "plain.yaml"
+    plain.write_text(small("[260, 300]", trials=3))
+    held = tmp_path / "held.yaml"
+    held.write_text(small("[260, 300]", trials=3, extra=(
+        ", holdout: {magnitudes_N: [280], angles_deg: [0, 10]}")))
+    out = tmp_path / "out"
+    assert main(["learn", str(plain), "--out", str(out), "--no-install"]) == 0
+    folder = out / "learn_cma"
+    assert not (folder / "holdout.csv").exists()
+    assert_rerun_runs_nothing(held, folder)
+    rows = list(csv.DictReader((folder / "holdout.csv").open()))
+    assert [(r["push_N"], r["angle_deg"]) for r in rows] == [("280.0", "0.0"), ("280.0", "10.0")]
+    store = folder / "tripod-fullsize-mujoco.json"
+    for r in rows:
+        assert r["status"] == "ok"
+        # looked up in the run's store: 280 N lies between the two trained pushes
+        assert r["params_source"].startswith(f"store:{store.name}#")
+        assert float(r["cost_initial_N"]) > 0 and float(r["cost_learned_N"]) > 0
+        assert float(r["ratio"]) == pytest.approx(
+            float(r["cost_learned_N"]) / float(r["cost_initial_N"]))
+    assert "260N_0deg" in rows[0]["params_source"] and "300N_0deg" in rows[0]["params_source"]
+    assert rows[0]["cost_learned_N"] != rows[0]["cost_initial_N"]
+    text = (folder / "learning.md").read_text()
+    assert "## Held-out pushes" in text and "- mujoco, held out: mean cost ratio" in text

@@ -71,7 +71,9 @@ class RestSpec(StrictModel):
     ``window_s``, the trial ends there. What the cost reads is then final: the impact
     peaks are behind, the CoM stays where it is (``final_com_height_m`` is read at the
     stop). Energy, not joint speeds: on the rigid engines light links (wrists, ankle
-    rolls) chatter at several rad/s with the robot at rest."""
+    rolls) chatter at several rad/s with the robot at rest. Low energy is not stability:
+    a robot passing slowly over the edge of its support can stay under the threshold for
+    the window and tip over after it (docs/learning.md)."""
 
     window_s: float = Field(0.25, gt=0, le=10, description="how long the robot must stay "
                             "under the threshold, s")
@@ -79,6 +81,18 @@ class RestSpec(StrictModel):
         0.001, gt=0, description="the threshold, J per kg of robot (0.001: the whole "
         "robot moving at 4.5 cm/s)")
     check_s: float = Field(0.01, gt=0, le=1, description="how often it is read, s")
+
+
+class HoldoutSpec(StrictModel):
+    """Pushes the learning run does not train on: after learning, each engine's new
+    store runs on them (the controller looks its values up, as for any untrained push)
+    beside the controller's initial values, and ``learning.md`` gives both costs.
+    The push's body and duration are the scenario's."""
+
+    magnitudes_N: list[Annotated[float, Field(gt=0)]] = Field(
+        min_length=1, description="push magnitudes, N")
+    angles_deg: list[Annotated[float, Field(ge=-360, le=360)]] = Field(
+        min_length=1, description="push angles, deg (0: from behind, as the scenario's)")
 
 
 class LearningSpec(StrictModel):
@@ -138,6 +152,10 @@ class LearningSpec(StrictModel):
         None, description="end each trial once the robot is at rest after the landing "
         "(the thresholds, or {} for the defaults); none: every trial runs the scenario's "
         "duration_s. Not with effort_limit_weight_N_per_s, which a held posture keeps adding to")
+    holdout: HoldoutSpec | None = Field(
+        None, description="pushes not trained on, run after learning with the new stores "
+        "and with the initial values (their costs in learning.md): how well the learned "
+        "values carry over between the trained pushes")
     warm_scale: float = Field(
         0.5, gt=0, le=1, description="a warm-started push searches with the scales times this")
     start: Literal["initial", "store"] = Field(

@@ -170,7 +170,7 @@ class JobState:
                        # (not what only runs after the trials: mirror, the check)
                        "learning": spec.model_dump(mode="json", exclude={
                            "trials", "stop", "mirror", "neighbour_check", "mirror_check",
-                           "engine_check"}),
+                           "engine_check", "holdout"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])

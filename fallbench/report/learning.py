@@ -37,9 +37,12 @@ def trials_to_within(costs: list[float], fraction: float = WITHIN) -> int:
 class LearnView:
     """One learning run: its folder, its jobs' trials, its settings and its robot."""
 
-    def __init__(self, folder: str | Path, results: list, spec, scenario, robot, manager):
+    def __init__(self, folder: str | Path, results: list, spec, scenario, robot, manager,
+                 holdout: list[dict] | None = None):
         self.root = Path(folder)
         self.results, self.spec, self.scenario = results, spec, scenario
+        #: ``learning.holdout``'s rows (:func:`fallbench.learn.holdout.holdout_rows`)
+        self.holdout = holdout
         self.robot, self.manager = robot, manager
         self.controller = manager.controller(spec.controller)
         self.contract = self.controller.learnable_for(
@@ -157,6 +160,39 @@ def _rules(spec) -> str:
     return rule
 
 
+def _holdout_lines(rows: list[dict]) -> list[str]:
+    """``learning.md``'s section on the held-out pushes (``learning.holdout``)."""
+    lines = ["## Held-out pushes", "",
+             "Pushes not trained on, run after learning with this run's stores (the values "
+             "looked up by the push's key) and with the initial values; Gamma: the cost's "
+             "penalty was paid (a low final CoM, or a contact the cost rules out).", "",
+             "| engine | push N | deg | cost initial N | cost learned N | ratio | Gamma "
+             "initial / learned | 10ms peak learned N | final CoM m | as intended "
+             "| values from |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    def yes(b):
+        return "yes" if b else "no"
+    for r in rows:
+        lines.append(
+            f"| {r['engine']} | {r['push_N']:g} | {r['angle_deg']:g} | "
+            f"{r['cost_initial_N']:.0f} | {r['cost_learned_N']:.0f} | {r['ratio']:.2f} | "
+            f"{yes(r['penalty_initial'])} / {yes(r['penalty_learned'])} | "
+            f"{float(r['peak_10ms_learned_N'] or 0):.0f} | "
+            f"{float(r['final_com_learned_m'] or 0):.3f} | {r['landing_as_intended']} | "
+            f"{r['params_source']} |")
+    lines.append("")
+    for engine in dict.fromkeys(r["engine"] for r in rows):
+        mine = [r for r in rows if r["engine"] == engine]
+        worse = [f"{r['push_N']:g} N {r['angle_deg']:g} deg" for r in mine
+                 if r["cost_learned_N"] > r["cost_initial_N"]]
+        lines.append(
+            f"- {engine}, held out: mean cost ratio learned/initial "
+            f"{np.mean([r['ratio'] for r in mine]):.3f}; Gamma paid with the learned values "
+            f"on {sum(r['penalty_learned'] for r in mine)} of {len(mine)}; learned costlier "
+            f"than initial on {len(worse)}" + (f" ({', '.join(worse)})" if worse else ""))
+    return lines
+
+
 def _figure(n: int):
     from matplotlib.figure import Figure
 
@@ -227,8 +263,12 @@ class LearningReport(Report):
                 f"{np.mean([r['trials_to_5pct'] for r in mine]):.1f}; trials run "
                 f"{sum(r['trials'] for r in mine)} ({np.mean([r['trials'] for r in mine]):.1f} "
                 "a push)")
+        extra = []
+        if view.holdout:
+            lines += ["", *_holdout_lines(view.holdout)]
+            extra.append(view.write_text("holdout.csv", _dicts_csv(view.holdout)))
         md_path = view.write_text("learning.md", "\n".join(lines) + "\n")
-        return [csv_path, md_path, *self._curves(view)]
+        return [csv_path, md_path, *extra, *self._curves(view)]
 
     @staticmethod
     def _curves(view: LearnView) -> list[Path]:
