@@ -45,6 +45,34 @@ def test_a_trial_that_comes_to_rest_ends_there_and_costs_the_same(engine):
     assert abs(final[0] - final[1]) < 0.005  # at rest: the CoM stays where it is
 
 
+def test_a_robot_tipping_slowly_over_its_support_is_not_at_rest():
+    """MuJoCo, 350 N at 10 deg, the tripod with six values a learned store once blended
+    for it: the robot lands a tripod whose kinetic energy stays under the threshold from
+    about 2.25 to 2.5 s while it passes slowly over its support's edge, then the trunk
+    lands (3.4 s, CoM 0.23 m). The energy alone calls that rest; the CoM's travel not."""
+    pytest.importorskip("mujoco")
+    sc = Scenario.model_validate(dict(
+        name="rest", robot="fullsize", simulators=["mujoco"], controllers=["tripod"],
+        timestep_s=0.001, settle_s=0.5, duration_s=3.0, mcap=False,
+        push=dict(duration_s=0.1, magnitudes_N=[350], angles_deg=[10])))
+    runner = EpisodeRunner(sc, MANAGER)
+    six = {"step_x_m": 0.2453091985718956, "step_y_m": 0.039519950338888644,
+           "left_shoulder_pitch_deg": 27.736685029650133,
+           "left_shoulder_roll_deg": 21.64070457965136,
+           "right_shoulder_pitch_deg": -6.479557305389802,
+           "right_shoulder_roll_deg": 7.607902965103694}
+    ep = EpisodeSpec("mujoco", ControllerSpec(name="tripod", params=six), 350.0, 10.0, 0.001)
+    whole = runner.run(ep, link_poses=False)
+    assert float(whole.row["final_com_height_m"]) < 0.3  # it ends on its trunk
+    energy_only = runner.run(ep, link_poses=False, end_at_rest=RestSpec(com_travel_m=1.0))
+    assert energy_only.record.meta["ended_at_rest_s"] is not None  # fooled: stopped early
+    assert float(energy_only.row["final_com_height_m"]) > 0.35
+    rest = runner.run(ep, link_poses=False, end_at_rest=RestSpec())
+    assert rest.record.meta["ended_at_rest_s"] is None  # the default sees it move on
+    assert float(rest.row["final_com_height_m"]) == pytest.approx(
+        float(whole.row["final_com_height_m"]))
+
+
 def test_a_robot_that_never_rests_runs_the_whole_episode():
     sc = Scenario.model_validate(dict(
         name="rest", robot="fullsize", simulators=["mujoco"], controllers=["none"],

@@ -72,8 +72,9 @@ class RestSpec(StrictModel):
     peaks are behind, the CoM stays where it is (``final_com_height_m`` is read at the
     stop). Energy, not joint speeds: on the rigid engines light links (wrists, ankle
     rolls) chatter at several rad/s with the robot at rest. Low energy is not stability:
-    a robot passing slowly over the edge of its support can stay under the threshold for
-    the window and tip over after it (docs/learning.md)."""
+    a robot passing slowly over the edge of its support stays under the threshold for a
+    while and tips over after it (docs/learning.md), so the CoM must also stay within
+    ``com_travel_m`` of where the stretch began."""
 
     window_s: float = Field(0.25, gt=0, le=10, description="how long the robot must stay "
                             "under the threshold, s")
@@ -81,6 +82,10 @@ class RestSpec(StrictModel):
         0.001, gt=0, description="the threshold, J per kg of robot (0.001: the whole "
         "robot moving at 4.5 cm/s)")
     check_s: float = Field(0.01, gt=0, le=1, description="how often it is read, s")
+    com_travel_m: float = Field(
+        0.002, gt=0, description="how far the CoM may move over the window, m (a robot "
+        "tipping slowly over its support's edge moves its CoM 6 mm in 0.25 s under the "
+        "energy threshold; one at rest under 1.2 mm, median)")
 
 
 class HoldoutSpec(StrictModel):

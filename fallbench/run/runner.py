@@ -189,7 +189,8 @@ class EpisodeRunner:
         the controller's ``trigger`` is called before the step's ``command``. With
         ``rest``, once the trigger has fired and the push is over, the kinetic energy is
         read every ``rest.check_s``; the episode ends when it has stayed under the
-        threshold for ``rest.window_s``.
+        threshold for ``rest.window_s`` with the CoM within ``rest.com_travel_m`` of where
+        that stretch began.
         """
         sc = self.scenario
         dt = sim.timestep_s
@@ -222,15 +223,20 @@ class EpisodeRunner:
             rest_window = int(round(rest.window_s / dt))
             rest_J = rest.kinetic_energy_J_per_kg * self.kin.mass_kg
         rest_since = None  # the first step of the current stretch at rest
+        rest_com = None  # the CoM there
         meta["ended_at_rest_s"] = None
         try:
             k = 0
             while k < n_total:
                 watching = rest_check and not pushing and meta["trigger_s"] is not None
                 if watching and k % rest_check == 0:
-                    if self.kin.kinetic_energy_J(sim.state()) < rest_J:
-                        rest_since = k if rest_since is None else rest_since
-                        if k - rest_since >= rest_window:
+                    state = sim.state()
+                    if self.kin.kinetic_energy_J(state) < rest_J:
+                        com = self.kin.com(self.kin.q_v_of(state)[0])
+                        if (rest_since is None
+                                or np.linalg.norm(com - rest_com) > rest.com_travel_m):
+                            rest_since, rest_com = k, com  # a new stretch starts here
+                        elif k - rest_since >= rest_window:
                             meta["ended_at_rest_s"] = k * dt
                             break
                     else:
