@@ -8,14 +8,14 @@
 # shipped stores (learn_tripod.yaml's 60-trial run, which the README's tables use); to
 # compare, learn without installing and run a Table I with these stores:
 #   fallbench learn scenarios/learn_tripod_chain.yaml --no-install
-# (2026-12-24: 761 s on 2 cores, and learn_tripod.yaml 1919 s right after it, the same
-# session: 0.40x; CMA-ES within 5 % of its final cost in 8.4 / 5.9 / 8.3 trials on average
+# (2026-12-24: 790 s on 2 cores, where learn_tripod.yaml took 1919 s the same day:
+# 0.41x; CMA-ES within 5 % of its final cost in 8.8 / 6.0 / 8.3 trials on average
 # (MuJoCo / PyBullet / DART); 18 of 63 pushes kept another engine's values after their
-# trials. Table I's learned/none 10 ms peak with these stores: 0.241 / 0.220 / 0.235,
+# trials. Table I's learned/none 10 ms peak with these stores: 0.241 / 0.219 / 0.235,
 # worst 0.282 / 0.282 / 0.306, against the shipped stores' 0.260 / 0.222 / 0.259 and
-# 0.301 / 0.285 / 0.316; 21 of 21 real tripods on every engine. But on the untrained
-# pushes (scenarios/untrained.yaml) 350 N at 10 deg lands the trunk on all three engines,
-# 0.44 / 0.58 / 0.61x of none: README "Learning runs", docs/learning.md.)
+# 0.301 / 0.285 / 0.316; 21 of 21 real tripods on every engine. But on the held-out
+# pushes 350 N at 10 deg lands the trunk on MuJoCo and DART, 0.48 / 0.61x of none:
+# README "Learning runs", docs/learning.md.)
 name: learn_tripod_chain
 description: The tripod's stores in 24 trials a push (a chain of warm starts over the engines)
 robot: fullsize
