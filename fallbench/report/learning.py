@@ -5,6 +5,8 @@
 - ``learning.csv`` / ``learning.md``: per push, the cost of trial 0 (initial values) and
   of the best trial, the trial it came from, the trials needed to get within 5% of the
   final (best) cost, and the learned value of every learnable parameter;
+- ``holdout.csv`` (and a section of ``learning.md``), with ``learning.holdout``: each
+  held-out push's cost at the initial values and with the run's new store;
 - ``plots/learning_curves_<engine>.png``: cost vs trial for every push (Fig. 5a).
 
 :class:`LearnersReport` writes ``learners.md`` beside the learning folders: every
@@ -170,8 +172,10 @@ def _holdout_lines(rows: list[dict]) -> list[str]:
              "initial / learned | 10ms peak learned N | final CoM m | as intended "
              "| values from |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
-    def yes(b):
-        return "yes" if b else "no"
+
+    def yes(paid: bool) -> str:
+        return "yes" if paid else "no"
+
     for r in rows:
         lines.append(
             f"| {r['engine']} | {r['push_N']:g} | {r['angle_deg']:g} | "
