@@ -23,15 +23,15 @@ def holdout_rows(scenario, spec, stores: dict[str, Path], executor) -> list[dict
 
     hold = spec.holdout
     spec = spec.model_copy(update={"end_at_rest": None})  # the whole episode
-    items = []
-    for engine, path in stores.items():
-        for push_N in hold.magnitudes_N:
-            for angle_deg in hold.angles_deg:
-                job = Job(engine, float(push_N), float(angle_deg))
-                for which, params in (("initial", {"parameters": "initial"}),
-                                      ("learned", {"parameters": "learned",
-                                                   "store": str(path)})):
-                    items.append(((job, which), (scenario, spec, job, params)))
+    jobs = [Job(engine, float(push_N), float(angle_deg)) for engine in stores
+            for push_N in hold.magnitudes_N for angle_deg in hold.angles_deg]
+
+    def values(job: Job) -> dict[str, dict]:  # the controller's parameters, both ways
+        return {"initial": {"parameters": "initial"},
+                "learned": {"parameters": "learned", "store": str(stores[job.engine])}}
+
+    items = [((job, which), (scenario, spec, job, params)) for job in jobs
+             for which, params in values(job).items()]
     done: dict = {}
     for (job, which), ok, value in map_tasks(executor, run_trial, items):
         if not ok:
@@ -39,9 +39,7 @@ def holdout_rows(scenario, spec, stores: dict[str, Path], executor) -> list[dict
                                  f"{type(value).__name__}: {value}")
         done[(job, which)] = value
     rows = []
-    for (job, which), _ in items:
-        if which != "learned":
-            continue
+    for job in jobs:
         initial, learned = done[(job, "initial")], done[(job, "learned")]
         m = learned["metrics"]
         rows.append({
