@@ -187,7 +187,7 @@ def _run(args, scenario, executor, folder: Path, EpisodeRunner, ResultsDir) -> i
     from fallbench.run.tasks import run_episode_files
 
     try:
-        with executor, Progress(*columns, console=err, transient=False) as progress:
+        with Progress(*columns, console=err, transient=False) as progress:
             task = progress.add_task("episodes", total=len(todo))
             items = [(spec, (scenario, spec)) for spec in todo]
             for spec, ok, result in map_tasks(executor, run_episode_files, items):
@@ -311,6 +311,11 @@ def cmd_learn(args) -> int:
 
 
 def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
+    with _executor(args, workers) as executor:  # the trials, the checks, the held-out pushes
+        return _learn_on(executor, args, scenario, spec, pm, robot, workers, folder)
+
+
+def _learn_on(executor, args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     import time
 
     from fallbench.core.store import store_path
@@ -322,7 +327,6 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
             for m in scenario.push.magnitudes_N for a in scenario.push.angles_deg]
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[cost]}"), TimeElapsedColumn()]
-    executor = _executor(args, workers)
 
     def trials_on_disk() -> int:
         return sum(max(0, len(p.read_text().splitlines()) - 1)
@@ -331,7 +335,7 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     before = trials_on_disk()
     wall0 = time.perf_counter()
     try:
-        with executor, Progress(*columns, console=err, transient=False) as progress:
+        with Progress(*columns, console=err, transient=False) as progress:
             tasks = {job.key: progress.add_task(job.key, total=spec.trials, cost="")
                      for job in jobs}
 
@@ -386,8 +390,7 @@ def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     if spec.holdout is not None and written_stores:
         from fallbench.learn.holdout import holdout_rows
 
-        with _executor(args, workers) as executor:
-            holdout = holdout_rows(scenario, spec, written_stores, executor)
+        holdout = holdout_rows(scenario, spec, written_stores, executor)
     view = LearnView(folder, results, spec, scenario, robot, pm, holdout=holdout)
     written, failed = run_reports(view, "learn")
     for path in written:
