@@ -4,18 +4,23 @@
 # of the magnitude just inside it, found on its own engine and on the other two (trials
 # 1-3, step points moved with the GFPE), and CMA-ES searches around the cheapest; after
 # its trials each push tries the other engines' best values for itself (two trials, kept
-# where cheaper); every trial ends once the robot is at rest. It does not replace the
-# shipped stores (learn_tripod.yaml's 60-trial run, which the README's tables use); to
-# compare, learn without installing and run a Table I with these stores:
+# where cheaper), and its cheapest values run on the trained pushes next to it: where
+# they pay Gamma on one, its next cheapest are tried and the first that holds on all is
+# stored (the robust check); every trial ends once the robot is at rest. It does not
+# replace the shipped stores (learn_tripod.yaml's 60-trial run, which the README's
+# tables use); to compare, learn without installing and run a Table I with these stores:
 #   fallbench learn scenarios/learn_tripod_chain.yaml --no-install
-# (2026-12-24: 790 s on 2 cores, where learn_tripod.yaml took 1919 s the same day:
-# 0.41x; CMA-ES within 5 % of its final cost in 8.8 / 6.0 / 8.3 trials on average
-# (MuJoCo / PyBullet / DART); 18 of 63 pushes kept another engine's values after their
-# trials. Table I's learned/none 10 ms peak with these stores: 0.241 / 0.219 / 0.235,
-# worst 0.282 / 0.282 / 0.306, against the shipped stores' 0.260 / 0.222 / 0.259 and
-# 0.301 / 0.285 / 0.316; 21 of 21 real tripods on every engine. But on the held-out
-# pushes 350 N at 10 deg lands the trunk on MuJoCo and DART, 0.48 / 0.61x of none:
-# README "Learning runs", docs/learning.md.)
+# (2026-12-24, from an empty folder: 958 s on 2 cores, where learn_tripod.yaml took
+# 1919 s the same day: 0.50x; CMA-ES within 5 % of its cheapest cost in 8.8 / 6.0 / 8.3
+# trials on average (MuJoCo / PyBullet / DART; of the stored cost, 4.3 / 5.0 / 5.8).
+# Table I's learned/none 10 ms peak with these stores: 0.250 / 0.223 / 0.254, worst
+# 0.304 / 0.282 / 0.351, against the shipped stores' 0.260 / 0.222 / 0.259 and
+# 0.301 / 0.285 / 0.316 (DART's worst, 300 N at 0 deg, stores a landing that ends
+# 5 cm higher than its cheapest, which skims the CoM threshold); 21 of 21 real tripods
+# on every engine; on the held-out pushes no Gamma, and untrained.yaml 6 / 6 / 6 real
+# tripods, worst 0.288 / 0.290 / 0.344. Without the robust check the same trials store
+# landings that fail between the trained pushes: 350 N at 10 deg lands the trunk on
+# MuJoCo and DART. README "Learning runs", docs/learning.md.)
 name: learn_tripod_chain
 description: The tripod's stores in 24 trials a push (a chain of warm starts over the engines)
 robot: fullsize
@@ -40,6 +45,9 @@ learning:
   # inside it, on this engine and then on the other two (trials 1-3), from the cheapest
   warm_start: chain_engines
   engine_check: true      # after its trials each push tries the other engines' values for it
+  # then its cheapest values run on the trained pushes next to it; the first of its 3
+  # cheapest that pays Gamma on none of them is stored
+  robust_check: {}
   end_at_rest: {}         # a trial ends once the robot is at rest after the landing
   # after learning, the new stores on the pushes of scenarios/untrained.yaml, which no
   # run trains on, beside the initial values (learning.md, "Held-out pushes")

@@ -646,6 +646,79 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
     assert entry["provenance"]["from_neighbour"] == "mujoco__35N_180deg"
 
 
+def test_the_robust_check_stores_values_that_hold_on_the_neighbouring_pushes(monkeypatch):
+    """learning.robust_check: a push's cheapest values run on its neighbouring trained
+    pushes; where one pays Gamma there, its next cheapest distinct values are tried, and
+    the first that pays it on none is stored (the cheapest still stands in the trials,
+    and the report's trials to within 5 % count to the stored cost)."""
+    import fallbench.learn.tasks as tasks
+    from fallbench.cli import load_robot
+    from fallbench.learn.jobs import (
+        Job,
+        JobResult,
+        neighbours,
+        run_robust_check,
+        store_from_results,
+    )
+    from fallbench.report.learning import trials_to_within
+
+    jobs = [Job("mujoco", m, a) for m in (35, 42, 49) for a in (150, 180)]
+    assert [j.key for j in neighbours(Job("mujoco", 42, 180), jobs, ("angle",))] == [
+        "mujoco__42N_150deg"]
+
+    # A stub episode: each push wants the knee near its own value; 0.15 rad off, the
+    # landing fails (Gamma).
+    target = {35.0: 0.5, 42.0: 0.6, 49.0: 0.7}
+    ran = []
+
+    def episode(args):
+        job, knee = args[2], args[3]["side_knee_rad"]
+        ran.append(job.push_N)
+        gamma = abs(knee - target[job.push_N]) > 0.15
+        return {"cost": 1000.0 * abs(knee - target[job.push_N]) + 5000.0 * gamma,
+                "parts": {"penalty_N": 5000.0 * gamma}, "info": {}, "metrics": {}}
+
+    monkeypatch.setattr(tasks, "run_trial", episode)
+    names = ("side_hip_flexion_rad", "side_knee_rad", "side_arm_abduction_rad",
+             "side_elbow_flexion_rad")
+
+    def result(push, *trials):  # trials: (knee, cost), trial 0 first
+        return JobResult(Job("mujoco", push, 180.0), [
+            {"trial": i, "cost": cost, "params": dict.fromkeys(names, knee),
+             "info": {"key": [0.0, 0.0]} if i == 0 else {}}
+            for i, (knee, cost) in enumerate(trials)])
+
+    class State:
+        from fallbench_controllers.directional import SIDE as contract
+        names = contract.names
+        trial0_fixed: dict = {}
+
+    results = [result(35.0, (0.3, 900.0), (0.5, 5.0)),
+               # its cheapest (0.95, twice) fails both neighbours; 0.6 holds on both
+               result(42.0, (0.3, 900.0), (0.95, 10.0), (0.95, 15.0), (0.6, 40.0)),
+               # nothing it tried holds on 42 N: the cheapest of the two tried stays
+               result(49.0, (0.3, 900.0), (1.5, 1.0), (1.6, 2.0))]
+    spec = LearningSpec(controller="directional", learner="cma", robust_check={"candidates": 2},
+                        controller_params={"learn_landing": "side"})
+    states = {r.job.key: State() for r in results}
+    low, middle, high = run_robust_check(None, spec, results, InlineExecutor(), states)
+    assert sorted(ran) == [35.0, 35.0, 42.0, 42.0, 42.0, 49.0, 49.0]
+    assert low.best["trial"] == 1 and [c["trial"] for c in low.robust] == [1]
+    assert middle.best["trial"] == 3 and middle.cheapest["trial"] == 1
+    assert [c["trial"] for c in middle.robust] == [1, 3]  # (trial 2: the same values)
+    assert middle.robust[0]["neighbours"]["mujoco__35N_180deg"]["gamma"]
+    assert high.best["trial"] == 1 and [c["trial"] for c in high.robust] == [1, 2]
+    assert trials_to_within([t["cost"] for t in middle.trials], final=middle.best["cost"]) == 1
+    assert trials_to_within([t["cost"] for t in middle.trials]) == 1
+    assert trials_to_within([900.0, 100.0, 10.0], final=100.0) == 1
+    entry = next(e for e in store_from_results(load_robot("nao"), "mujoco", spec,
+                                               [low, middle, high]).entries
+                 if e["id"] == "42N_180deg")
+    assert entry["params"]["side_knee_rad"] == 0.6
+    assert entry["provenance"]["cheapest_cost_N"] == 10.0
+    assert len(entry["provenance"]["robust_check"]) == 2
+
+
 def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch):
     """learning.mirror_check: a push tries its mirror image's best values (angle ->
     -angle, same engine and magnitude) in a trial of its own and keeps them only if that
@@ -845,7 +918,7 @@ def test_held_out_pushes_run_with_the_new_store_and_the_initial_values(tmp_path)
     plain.write_text(small("[260, 300]", trials=3))
     held = tmp_path / "held.yaml"
     held.write_text(small("[260, 300]", trials=3, extra=(
-        ", holdout: {magnitudes_N: [280], angles_deg: [0, 10]}")))
+        ", holdout: {magnitudes_N: [280], angles_deg: [0, 10]}, robust_check: {}")))
     out = tmp_path / "out"
     assert main(["learn", str(plain), "--out", str(out), "--no-install"]) == 0
     folder = out / "learn_cma"
@@ -865,3 +938,7 @@ def test_held_out_pushes_run_with_the_new_store_and_the_initial_values(tmp_path)
     assert rows[0]["cost_learned_N"] != rows[0]["cost_initial_N"]
     text = (folder / "learning.md").read_text()
     assert "## Held-out pushes" in text and "- mujoco, held out: mean cost ratio" in text
+    # (robust_check, added with it: each push's values also ran on the other push)
+    assert "- mujoco, robust check: the cheapest values of" in text
+    entries = json.loads(store.read_text())["entries"]
+    assert all(len(e["provenance"]["robust_check"]) >= 1 for e in entries)

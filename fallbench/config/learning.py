@@ -100,6 +100,21 @@ class HoldoutSpec(StrictModel):
         min_length=1, description="push angles, deg (0: from behind, as the scenario's)")
 
 
+class RobustCheckSpec(StrictModel):
+    """``learning.robust_check``: after learning (and the other checks), each push's
+    cheapest values run on the trained pushes around it, and the cheapest that pays the
+    cost's Gamma on none of them is the one stored."""
+
+    candidates: int = Field(
+        3, ge=1, le=20, description="how many of a push's cheapest distinct values may be "
+        "tried, cheapest first, until one pays Gamma on none of its neighbours (if all "
+        "do: the one that pays it on the fewest, then the cheapest)")
+    along: list[Literal["magnitude", "angle"]] = Field(
+        ["magnitude", "angle"], min_length=1, description="which neighbours: the next "
+        "magnitude either side at the push's angle, the next angle either side at its "
+        "magnitude, or both")
+
+
 class LearningSpec(StrictModel):
     """The ``learning:`` section of a scenario: what ``fallbench learn`` learns per push."""
 
@@ -153,6 +168,13 @@ class LearningSpec(StrictModel):
         "engines of the run found for the same push (offsets moved with this engine's key) "
         "and keep them if they cost less: one trial per engine, for a landing whose outcome "
         "turns on details one engine's search never reached. Needs two or more simulators")
+    robust_check: RobustCheckSpec | None = Field(
+        None, description="after learning and the checks, run each push's best values on "
+        "its neighbouring trained pushes (the next magnitude either side at its angle, the "
+        "next angle either side at its magnitude; offsets moved with their keys) and keep "
+        "them only if none pays the cost's Gamma there, else try its next cheapest values "
+        "({} for the defaults): for stores that a look-up blends between pushes, where "
+        "values tuned so narrowly that they fail a neighbour also fail the pushes between")
     end_at_rest: RestSpec | None = Field(
         None, description="end each trial once the robot is at rest after the landing "
         "(the thresholds, or {} for the defaults); none: every trial runs the scenario's "

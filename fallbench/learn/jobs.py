@@ -75,10 +75,22 @@ class JobResult:
     #: why the push was not learned: its trial 0 did not use the learned parameters (a
     #: landing other than the learned one); None for a learned push
     unused: str | None = None
+    #: ``learning.robust_check``: the trial stored instead of the cheapest (None: the
+    #: cheapest), and what each tried candidate cost on the neighbouring pushes
+    chosen: int | None = None
+    robust: list[dict] | None = None
+
+    @property
+    def cheapest(self) -> dict:
+        return min(self.trials, key=lambda t: (t["cost"], t["trial"]))
 
     @property
     def best(self) -> dict:
-        return min(self.trials, key=lambda t: (t["cost"], t["trial"]))
+        """The trial whose values are stored: the cheapest, unless the robust check chose
+        another."""
+        if self.chosen is not None:
+            return next(t for t in self.trials if t["trial"] == self.chosen)
+        return self.cheapest
 
 
 # Checkpoints ---------------------------------------------------------------------------
@@ -170,7 +182,7 @@ class JobState:
                        # (not what only runs after the trials: mirror, the check)
                        "learning": spec.model_dump(mode="json", exclude={
                            "trials", "stop", "mirror", "neighbour_check", "mirror_check",
-                           "engine_check", "holdout"}),
+                           "engine_check", "robust_check", "holdout"}),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -473,17 +485,21 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     results = [states[job.key].result() for job in jobs]
     if spec.neighbour_check or spec.mirror_check or spec.engine_check:
         results = run_checks(scenario, spec, results, executor, states, report)
+    if spec.robust_check is not None:
+        results = run_robust_check(scenario, spec, results, executor, states)
     return results
 
 
-def neighbours(job: Job, jobs: list[Job]) -> list[Job]:
+def neighbours(job: Job, jobs: list[Job], along: tuple[str, ...] = ("magnitude", "angle")
+               ) -> list[Job]:
     """The pushes next to ``job`` on its engine: the next magnitude either side at its
-    angle, the next angle either side at its magnitude."""
+    angle, the next angle either side at its magnitude (``along`` names which)."""
     mine = [j for j in jobs if j.engine == job.engine]
+    lines = {"magnitude": (lambda j: j.angle_deg == job.angle_deg, lambda j: j.push_N),
+             "angle": (lambda j: j.push_N == job.push_N, lambda j: j.angle_deg)}
     out = []
-    for same, along in ((lambda j: j.angle_deg == job.angle_deg, lambda j: j.push_N),
-                        (lambda j: j.push_N == job.push_N, lambda j: j.angle_deg)):
-        line = sorted((j for j in mine if same(j)), key=along)
+    for same, order in (lines[a] for a in along):
+        line = sorted((j for j in mine if same(j)), key=order)
         i = line.index(job)
         out += [line[k] for k in (i - 1, i + 1) if 0 <= k < len(line)]
     return out
@@ -560,6 +576,75 @@ def run_checks(scenario, spec: LearningSpec, results: list[JobResult], executor,
     return out
 
 
+def distinct_cheapest(res: JobResult, names: list[str], n: int) -> list[dict]:
+    """The ``n`` cheapest trials of ``res`` whose values differ (cheapest first)."""
+    out: list[dict] = []
+    for trial in sorted(res.trials, key=lambda t: (t["cost"], t["trial"])):
+        values = [trial["params"].get(k, np.nan) for k in names]
+        if all(not np.allclose(values, [o["params"].get(k, np.nan) for k in names],
+                               rtol=0, atol=1e-9) for o in out):
+            out.append(trial)
+        if len(out) == n:
+            break
+    return out
+
+
+def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], executor,
+                     states: dict) -> list[JobResult]:
+    """``learning.robust_check``: each learned push's cheapest values run on its
+    neighbouring trained pushes (:func:`neighbours`; offsets moved with their keys; one
+    episode each, as a trial, not checkpointed); if one of them pays the cost's Gamma,
+    the push's next cheapest distinct values are tried, up to ``candidates``. The first
+    that pays it on none is stored (else the one that pays it least often, then the
+    cheapest). Rounds of candidates run in parallel over the pushes."""
+    from fallbench.core.executor import map_tasks
+    from fallbench.learn.tasks import run_trial
+
+    by_job = {r.job: r for r in results}
+    learned_jobs = [r.job for r in results if r.unused is None]
+    n, along = spec.robust_check.candidates, tuple(spec.robust_check.along)
+    todo: dict[Job, list[dict]] = {}
+    for job in learned_jobs:
+        if neighbours(job, learned_jobs, along):
+            todo[job] = distinct_cheapest(by_job[job], states[job.key].names, n)
+    tried: dict[Job, list[dict]] = {job: [] for job in todo}
+    rank = dict.fromkeys(todo, 0)
+    while rank:
+        items = []
+        for job, k in rank.items():
+            trial, key = todo[job][k], by_job[job].trials[0]["info"]["key"]
+            for other in neighbours(job, learned_jobs, along):
+                values = moved_values(states[job.key].contract, trial["params"], key,
+                                      by_job[other].trials[0]["info"]["key"])
+                items.append(((job, other), (scenario, spec, other,
+                                             {**states[other.key].trial0_fixed, **values})))
+        costs: dict[Job, dict[str, dict]] = {job: {} for job in rank}
+        for (job, other), ok, value in map_tasks(executor, run_trial, items):
+            if not ok:
+                raise LearningFailed(f"{job.key}: the robust check on {other.key}: "
+                                     f"{type(value).__name__}: {value}")
+            costs[job][other.key] = {"cost_N": value["cost"],
+                                     "gamma": value["parts"]["penalty_N"] > 0}
+        for job in list(rank):
+            tried[job].append({"trial": todo[job][rank[job]]["trial"],
+                               "cost_N": todo[job][rank[job]]["cost"],
+                               "neighbours": dict(sorted(costs[job].items()))})
+            clear = not any(c["gamma"] for c in costs[job].values())
+            if clear or rank[job] + 1 >= len(todo[job]):
+                del rank[job]
+            else:
+                rank[job] += 1
+    out = []
+    for res in results:
+        if res.job not in tried:
+            out.append(res)
+            continue
+        pick = min(tried[res.job], key=lambda c: (
+            sum(v["gamma"] for v in c["neighbours"].values()), c["cost_N"], c["trial"]))
+        out.append(dataclasses.replace(res, chosen=pick["trial"], robust=tried[res.job]))
+    return out
+
+
 # Stores --------------------------------------------------------------------------------
 def store_from_results(robot, engine: str, spec: LearningSpec, results: list[JobResult],
                        manager=None) -> ParameterStore:
@@ -600,6 +685,10 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
                               cost_after_N=best["cost"], own_cost_after_N=res.best["cost"])
         if best.get("neighbour"):  # (the mirror image's, where it was mirrored)
             provenance["from_neighbour"] = best["neighbour"]
+        if res.robust is not None:  # learning.robust_check
+            provenance["robust_check"] = res.robust
+            if res.best["trial"] != res.cheapest["trial"]:
+                provenance["cheapest_cost_N"] = res.cheapest["cost"]
         store.add(f"{res.job.push_N:g}N_{res.job.angle_deg:g}deg", first["info"]["key"],
                   best["params"], push_N=res.job.push_N, angle_deg=res.job.angle_deg,
                   provenance=provenance)

@@ -30,10 +30,13 @@ from fallbench.fileio import atomic_write_text, save_figure
 WITHIN = 0.05  # "within 5% of the final cost"
 
 
-def trials_to_within(costs: list[float], fraction: float = WITHIN) -> int:
-    """The first trial whose best-so-far cost is within ``fraction`` of the final best."""
+def trials_to_within(costs: list[float], fraction: float = WITHIN,
+                     final: float | None = None) -> int:
+    """The first trial whose best-so-far cost is within ``fraction`` of the final cost
+    (default: the cheapest; the stored trial's, where the robust check chose another)."""
     best = np.minimum.accumulate(np.asarray(costs, float))
-    return int(np.flatnonzero(best <= best[-1] * (1.0 + fraction))[0])
+    final = best[-1] if final is None else final
+    return int(np.flatnonzero(best <= final * (1.0 + fraction))[0])
 
 
 class LearnView:
@@ -98,7 +101,7 @@ def summary_rows(view: LearnView) -> list[dict]:
             "stopped": bool(res.stopped),
             "cost_initial_N": first["cost"], "cost_learned_N": best["cost"],
             "ratio": best["cost"] / first["cost"], "best_trial": best["trial"],
-            "trials_to_5pct": trials_to_within(costs),
+            "trials_to_5pct": trials_to_within(costs, final=best["cost"]),
             "peak_10ms_initial_N": first["metrics"]["peak_force_10ms_N"],
             "peak_10ms_learned_N": best["metrics"]["peak_force_10ms_N"],
             "final_com_learned_m": best["metrics"]["final_com_height_m"],
@@ -155,11 +158,47 @@ def _rules(spec) -> str:
         rule += (" Engine check: after its trials, each push tried the best values the "
                  "other engines found for it (one trial each, counted in its trials) and "
                  "kept them if cheaper.")
+    if spec.robust_check is not None:
+        rule += (" Robust check: each push's cheapest values then ran on the trained "
+                 "pushes next to it (one episode each, not counted in its trials); where "
+                 "one paid Gamma, its next cheapest distinct values were tried (up to "
+                 f"{spec.robust_check.candidates}), and the first that paid it on none is "
+                 "the one stored (the table's cost learned).")
     if spec.mirror:
         rule += (" Mirror: in the stores, each push and its mirror image keep the better "
                  "of their learned values (`provenance.mirrored_from`); this table gives "
                  "each push's own.")
     return rule
+
+
+def _robust_lines(results: list) -> list[str]:
+    """``learning.robust_check``: per engine, how many pushes' cheapest values failed a
+    neighbour, and which pushes stored other values."""
+    def gamma_paid(res, trial: int) -> bool:
+        tried = next(c for c in res.robust if c["trial"] == trial)
+        return any(v["gamma"] for v in tried["neighbours"].values())
+
+    def push(res) -> str:
+        return f"{res.job.push_N:g} N {res.job.angle_deg:g} deg"
+
+    lines = []
+    for engine in dict.fromkeys(r.job.engine for r in results):
+        checked = [r for r in results if r.job.engine == engine and r.robust]
+        failed = [r for r in checked if gamma_paid(r, r.robust[0]["trial"])]
+        moved = [r for r in checked if r.best["trial"] != r.cheapest["trial"]]
+        still = [r for r in checked if gamma_paid(r, r.best["trial"])]
+        line = (f"- {engine}, robust check: the cheapest values of {len(failed)} of "
+                f"{len(checked)} pushes paid Gamma on a neighbouring push; {len(moved)} "
+                "stored other values")
+        if moved:
+            line += " (" + ", ".join(
+                f"{push(r)}: trial {r.best['trial']}, {r.best['cost']:.0f} N against "
+                f"{r.cheapest['cost']:.0f} N" for r in moved) + ")"
+        if still:
+            line += (f"; {len(still)} found none that pays it on no neighbour ("
+                     + ", ".join(push(r) for r in still) + ")")
+        lines.append(line)
+    return lines
 
 
 def _holdout_lines(rows: list[dict]) -> list[str]:
@@ -255,6 +294,8 @@ class LearningReport(Report):
             lines.append(f"- checks: {len(taken)} of "
                          f"{sum(r.unused is None for r in view.results)} pushes kept "
                          "another push's values" + (f" ({which})" if taken else ""))
+        if spec.robust_check is not None:
+            lines += _robust_lines(view.results)
         for res in view.results:
             if res.unused is not None:
                 lines.append(f"- not learned: {res.job.key} {res.unused}")
