@@ -494,12 +494,14 @@ def assert_rerun_runs_nothing(scenario: Path, folder: Path) -> None:
 
 def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
     """warm_start: chain: 260 N (the middle) starts cold, 240 and 300 N from its best,
-    320 N from 300 N's (trial 1, the step moved with the GFPE); the same stores on 1 and
-    2 workers, and a rerun runs nothing."""
+    320 N from 300 N's (trial 1, the step moved with the GFPE); the cold one runs its own
+    budget and learner settings (learning.cold); the same stores on 1 and 2 workers, and
+    a rerun runs nothing."""
     pytest.importorskip("mujoco")
 
     scenario = tmp_path / "chain.yaml"
-    scenario.write_text(small("[240, 260, 300, 320]", trials=3, extra=", warm_start: chain"))
+    scenario.write_text(small("[240, 260, 300, 320]", trials=3, extra=(
+        ", warm_start: chain, cold: {trials: 5, learner_params: {popsize: 5}}")))
     one, two = learn_on_one_and_two_workers(scenario)
     trials = {m: trials_of(one / f"mujoco__{m}N_0deg.jsonl") for m in (240, 260, 300, 320)}
     for push, source in ((240, 260), (300, 260), (320, 300)):
@@ -509,8 +511,10 @@ def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
         assert trials[push][1]["params"]["step_x_m"] == pytest.approx(
             best["params"]["step_x_m"] + shift, abs=1e-12)
     assert trials[260][1]["u"] != [0.0] * 6  # the middle one learns from its initial values
+    assert {m: len(t) for m, t in trials.items()} == {240: 4, 260: 6, 300: 4, 320: 4}
     md = (one / "learning.md").read_text()
     assert "warm: mujoco__300N_0deg" in md and "just inside it" in md
+    assert "A push that starts cold runs 5 trials" in md
     name = "tripod-fullsize-mujoco.json"
     assert json.loads((one / name).read_text()) == json.loads((two / name).read_text())
     assert_rerun_runs_nothing(scenario, one)

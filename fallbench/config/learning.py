@@ -115,6 +115,17 @@ class RobustCheckSpec(StrictModel):
         "magnitude, or both")
 
 
+class ColdSpec(StrictModel):
+    """``learning.cold``: the budget and learner settings of a push that starts cold
+    (with a warm start: the pushes the others start from, such as the chain's middle
+    magnitudes; without one: every push)."""
+
+    trials: int = Field(ge=1, le=100_000, description="its trials after trial 0")
+    learner_params: dict[str, Any] = Field(
+        default_factory=dict, description="on top of learning.learner_params (a wider "
+        "search: CMA-ES's popsize)")
+
+
 class LearningSpec(StrictModel):
     """The ``learning:`` section of a scenario: what ``fallbench learn`` learns per push."""
 
@@ -128,6 +139,9 @@ class LearningSpec(StrictModel):
     learner_params: dict[str, Any] = Field(default_factory=dict)
     trials: int = Field(60, ge=1, le=100_000, description="learner trials per push (after "
                         "trial 0)")
+    cold: ColdSpec | None = Field(
+        None, description="a push that starts cold gets these trials and learner settings "
+        "(default: the others')")
     cost: CostSpec = Field(default_factory=CostSpec)
     scales: dict[str, float] = Field(
         default_factory=dict, description="normalisation of a learnable parameter, in its unit "

@@ -182,7 +182,8 @@ class JobState:
                        # (not what only runs after the trials: mirror, the check)
                        "learning": spec.model_dump(mode="json", exclude={
                            "trials", "stop", "mirror", "neighbour_check", "mirror_check",
-                           "engine_check", "robust_check", "holdout"}),
+                           "engine_check", "robust_check", "holdout"}
+                           | ({"cold"} if spec.cold is None else set())),
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -201,7 +202,7 @@ class JobState:
                     "push was relearned); delete it or run `fallbench learn --restart`"))
         if len(self.trials) >= self.first_learned and self.unused is None:
             self._start_learner()
-            for k, record in enumerate(self.trials[self.first_learned: spec.trials + 1],
+            for k, record in enumerate(self.trials[self.first_learned: self.budget + 1],
                                        start=self.first_learned):
                 u = self.learner.ask()
                 if not np.allclose(u, record["u"], rtol=0, atol=1e-12):
@@ -214,6 +215,19 @@ class JobState:
     def warm_from(self) -> JobState | None:
         """The first source of a warm start (None: a cold start)."""
         return self.sources[0] if self.sources else None
+
+    @property
+    def cold(self) -> bool:
+        """No warm start reaches this push (the chain's middle magnitudes, or every push
+        without a warm start)."""
+        return not self.sources
+
+    @property
+    def budget(self) -> int:
+        """This push's trials after trial 0: ``learning.cold.trials`` for a push that starts
+        cold, where set, else ``learning.trials``."""
+        cold = self.spec.cold
+        return cold.trials if cold is not None and self.cold else self.spec.trials
 
     @property
     def first_learned(self) -> int:
@@ -248,7 +262,10 @@ class JobState:
         cls = self.manager.learner(self.spec.learner)
         seed = job_seed(self.scenario.seed, self.job.engine, self.job.push_N,
                         self.job.angle_deg)
-        self.learner = cls(np.zeros(len(self.names)), self.spec.learner_params, seed=seed)
+        settings = self.spec.learner_params
+        if self.spec.cold is not None and self.cold:
+            settings = {**settings, **self.spec.cold.learner_params}
+        self.learner = cls(np.zeros(len(self.names)), settings, seed=seed)
         self.learner.prime(centre["cost"])
 
     def warm_point(self, i: int = 0) -> dict[str, float]:
@@ -263,7 +280,7 @@ class JobState:
         """The stopping rule (``learning.stop``) ended this push before its budget."""
         rule, costs = self.spec.stop, [t["cost"] for t in self.trials]
         n = len(costs) - 1  # trials after trial 0
-        if rule is None or n < max(rule.min_trials, rule.patience_trials) or n >= self.spec.trials:
+        if rule is None or n < max(rule.min_trials, rule.patience_trials) or n >= self.budget:
             return False
         before, now = min(costs[:-rule.patience_trials]), min(costs)
         return before - now < rule.min_improvement * abs(before)
@@ -285,7 +302,7 @@ class JobState:
 
     @property
     def done(self) -> bool:
-        return len(self.trials) > self.spec.trials or self.stopped or self.unused is not None
+        return len(self.trials) > self.budget or self.stopped or self.unused is not None
 
     @property
     def ready(self) -> bool:
@@ -343,7 +360,7 @@ class JobState:
         self._file.close()
 
     def result(self) -> JobResult:
-        return JobResult(self.job, self.trials[: self.spec.trials + 1], self.header,
+        return JobResult(self.job, self.trials[: self.budget + 1], self.header,
                          ", ".join(source.job.key for source in self.sources) or None,
                          self.stopped, self.unused)
 

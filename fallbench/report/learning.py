@@ -128,6 +128,10 @@ def _rules(spec) -> str:
             + (f" (after at least {stop.min_trials})" if stop.min_trials else "")
             + f", at most {spec.trials} trials." if stop else
             f"Every push runs {spec.trials} trials.")
+    if spec.cold is not None:
+        rule += (f" A push that starts cold runs {spec.cold.trials} trials"
+                 + (f", learner settings `{json.dumps(spec.cold.learner_params)}`"
+                    if spec.cold.learner_params else "") + ".")
     if spec.warm_start == "first_simulator":
         rule += (" Warm start: each push is learned first on the scenario's first "
                  "simulator; on the others, trial 1 runs the best values found there and "
