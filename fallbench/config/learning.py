@@ -183,7 +183,7 @@ class LearningSpec(StrictModel):
         "and keep them if they cost less: one trial per engine, for a landing whose outcome "
         "turns on details one engine's search never reached. Needs two or more simulators")
     robust_check: RobustCheckSpec | None = Field(
-        None, description="after learning and the checks, run each push's best values on "
+        None, description="after learning and the checks, run each push's cheapest values on "
         "its neighbouring trained pushes (the next magnitude either side at its angle, the "
         "next angle either side at its magnitude; offsets moved with their keys) and keep "
         "them only if none pays the cost's Gamma there, else try its next cheapest values "

@@ -102,6 +102,7 @@ def summary_rows(view: LearnView) -> list[dict]:
             "cost_initial_N": first["cost"], "cost_learned_N": best["cost"],
             "ratio": best["cost"] / first["cost"], "best_trial": best["trial"],
             "trials_to_5pct": trials_to_within(costs, final=best["cost"]),
+            "trials_to_5pct_of_cheapest": trials_to_within(costs),
             "peak_10ms_initial_N": first["metrics"]["peak_force_10ms_N"],
             "peak_10ms_learned_N": best["metrics"]["peak_force_10ms_N"],
             "final_com_learned_m": best["metrics"]["final_com_height_m"],
@@ -309,7 +310,10 @@ class LearningReport(Report):
             lines.append(
                 f"- {engine}: mean cost ratio learned/initial {ratio:.3f};"
                 f" mean trials to within 5% of the final cost "
-                f"{np.mean([r['trials_to_5pct'] for r in mine]):.1f}; trials run "
+                f"{np.mean([r['trials_to_5pct'] for r in mine]):.1f}"
+                + (" (of the cheapest trial's: "
+                   f"{np.mean([r['trials_to_5pct_of_cheapest'] for r in mine]):.1f})"
+                   if spec.robust_check is not None else "") + "; trials run "
                 f"{sum(r['trials'] for r in mine)} ({np.mean([r['trials'] for r in mine]):.1f} "
                 "a push)")
         extra = []
