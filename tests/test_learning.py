@@ -515,6 +515,10 @@ def test_the_chain_warm_start_goes_outward_from_the_middle_magnitude(tmp_path):
     md = (one / "learning.md").read_text()
     assert "warm: mujoco__300N_0deg" in md and "just inside it" in md
     assert "A push that starts cold runs 5 trials" in md
+    headers = {m: json.loads((one / f"mujoco__{m}N_0deg.jsonl").read_text().splitlines()[0])
+               for m in (240, 260)}
+    assert headers[260]["header"]["learning"]["learner_params"] == {"popsize": 5}
+    assert headers[240]["header"]["learning"]["learner_params"] == {}
     name = "tripod-fullsize-mujoco.json"
     assert json.loads((one / name).read_text()) == json.loads((two / name).read_text())
     assert_rerun_runs_nothing(scenario, one)

@@ -178,12 +178,12 @@ class JobState:
         self.sources: list[JobState] = ([] if warm_from is None else list(warm_from)
                                         if isinstance(warm_from, list) else [warm_from])
         self._cold_if_source_unused()
-        self.header = {"format": CHECKPOINT_FORMAT, "job": job.key,
-                       # (not what only runs after the trials: mirror, the check)
-                       "learning": spec.model_dump(mode="json", exclude={
-                           "trials", "stop", "mirror", "neighbour_check", "mirror_check",
-                           "engine_check", "robust_check", "holdout"}
-                           | ({"cold"} if spec.cold is None else set())),
+        # (not the budgets, nor what only runs after the trials: mirror, the checks)
+        learning = spec.model_dump(mode="json", exclude={
+            "trials", "cold", "stop", "mirror", "neighbour_check", "mirror_check",
+            "engine_check", "robust_check", "holdout"})
+        learning["learner_params"] = self.learner_params
+        self.header = {"format": CHECKPOINT_FORMAT, "job": job.key, "learning": learning,
                        "episode": episode}
         self.trials = _read_checkpoint(checkpoint, self.header)
         self._scales = np.array([spec.scales[k] for k in self.names])
@@ -221,6 +221,13 @@ class JobState:
         """No warm start reaches this push (the chain's middle magnitudes, or every push
         without a warm start)."""
         return not self.sources
+
+    @property
+    def learner_params(self) -> dict:
+        """The learner's settings for this push (``learning.cold``'s on top for a cold one)."""
+        if self.spec.cold is not None and self.cold:
+            return {**self.spec.learner_params, **self.spec.cold.learner_params}
+        return dict(self.spec.learner_params)
 
     @property
     def budget(self) -> int:
@@ -262,10 +269,7 @@ class JobState:
         cls = self.manager.learner(self.spec.learner)
         seed = job_seed(self.scenario.seed, self.job.engine, self.job.push_N,
                         self.job.angle_deg)
-        settings = self.spec.learner_params
-        if self.spec.cold is not None and self.cold:
-            settings = {**settings, **self.spec.cold.learner_params}
-        self.learner = cls(np.zeros(len(self.names)), settings, seed=seed)
+        self.learner = cls(np.zeros(len(self.names)), self.learner_params, seed=seed)
         self.learner.prime(centre["cost"])
 
     def warm_point(self, i: int = 0) -> dict[str, float]:
