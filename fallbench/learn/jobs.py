@@ -624,17 +624,16 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
     by_job = {r.job: r for r in results}
     learned_jobs = [r.job for r in results if r.unused is None]
     n, along = spec.robust_check.candidates, tuple(spec.robust_check.along)
-    todo: dict[Job, list[dict]] = {}
-    for job in learned_jobs:
-        if neighbours(job, learned_jobs, along):
-            todo[job] = distinct_cheapest(by_job[job], states[job.key].names, n)
+    around = {job: neighbours(job, learned_jobs, along) for job in learned_jobs}
+    todo = {job: distinct_cheapest(by_job[job], states[job.key].names, n)
+            for job in learned_jobs if around[job]}
     tried: dict[Job, list[dict]] = {job: [] for job in todo}
     rank = dict.fromkeys(todo, 0)
     while rank:
         items = []
         for job, k in rank.items():
             trial, key = todo[job][k], by_job[job].trials[0]["info"]["key"]
-            for other in neighbours(job, learned_jobs, along):
+            for other in around[job]:
                 values = moved_values(states[job.key].contract, trial["params"], key,
                                       by_job[other].trials[0]["info"]["key"])
                 items.append(((job, other), (scenario, spec, other,
