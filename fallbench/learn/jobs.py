@@ -75,9 +75,8 @@ class JobResult:
     #: why the push was not learned: its trial 0 did not use the learned parameters (a
     #: landing other than the learned one); None for a learned push
     unused: str | None = None
-    #: ``learning.robust_check``: the trial stored instead of the cheapest (None: the
-    #: cheapest), and what each tried candidate cost on the neighbouring pushes
-    chosen: int | None = None
+    #: ``learning.robust_check``: each candidate it tried (its trial, its cost, its
+    #: costs on the neighbouring pushes), cheapest first; None without the check
     robust: list[dict] | None = None
 
     @property
@@ -86,11 +85,13 @@ class JobResult:
 
     @property
     def best(self) -> dict:
-        """The trial whose values are stored: the cheapest, unless the robust check chose
-        another."""
-        if self.chosen is not None:
-            return next(t for t in self.trials if t["trial"] == self.chosen)
-        return self.cheapest
+        """The trial whose values are stored: the cheapest, or with the robust check the
+        candidate that paid Gamma on the fewest neighbours (then the cheapest)."""
+        if not self.robust:
+            return self.cheapest
+        pick = min(self.robust, key=lambda c: (
+            sum(v["gamma"] for v in c["neighbours"].values()), c["cost_N"], c["trial"]))
+        return next(t for t in self.trials if t["trial"] == pick["trial"])
 
 
 # Checkpoints ---------------------------------------------------------------------------
@@ -554,6 +555,17 @@ def candidates(job: Job, jobs: list[Job], spec: LearningSpec) -> list[Job]:
     return out
 
 
+def _trial_on(scenario, spec: LearningSpec, states: dict, by_job: dict, params: dict,
+              source: Job, target: Job) -> tuple[dict, tuple]:
+    """``params``, learned for ``source``'s push, on ``target``'s (offsets moved with its
+    key, as a warm start's), and the :func:`~fallbench.learn.tasks.run_trial` argument
+    that runs them there."""
+    state = states[target.key]
+    values = moved_values(state.contract, params, by_job[source].trials[0]["info"]["key"],
+                          by_job[target].trials[0]["info"]["key"])
+    return values, (scenario, spec, target, {**state.trial0_fixed, **values})
+
+
 def run_checks(scenario, spec: LearningSpec, results: list[JobResult], executor,
                states: dict, report=None) -> list[JobResult]:
     """``learning.neighbour_check``, ``mirror_check`` and ``engine_check``: each learned
@@ -570,14 +582,11 @@ def run_checks(scenario, spec: LearningSpec, results: list[JobResult], executor,
     learned_jobs = [r.job for r in learned]
     items, tried = [], {}
     for res in learned:
-        state = states[res.job.key]
         for other in candidates(res.job, learned_jobs, spec):
-            values = moved_values(state.contract, by_job[other].best["params"],
-                                  by_job[other].trials[0]["info"]["key"],
-                                  res.trials[0]["info"]["key"])
+            values, task = _trial_on(scenario, spec, states, by_job,
+                                     by_job[other].best["params"], other, res.job)
             tried[(res.job, other)] = values
-            items.append(((res.job, other),
-                          (scenario, spec, res.job, {**state.trial0_fixed, **values})))
+            items.append(((res.job, other), task))
     extra: dict[Job, list[tuple[Job, dict]]] = {}
     for (job, other), ok, value in map_tasks(executor, run_trial, items):
         if not ok:
@@ -632,12 +641,10 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
     while rank:
         items = []
         for job, k in rank.items():
-            trial, key = todo[job][k], by_job[job].trials[0]["info"]["key"]
             for other in around[job]:
-                values = moved_values(states[job.key].contract, trial["params"], key,
-                                      by_job[other].trials[0]["info"]["key"])
-                items.append(((job, other), (scenario, spec, other,
-                                             {**states[other.key].trial0_fixed, **values})))
+                _, task = _trial_on(scenario, spec, states, by_job,
+                                    todo[job][k]["params"], job, other)
+                items.append(((job, other), task))
         costs: dict[Job, dict[str, dict]] = {job: {} for job in rank}
         for (job, other), ok, value in map_tasks(executor, run_trial, items):
             if not ok:
@@ -654,15 +661,8 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
                 del rank[job]
             else:
                 rank[job] += 1
-    out = []
-    for res in results:
-        if res.job not in tried:
-            out.append(res)
-            continue
-        pick = min(tried[res.job], key=lambda c: (
-            sum(v["gamma"] for v in c["neighbours"].values()), c["cost_N"], c["trial"]))
-        out.append(dataclasses.replace(res, chosen=pick["trial"], robust=tried[res.job]))
-    return out
+    return [dataclasses.replace(res, robust=tried[res.job]) if res.job in tried else res
+            for res in results]
 
 
 # Stores --------------------------------------------------------------------------------
