@@ -668,7 +668,7 @@ def test_the_robust_check_stores_values_that_hold_on_the_neighbouring_pushes(mon
         run_robust_check,
         store_from_results,
     )
-    from fallbench.report.learning import trials_to_within
+    from fallbench.report.learning import _robust_lines, trials_to_within
 
     jobs = [Job("mujoco", m, a) for m in (35, 42, 49) for a in (150, 180)]
     assert [j.key for j in neighbours(Job("mujoco", 42, 180), jobs, ("angle",))] == [
@@ -725,6 +725,12 @@ def test_the_robust_check_stores_values_that_hold_on_the_neighbouring_pushes(mon
     assert entry["params"]["side_knee_rad"] == 0.6
     assert entry["provenance"]["cheapest_cost_N"] == 10.0
     assert len(entry["provenance"]["robust_check"]) == 2
+    (line,) = _robust_lines([low, middle, high])  # each push listed once, under what it did
+    assert line == (
+        "- mujoco, robust check: the cheapest values of 2 of 3 pushes paid Gamma on a "
+        "neighbouring push; 1 stored other values that pay it on none (42 N 180 deg: "
+        "trial 3, 40 N against 10 N); 0 stored the values that pay it on the fewest "
+        "neighbours; 1 kept the cheapest, none of the others paying it on fewer (49 N 180 deg)")
 
 
 def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch):

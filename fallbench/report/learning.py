@@ -178,7 +178,7 @@ def _rules(spec) -> str:
 
 def _robust_lines(results: list) -> list[str]:
     """``learning.robust_check``: per engine, how many pushes' cheapest values failed a
-    neighbour, and which pushes stored other values."""
+    neighbour, and what each of those stored (each push is listed once)."""
     def gamma_paid(res, trial: int) -> bool:
         tried = next(c for c in res.robust if c["trial"] == trial)
         return any(v["gamma"] for v in tried["neighbours"].values())
@@ -186,23 +186,28 @@ def _robust_lines(results: list) -> list[str]:
     def push(res) -> str:
         return f"{res.job.push_N:g} N {res.job.angle_deg:g} deg"
 
+    def listed(rs: list, what) -> str:
+        return " (" + ", ".join(what(r) for r in rs) + ")" if rs else ""
+
+    def stored(r) -> str:
+        return (f"{push(r)}: trial {r.best['trial']}, {r.best['cost']:.0f} N against "
+                f"{r.cheapest['cost']:.0f} N")
+
     lines = []
     for engine in dict.fromkeys(r.job.engine for r in results):
         checked = [r for r in results if r.job.engine == engine and r.robust]
         failed = [r for r in checked if gamma_paid(r, r.robust[0]["trial"])]
-        moved = [r for r in checked if r.best["trial"] != r.cheapest["trial"]]
-        still = [r for r in checked if gamma_paid(r, r.best["trial"])]
-        line = (f"- {engine}, robust check: the cheapest values of {len(failed)} of "
-                f"{len(checked)} pushes paid Gamma on a neighbouring push; {len(moved)} "
-                "stored other values")
-        if moved:
-            line += " (" + ", ".join(
-                f"{push(r)}: trial {r.best['trial']}, {r.best['cost']:.0f} N against "
-                f"{r.cheapest['cost']:.0f} N" for r in moved) + ")"
-        if still:
-            line += (f"; {len(still)} found none that pays it on no neighbour ("
-                     + ", ".join(push(r) for r in still) + ")")
-        lines.append(line)
+        moved = [r for r in failed if r.best["trial"] != r.cheapest["trial"]]
+        held = [r for r in moved if not gamma_paid(r, r.best["trial"])]
+        fewer = [r for r in moved if gamma_paid(r, r.best["trial"])]
+        kept = [r for r in failed if r.best["trial"] == r.cheapest["trial"]]
+        lines.append(
+            f"- {engine}, robust check: the cheapest values of {len(failed)} of "
+            f"{len(checked)} pushes paid Gamma on a neighbouring push; {len(held)} stored "
+            f"other values that pay it on none{listed(held, stored)}; {len(fewer)} stored "
+            f"the values that pay it on the fewest neighbours{listed(fewer, stored)}; "
+            f"{len(kept)} kept the cheapest, none of the others paying it on fewer"
+            f"{listed(kept, push)}")
     return lines
 
 
