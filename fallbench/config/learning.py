@@ -149,7 +149,7 @@ class LearningSpec(StrictModel):
     stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
                                   "every push runs all its trials)")
     warm_start: Literal["none", "first_simulator", "neighbours", "chain",
-                        "chain_engines"] = Field(
+                        "chain_engines", "chain_grid"] = Field(
         "none", description="first_simulator: each push is learned first on the scenario's "
         "first simulator; on the others it starts from the best values found there. "
         "neighbours: per engine and push angle, the middle magnitude is learned first and the "
@@ -158,7 +158,8 @@ class LearningSpec(StrictModel):
         "(a continuation along the magnitudes); chain_engines: the same, and trials 2, "
         "3, ... run the best values the run's other engines found for that inner magnitude "
         "(each chain level waits for every engine's), the search starting from the "
-        "cheapest. A warm start is trial 1 (offsets such "
+        "cheapest; chain_grid: chain_engines, and then the best values of the inner "
+        "magnitude's next angle either side (this engine). A warm start is trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
     mirror: bool = Field(
         False, description="the robot and the learned landing are mirror-symmetric about "

@@ -395,7 +395,7 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             source = firsts.get((job.push_N, job.angle_deg))
             if job.engine != first_engine and source is not None:
                 out[job.key] = source
-    elif mode in ("neighbours", "chain", "chain_engines"):
+    elif mode in ("neighbours", "chain", "chain_engines", "chain_grid"):
         groups: dict[tuple, list[Job]] = {}
         for job in jobs:
             groups.setdefault((job.engine, job.angle_deg), []).append(job)
@@ -412,8 +412,10 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
 def other_engine_sources(jobs: list[Job], sources: dict[str, Job], mode: str
                          ) -> dict[str, list[Job]]:
     """``chain_engines``: job key -> its source's push on the run's other engines (tried
-    after its own engine's, before the search starts)."""
-    if mode != "chain_engines":
+    after its own engine's, before the search starts); ``chain_grid``: those, then its
+    source's angle neighbours on its own engine (the next angle either side at the
+    source's magnitude, already learned: the chain's inner level)."""
+    if mode not in ("chain_engines", "chain_grid"):
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
     engines = dict.fromkeys(j.engine for j in jobs)
@@ -421,6 +423,8 @@ def other_engine_sources(jobs: list[Job], sources: dict[str, Job], mode: str
     for key, source in sources.items():
         out[key] = [by_push[(e, source.push_N, source.angle_deg)] for e in engines
                     if e != source.engine and (e, source.push_N, source.angle_deg) in by_push]
+        if mode == "chain_grid":
+            out[key] += neighbours(source, jobs, ("angle",))
     return out
 
 

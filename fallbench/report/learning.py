@@ -146,12 +146,15 @@ def _rules(spec) -> str:
                  "then, outward from it, trial 1 of each magnitude runs the best values of "
                  "the magnitude just inside it and the search goes on around them with the "
                  f"scales x {spec.warm_scale:g}.")
-    elif spec.warm_start == "chain_engines":
+    elif spec.warm_start in ("chain_engines", "chain_grid"):
         rule += (" Warm start: per engine and angle the middle magnitude is learned first; "
                  "then, outward from it, trial 1 of each magnitude runs the best values of "
                  "the magnitude just inside it, the next trials the best values the other "
-                 "engines found for that magnitude, and the search goes on around the "
-                 f"cheapest of them with the scales x {spec.warm_scale:g}.")
+                 "engines found for that magnitude"
+                 + (", then those of its next angle either side on this engine"
+                    if spec.warm_start == "chain_grid" else "")
+                 + ", and the search goes on around the cheapest of them with the scales "
+                 f"x {spec.warm_scale:g}.")
     if spec.neighbour_check:
         rule += (" Neighbour check: after its trials, each push tried the best values of "
                  "the pushes next to it (one trial each, counted in its trials) and kept "
