@@ -554,23 +554,30 @@ def test_the_chain_over_engines_tries_the_other_engines_values_first(tmp_path):
     assert_rerun_runs_nothing(scenario, one)
 
 
-def test_the_chain_over_the_grid_also_starts_from_the_inner_magnitudes_angle_neighbours():
-    """warm_start: chain_grid: a push runs its inner magnitude's best values on its own
-    engine, then on the other engines, then those of the inner magnitude's next angle
-    either side (its own engine); the middle magnitude starts cold."""
-    from fallbench.learn.jobs import Job, other_engine_sources, warm_sources
+def test_the_chain_over_the_grid_starts_one_push_cold_per_engine():
+    """warm_start: chain_grid: per engine only the middle push starts cold; the middle
+    magnitude's other angles chain from it along the angle, each other magnitude from
+    the one inside it, also running that magnitude's next angle either side (its own
+    engine) after the other engines' values; every source learns first."""
+    from fallbench.learn.jobs import Job, other_engine_sources, sources_first, warm_sources
 
     jobs = [Job(e, m, a) for e in ("mujoco", "dart") for m in (240.0, 300.0, 320.0)
             for a in (0.0, 20.0, 30.0)]
     sources = warm_sources(jobs, "chain_grid", "mujoco")
     extra = other_engine_sources(jobs, sources, "chain_grid")
-    assert "mujoco__300N_20deg" not in sources
+    assert [j.key for j in jobs if j.key not in sources] == [
+        "mujoco__300N_20deg", "dart__300N_20deg"]
+    assert sources["mujoco__300N_0deg"].key == "mujoco__300N_20deg"
+    assert [j.key for j in extra["mujoco__300N_30deg"]] == ["dart__300N_20deg"]
     assert sources["mujoco__320N_20deg"].key == "mujoco__300N_20deg"
     assert [j.key for j in extra["mujoco__320N_20deg"]] == [
         "dart__300N_20deg", "mujoco__300N_0deg", "mujoco__300N_30deg"]
     assert [j.key for j in extra["dart__240N_0deg"]] == ["mujoco__300N_0deg", "dart__300N_20deg"]
     assert [j.key for j in other_engine_sources(jobs, sources, "chain_engines")[
         "dart__240N_0deg"]] == ["mujoco__300N_0deg"]
+    order = [j.key for j in sources_first(jobs[::-1], sources, extra)]
+    for key, before in extra.items():
+        assert all(order.index(j.key) < order.index(key) for j in [sources[key], *before])
 
 
 def test_mirror_images_share_the_better_values():

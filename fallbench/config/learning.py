@@ -158,7 +158,9 @@ class LearningSpec(StrictModel):
         "(a continuation along the magnitudes); chain_engines: the same, and trials 2, "
         "3, ... run the best values the run's other engines found for that inner magnitude "
         "(each chain level waits for every engine's), the search starting from the "
-        "cheapest; chain_grid: chain_engines, and then the best values of the inner "
+        "cheapest; chain_grid: chain_engines over the grid of pushes: of the middle "
+        "magnitudes only the middle angle's starts cold, the others chaining outward along "
+        "the angle, and each magnitude chained from the one inside it also runs that "
         "magnitude's next angle either side (this engine). A warm start is trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
     mirror: bool = Field(

@@ -387,7 +387,9 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
     and angle, the middle magnitude (the lower of two); ``chain``: the next magnitude
     toward that middle one (which starts cold), so each push starts from the push just
     inside it (``chain_engines`` too; :func:`other_engine_sources` adds the other
-    engines' job for that push). Sources learn first."""
+    engines' job for that push); ``chain_grid``: the chain, but of the middle magnitudes
+    only the middle angle's starts cold, the others chaining outward from it along the
+    angle. Sources learn first."""
     out: dict[str, Job] = {}
     if mode == "first_simulator":
         firsts = {(j.push_N, j.angle_deg): j for j in jobs if j.engine == first_engine}
@@ -399,42 +401,57 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
         groups: dict[tuple, list[Job]] = {}
         for job in jobs:
             groups.setdefault((job.engine, job.angle_deg), []).append(job)
+        roots: dict[str, list[Job]] = {}
         for group in groups.values():
             group.sort(key=lambda j: j.push_N)
             middle = (len(group) - 1) // 2
+            roots.setdefault(group[middle].engine, []).append(group[middle])
             for i, job in enumerate(group):
                 if i != middle:
                     inward = i + 1 if i < middle else i - 1
                     out[job.key] = group[middle if mode == "neighbours" else inward]
+        if mode == "chain_grid":  # the middle magnitudes: a chain along the angle
+            for line in roots.values():
+                line.sort(key=lambda j: j.angle_deg)
+                middle = (len(line) - 1) // 2
+                for i, job in enumerate(line):
+                    if i != middle:
+                        out[job.key] = line[i + 1 if i < middle else i - 1]
     return out
 
 
 def other_engine_sources(jobs: list[Job], sources: dict[str, Job], mode: str
                          ) -> dict[str, list[Job]]:
     """``chain_engines``: job key -> its source's push on the run's other engines (tried
-    after its own engine's, before the search starts); ``chain_grid``: those, then its
-    source's angle neighbours on its own engine (the next angle either side at the
-    source's magnitude, already learned: the chain's inner level)."""
+    after its own engine's, before the search starts); ``chain_grid``: those, and for a
+    magnitude chained from the one inside it, that magnitude's next angle either side on
+    its own engine (learned before it)."""
     if mode not in ("chain_engines", "chain_grid"):
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
+    by_key = {j.key: j for j in jobs}
     engines = dict.fromkeys(j.engine for j in jobs)
     out = {}
     for key, source in sources.items():
         out[key] = [by_push[(e, source.push_N, source.angle_deg)] for e in engines
                     if e != source.engine and (e, source.push_N, source.angle_deg) in by_push]
-        if mode == "chain_grid":
+        if mode == "chain_grid" and source.push_N != by_key[key].push_N:
             out[key] += neighbours(source, jobs, ("angle",))
     return out
 
 
-def sources_first(jobs: list[Job], sources: dict[str, Job]) -> list[Job]:
-    """``jobs`` ordered so that every warm start's source comes before it."""
+def sources_first(jobs: list[Job], sources: dict[str, Job],
+                  extra: dict[str, list[Job]] | None = None) -> list[Job]:
+    """``jobs`` ordered so that every warm start's sources (``sources`` and ``extra``)
+    come before it."""
+    extra = extra or {}
+    depths: dict[str, int] = {}
+
     def depth(job: Job) -> int:
-        n = 0
-        while job.key in sources:
-            job, n = sources[job.key], n + 1
-        return n
+        if job.key not in depths:
+            before = [s for s in [sources.get(job.key), *extra.get(job.key, [])] if s]
+            depths[job.key] = 1 + max(map(depth, before)) if before else 0
+        return depths[job.key]
     return sorted(jobs, key=depth)
 
 
@@ -462,7 +479,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
     sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
     extra = other_engine_sources(jobs, sources, spec.warm_start)
     states = {}
-    for job in sources_first(jobs, sources):  # a warm start needs its source's state
+    for job in sources_first(jobs, sources, extra):  # a warm start needs its sources
         ep = EpisodeSpec(job.engine, trial0, job.push_N, job.angle_deg,
                          scenario.timesteps_s[0])
         source = sources.get(job.key)

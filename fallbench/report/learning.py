@@ -146,15 +146,20 @@ def _rules(spec) -> str:
                  "then, outward from it, trial 1 of each magnitude runs the best values of "
                  "the magnitude just inside it and the search goes on around them with the "
                  f"scales x {spec.warm_scale:g}.")
-    elif spec.warm_start in ("chain_engines", "chain_grid"):
+    elif spec.warm_start == "chain_engines":
         rule += (" Warm start: per engine and angle the middle magnitude is learned first; "
                  "then, outward from it, trial 1 of each magnitude runs the best values of "
                  "the magnitude just inside it, the next trials the best values the other "
-                 "engines found for that magnitude"
-                 + (", then those of its next angle either side on this engine"
-                    if spec.warm_start == "chain_grid" else "")
-                 + ", and the search goes on around the cheapest of them with the scales "
-                 f"x {spec.warm_scale:g}.")
+                 "engines found for that magnitude, and the search goes on around the "
+                 f"cheapest of them with the scales x {spec.warm_scale:g}.")
+    elif spec.warm_start == "chain_grid":
+        rule += (" Warm start: per engine the middle push (the middle magnitude at the "
+                 "middle angle) is learned first, then the middle magnitude's other angles "
+                 "outward from it, then every magnitude outward from the one just inside "
+                 "it; trial 1 runs the best values of the push it chains from, the next "
+                 "trials the other engines' for that push and (along the magnitude) those "
+                 "of that push's next angle either side, and the search goes on around "
+                 f"the cheapest of them with the scales x {spec.warm_scale:g}.")
     if spec.neighbour_check:
         rule += (" Neighbour check: after its trials, each push tried the best values of "
                  "the pushes next to it (one trial each, counted in its trials) and kept "
