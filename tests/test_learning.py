@@ -559,12 +559,12 @@ def test_the_chain_over_the_grid_starts_one_push_cold_per_engine():
     magnitude's other angles chain from it along the angle, each other magnitude from
     the one inside it, also running that magnitude's next angle either side (its own
     engine) after the other engines' values; every source learns first."""
-    from fallbench.learn.jobs import Job, other_engine_sources, sources_first, warm_sources
+    from fallbench.learn.jobs import Job, further_sources, sources_first, warm_sources
 
     jobs = [Job(e, m, a) for e in ("mujoco", "dart") for m in (240.0, 300.0, 320.0)
             for a in (0.0, 20.0, 30.0)]
     sources = warm_sources(jobs, "chain_grid", "mujoco")
-    extra = other_engine_sources(jobs, sources, "chain_grid")
+    extra = further_sources(jobs, sources, "chain_grid")
     assert [j.key for j in jobs if j.key not in sources] == [
         "mujoco__300N_20deg", "dart__300N_20deg"]
     assert sources["mujoco__300N_0deg"].key == "mujoco__300N_20deg"
@@ -573,7 +573,7 @@ def test_the_chain_over_the_grid_starts_one_push_cold_per_engine():
     assert [j.key for j in extra["mujoco__320N_20deg"]] == [
         "dart__300N_20deg", "mujoco__300N_0deg", "mujoco__300N_30deg"]
     assert [j.key for j in extra["dart__240N_0deg"]] == ["mujoco__300N_0deg", "dart__300N_20deg"]
-    assert [j.key for j in other_engine_sources(jobs, sources, "chain_engines")[
+    assert [j.key for j in further_sources(jobs, sources, "chain_engines")[
         "dart__240N_0deg"]] == ["mujoco__300N_0deg"]
     order = [j.key for j in sources_first(jobs[::-1], sources, extra)]
     for key, before in extra.items():

@@ -386,7 +386,7 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
     ``first_simulator``: the same push on the first engine; ``neighbours``: per engine
     and angle, the middle magnitude (the lower of two); ``chain``: the next magnitude
     toward that middle one (which starts cold), so each push starts from the push just
-    inside it (``chain_engines`` too; :func:`other_engine_sources` adds the other
+    inside it (``chain_engines`` too; :func:`further_sources` adds the other
     engines' job for that push); ``chain_grid``: the chain, but of the middle magnitudes
     only the middle angle's starts cold, the others chaining outward from it along the
     angle. Sources learn first."""
@@ -420,12 +420,12 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
     return out
 
 
-def other_engine_sources(jobs: list[Job], sources: dict[str, Job], mode: str
+def further_sources(jobs: list[Job], sources: dict[str, Job], mode: str
                          ) -> dict[str, list[Job]]:
-    """``chain_engines``: job key -> its source's push on the run's other engines (tried
-    after its own engine's, before the search starts); ``chain_grid``: those, and for a
-    magnitude chained from the one inside it, that magnitude's next angle either side on
-    its own engine (learned before it)."""
+    """The warm starts a push runs after its source's values, before the search starts:
+    ``chain_engines``: job key -> its source's push on the run's other engines;
+    ``chain_grid``: those, and for a magnitude chained from the one inside it, that
+    magnitude's next angle either side on its own engine (learned before it)."""
     if mode not in ("chain_engines", "chain_grid"):
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
@@ -477,7 +477,7 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
                             params={**spec.controller_params,
                                     "parameters": trial0_parameters(spec)})
     sources = warm_sources(jobs, spec.warm_start, scenario.simulators[0])
-    extra = other_engine_sources(jobs, sources, spec.warm_start)
+    extra = further_sources(jobs, sources, spec.warm_start)
     states = {}
     for job in sources_first(jobs, sources, extra):  # a warm start needs its sources
         ep = EpisodeSpec(job.engine, trial0, job.push_N, job.angle_deg,
