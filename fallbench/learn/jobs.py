@@ -404,24 +404,26 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
         roots: dict[str, list[Job]] = {}
         for group in groups.values():
             group.sort(key=lambda j: j.push_N)
-            middle = (len(group) - 1) // 2
-            roots.setdefault(group[middle].engine, []).append(group[middle])
-            for i, job in enumerate(group):
-                if i != middle:
-                    inward = i + 1 if i < middle else i - 1
-                    out[job.key] = group[middle if mode == "neighbours" else inward]
+            middle = group[(len(group) - 1) // 2]
+            roots.setdefault(middle.engine, []).append(middle)
+            out.update(_chain(group) if mode != "neighbours" else
+                       {j.key: middle for j in group if j is not middle})
         if mode == "chain_grid":  # the middle magnitudes: a chain along the angle
             for line in roots.values():
-                line.sort(key=lambda j: j.angle_deg)
-                middle = (len(line) - 1) // 2
-                for i, job in enumerate(line):
-                    if i != middle:
-                        out[job.key] = line[i + 1 if i < middle else i - 1]
+                out.update(_chain(sorted(line, key=lambda j: j.angle_deg)))
     return out
 
 
+def _chain(line: list[Job]) -> dict[str, Job]:
+    """Along a sorted line of pushes: each push but the middle one (the lower of two) ->
+    the push next to it toward the middle."""
+    middle = (len(line) - 1) // 2
+    return {job.key: line[i + 1 if i < middle else i - 1]
+            for i, job in enumerate(line) if i != middle}
+
+
 def further_sources(jobs: list[Job], sources: dict[str, Job], mode: str
-                         ) -> dict[str, list[Job]]:
+                    ) -> dict[str, list[Job]]:
     """The warm starts a push runs after its source's values, before the search starts:
     ``chain_engines``: job key -> its source's push on the run's other engines;
     ``chain_grid``: those, and for a magnitude chained from the one inside it, that
@@ -429,14 +431,14 @@ def further_sources(jobs: list[Job], sources: dict[str, Job], mode: str
     if mode not in ("chain_engines", "chain_grid"):
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
-    by_key = {j.key: j for j in jobs}
     engines = dict.fromkeys(j.engine for j in jobs)
     out = {}
-    for key, source in sources.items():
-        out[key] = [by_push[(e, source.push_N, source.angle_deg)] for e in engines
-                    if e != source.engine and (e, source.push_N, source.angle_deg) in by_push]
-        if mode == "chain_grid" and source.push_N != by_key[key].push_N:
-            out[key] += neighbours(source, jobs, ("angle",))
+    for job in (j for j in jobs if j.key in sources):
+        source = sources[job.key]
+        out[job.key] = [by_push[(e, source.push_N, source.angle_deg)] for e in engines
+                        if e != source.engine and (e, source.push_N, source.angle_deg) in by_push]
+        if mode == "chain_grid" and source.push_N != job.push_N:
+            out[job.key] += neighbours(source, jobs, ("angle",))
     return out
 
 
