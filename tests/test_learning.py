@@ -647,6 +647,13 @@ def test_neighbours_and_the_neighbour_check(monkeypatch):
         "mujoco__35N_180deg", "mujoco__49N_180deg", "mujoco__42N_150deg"]
     assert [j.key for j in neighbours(Job("dart", 35, 150), jobs)] == [
         "dart__42N_150deg", "dart__35N_180deg"]
+    # The corners around a push (robust_check along: diagonal), where trained.
+    assert [j.key for j in neighbours(Job("mujoco", 42, 180), jobs, ("diagonal",))] == [
+        "mujoco__35N_150deg", "mujoco__49N_150deg"]
+    three = jobs + [Job("mujoco", m, 210) for m in (35, 49)]
+    assert [j.key for j in neighbours(Job("mujoco", 42, 180), three, ("diagonal",))] == [
+        "mujoco__35N_150deg", "mujoco__35N_210deg", "mujoco__49N_150deg",
+        "mujoco__49N_210deg"]
 
     # A stub trial: the cost is how far the knee value is from 0.5 (in N, say).
     monkeypatch.setattr(tasks, "run_trial", lambda args: {

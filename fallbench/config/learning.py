@@ -109,10 +109,12 @@ class RobustCheckSpec(StrictModel):
         3, ge=1, le=20, description="how many of a push's cheapest distinct values may be "
         "tried, cheapest first, until one pays Gamma on none of its neighbours (if all "
         "do: the one that pays it on the fewest, then the cheapest)")
-    along: list[Literal["magnitude", "angle"]] = Field(
+    along: list[Literal["magnitude", "angle", "diagonal"]] = Field(
         ["magnitude", "angle"], min_length=1, description="which neighbours: the next "
         "magnitude either side at the push's angle, the next angle either side at its "
-        "magnitude, or both")
+        "magnitude, the diagonal ones (the next magnitude and the next angle either side, "
+        "the four corners around the push, which a look-up between pushes blends too), "
+        "or any of these together")
 
 
 class ColdSpec(StrictModel):

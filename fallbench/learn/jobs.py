@@ -538,15 +538,28 @@ def run_jobs(scenario, spec: LearningSpec, jobs: list[Job], folder: Path, execut
 def neighbours(job: Job, jobs: list[Job], along: tuple[str, ...] = ("magnitude", "angle")
                ) -> list[Job]:
     """The pushes next to ``job`` on its engine: the next magnitude either side at its
-    angle, the next angle either side at its magnitude (``along`` names which)."""
+    angle, the next angle either side at its magnitude, and (``diagonal``) the pushes at
+    the next magnitude and the next angle either side of both, where trained (``along``
+    names which)."""
     mine = [j for j in jobs if j.engine == job.engine]
     lines = {"magnitude": (lambda j: j.angle_deg == job.angle_deg, lambda j: j.push_N),
              "angle": (lambda j: j.push_N == job.push_N, lambda j: j.angle_deg)}
     out = []
-    for same, order in (lines[a] for a in along):
+    for same, order in (lines[a] for a in along if a != "diagonal"):
         line = sorted((j for j in mine if same(j)), key=order)
         i = line.index(job)
         out += [line[k] for k in (i - 1, i + 1) if 0 <= k < len(line)]
+    if "diagonal" in along:
+        def either_side(values: list[float], mine: float) -> list[float]:
+            values = sorted(set(values))
+            i = values.index(mine)
+            return [values[k] for k in (i - 1, i + 1) if 0 <= k < len(values)]
+
+        by_push = {(j.push_N, j.angle_deg): j for j in mine}
+        out += [by_push[(m, a)]
+                for m in either_side([j.push_N for j in mine], job.push_N)
+                for a in either_side([j.angle_deg for j in mine], job.angle_deg)
+                if (m, a) in by_push]
     return out
 
 

@@ -173,7 +173,8 @@ def _rules(spec) -> str:
                  "kept them if cheaper.")
     if spec.robust_check is not None:
         rule += (" Robust check: each push's cheapest values then ran on the trained "
-                 "pushes next to it (one episode each, not counted in its trials); where "
+                 f"pushes next to it ({', '.join(spec.robust_check.along)}; one episode "
+                 "each, not counted in its trials); where "
                  "one paid Gamma, its next cheapest distinct values were tried (up to "
                  f"{spec.robust_check.candidates}), and the first that paid it on none is "
                  "the one stored (the table's cost learned).")
