@@ -550,9 +550,9 @@ def neighbours(job: Job, jobs: list[Job], along: tuple[str, ...] = ("magnitude",
         i = line.index(job)
         out += [line[k] for k in (i - 1, i + 1) if 0 <= k < len(line)]
     if "diagonal" in along:
-        def either_side(values: list[float], mine: float) -> list[float]:
+        def either_side(values: list[float], value: float) -> list[float]:
             values = sorted(set(values))
-            i = values.index(mine)
+            i = values.index(value)
             return [values[k] for k in (i - 1, i + 1) if 0 <= k < len(values)]
 
         by_push = {(j.push_N, j.angle_deg): j for j in mine}
