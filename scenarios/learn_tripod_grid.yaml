@@ -8,7 +8,8 @@
 # learn_tripod_chain.yaml. It does not replace the shipped stores; to compare:
 #   fallbench learn scenarios/learn_tripod_grid.yaml --no-install
 # (2026-12-24, from an empty folder: 1194 s on 2 cores, right before learn_tripod.yaml
-# took 2459 s (0.49x; the machine ran slow that hour); CMA-ES within 5 % of the stored
+# took 2459 s (0.49x; the machine ran slow that hour); later that day 554 s, right after
+# learn_tripod.yaml's 1089 s (0.51x); CMA-ES within 5 % of the stored
 # cost in 5.9 / 6.7 / 5.2 trials on average (MuJoCo / PyBullet / DART; of the cheapest
 # trial's 6.5 / 7.6 / 6.0). Table I's learned/none 10 ms peak with these stores: 0.224 /
 # 0.205 / 0.250, worst 0.307 / 0.246 / 0.309, against the shipped stores' 0.260 / 0.222 /
