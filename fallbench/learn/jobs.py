@@ -542,25 +542,24 @@ def neighbours(job: Job, jobs: list[Job], along: tuple[str, ...] = ("magnitude",
     the next magnitude and the next angle either side of both, where trained (``along``
     names which)."""
     mine = [j for j in jobs if j.engine == job.engine]
-    lines = {"magnitude": (lambda j: j.angle_deg == job.angle_deg, lambda j: j.push_N),
-             "angle": (lambda j: j.push_N == job.push_N, lambda j: j.angle_deg)}
-    out = []
-    for same, order in (lines[a] for a in along if a != "diagonal"):
-        line = sorted((j for j in mine if same(j)), key=order)
-        i = line.index(job)
-        out += [line[k] for k in (i - 1, i + 1) if 0 <= k < len(line)]
-    if "diagonal" in along:
-        def either_side(values: list[float], value: float) -> list[float]:
-            values = sorted(set(values))
-            i = values.index(value)
-            return [values[k] for k in (i - 1, i + 1) if 0 <= k < len(values)]
+    by_push = {(j.push_N, j.angle_deg): j for j in mine}
+    m, a = job.push_N, job.angle_deg
+    pushes = {
+        "magnitude": [(x, a) for x in _either_side([j.push_N for j in mine
+                                                    if j.angle_deg == a], m)],
+        "angle": [(m, x) for x in _either_side([j.angle_deg for j in mine
+                                                if j.push_N == m], a)],
+        "diagonal": [(x, y) for x in _either_side([j.push_N for j in mine], m)
+                     for y in _either_side([j.angle_deg for j in mine], a)],
+    }
+    return [by_push[p] for name in along for p in pushes[name] if p in by_push]
 
-        by_push = {(j.push_N, j.angle_deg): j for j in mine}
-        out += [by_push[(m, a)]
-                for m in either_side([j.push_N for j in mine], job.push_N)
-                for a in either_side([j.angle_deg for j in mine], job.angle_deg)
-                if (m, a) in by_push]
-    return out
+
+def _either_side(values: list[float], value: float) -> list[float]:
+    """The values next to ``value`` (one of ``values``) either side, the lower first."""
+    values = sorted(set(values))
+    i = values.index(value)
+    return [values[k] for k in (i - 1, i + 1) if 0 <= k < len(values)]
 
 
 def mirror_image(job: Job, jobs: list[Job]) -> list[Job]:
