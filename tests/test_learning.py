@@ -222,6 +222,18 @@ def test_tripod_looks_up_a_push_between_two_trained_ones(tmp_path):
     assert info["step_x_m"] == pytest.approx(info["gfpe_x_m"] - 0.08, abs=1e-6)
     assert result.status == "ok"
 
+    # Values given explicitly with the key they were learned at (learned_at_key, as the
+    # robust check's untrained pushes run them): the step point moves with the GFPE.
+    six = params(g260[0] - 0.08, -0.10, 4.0)
+    spec = EpisodeSpec("mujoco", ControllerSpec(name="tripod", params={
+        **six, "learned_at_key": list(g260)}), 280.0, 0.0, 0.001)
+    info = json.loads(runner.run(spec).row["controller_info"])
+    assert info["learned_at_key"] == pytest.approx(list(g260))
+    assert info["params"]["step_x_m"] == pytest.approx(info["gfpe_x_m"] - 0.08, abs=1e-9)
+    assert info["params"]["step_y_m"] == pytest.approx(
+        -0.10 + info["gfpe_y_m"] - g260[1], abs=1e-9)
+    assert info["params"]["left_shoulder_pitch_deg"] == 4.0
+
 
 # Learning runs -------------------------------------------------------------------------
 SMALL = """
@@ -764,6 +776,64 @@ def test_the_robust_check_stores_values_that_hold_on_the_neighbouring_pushes(mon
         "neighbouring push; 1 stored other values that pay it on none (42 N 180 deg: "
         "trial 3, 40 N against 10 N); 0 stored the values that pay it on the fewest "
         "neighbours; 1 kept the cheapest, none of the others paying it on fewer (49 N 180 deg)")
+
+
+def test_the_robust_check_also_runs_untrained_pushes_between(monkeypatch):
+    """robust_check.between_pushes: each candidate also runs on untrained pushes drawn
+    (seeded) between the push and halfway to its trained neighbours, its values given
+    with the key they were learned at (the controller moves them with the episode's);
+    a candidate that fails one of them is passed over like one that fails a neighbour."""
+    import fallbench.learn.tasks as tasks
+    from fallbench.learn.jobs import Job, JobResult, between_pushes, run_robust_check
+
+    jobs = [Job("mujoco", m, a) for m in (240.0, 260.0, 280.0) for a in (0.0, 20.0, 30.0)]
+    inner = between_pushes(Job("mujoco", 260.0, 20.0), jobs, 6, seed=3)
+    assert len(inner) == 6 and len(set(inner)) == 6
+    assert all(250 <= j.push_N <= 270 and 10 <= j.angle_deg <= 25 for j in inner)
+    assert all((j.push_N, j.angle_deg) not in {(k.push_N, k.angle_deg) for k in jobs}
+               for j in inner)
+    assert inner == between_pushes(Job("mujoco", 260.0, 20.0), jobs, 6, seed=3)
+    assert inner != between_pushes(Job("mujoco", 260.0, 20.0), jobs, 6, seed=4)
+    edge = between_pushes(Job("mujoco", 240.0, 0.0), jobs, 4, seed=3)  # a grid corner
+    assert all(240 <= j.push_N <= 250 and 0 <= j.angle_deg <= 10 for j in edge)
+    assert between_pushes(Job("mujoco", 240.0, 0.0), [Job("mujoco", 240.0, 0.0)], 4, 3) == []
+
+    # A stub episode: the values hold between the pushes only where the knee is 0.6.
+    ran = []
+
+    def episode(args):
+        job, values = args[2], args[3]
+        ran.append((job.push_N, values.get("learned_at_key")))
+        gamma = "learned_at_key" in values and values["side_knee_rad"] != 0.6
+        return {"cost": 10.0, "parts": {"penalty_N": 5000.0 * gamma}, "info": {},
+                "metrics": {}}
+
+    monkeypatch.setattr(tasks, "run_trial", episode)
+
+    class State:
+        from fallbench_controllers.directional import SIDE as contract
+        names = contract.names
+        trial0_fixed: dict = {}
+
+    job = Job("mujoco", 300.0, 0.0)
+    res = JobResult(job, [
+        {"trial": i, "cost": cost, "params": dict.fromkeys(State.names, knee),
+         "info": {"key": [0.5, 0.1]} if i == 0 else {}}
+        for i, (knee, cost) in enumerate([(0.3, 900.0), (0.9, 5.0), (0.6, 8.0)])])
+    spec = LearningSpec(controller="directional", learner="cma",
+                        controller_params={"learn_landing": "side"},
+                        robust_check={"between_pushes": 2})
+
+    class Scenario:
+        seed = 0
+    twin = JobResult(Job("mujoco", 340.0, 0.0), [dict(t) for t in res.trials])
+    (checked, _) = run_robust_check(Scenario(), spec, [res, twin], InlineExecutor(),
+                                    {r.job.key: State() for r in (res, twin)})
+    assert checked.best["trial"] == 2 and [c["trial"] for c in checked.robust] == [1, 2]
+    between = [k for k in checked.robust[0]["neighbours"] if k != "mujoco__340N_0deg"]
+    assert len(between) == 2 and all(checked.robust[0]["neighbours"][k]["gamma"]
+                                     for k in between)
+    assert all(key == [0.5, 0.1] for push, key in ran if push not in (300.0, 340.0))
 
 
 def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch):

@@ -115,6 +115,11 @@ class RobustCheckSpec(StrictModel):
         "magnitude, the diagonal ones (the next magnitude and the next angle either side, "
         "the four corners around the push, which a look-up between pushes blends too), "
         "or any of these together")
+    between_pushes: int = Field(
+        0, ge=0, le=50, description="also run each candidate on this many untrained "
+        "pushes drawn at random (seeded by the scenario's seed and the push) between the "
+        "push and halfway to its trained neighbours, its values moved with each one's "
+        "own key (a value can hold on every trained neighbour and fail halfway to one)")
 
 
 class ColdSpec(StrictModel):

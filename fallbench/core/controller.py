@@ -173,6 +173,8 @@ class Controller(ABC):
         p = self.params
         names = contract.names
         given = {k: getattr(p, k) for k in names if getattr(p, k) is not None}
+        if p.learned_at_key is not None and given:
+            given = self._moved_to_key(contract, given, p.learned_at_key, key)
         found: dict[str, float] = {}
         sources = [EXPLICIT] if given else []
         path = self.store_file(self.robot, p, engine)
@@ -208,3 +210,14 @@ class Controller(ABC):
         self.info["fixed_params"] = self.params.model_dump(
             mode="json", exclude=set(LearnableParams.SOURCE_FIELDS) | set(names))
         return values
+
+    def _moved_to_key(self, contract, given: dict[str, float], there: Sequence[float],
+                      here: Sequence[float]) -> dict[str, float]:
+        """``learned_at_key``: the explicit values moved from the key they were learned
+        at to this episode's (:meth:`LearnableContract.moved`)."""
+        if len(there) != len(contract.key):
+            raise InputError(f"controller {self.name}: params.learned_at_key: "
+                             f"{len(there)} values for the key ({', '.join(contract.key)}); "
+                             f"give {len(contract.key)}")
+        self.info["learned_at_key"] = [float(v) for v in there]
+        return contract.moved(given, there, here)

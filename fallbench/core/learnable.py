@@ -21,6 +21,7 @@ optional float field per learnable parameter (``None``: not set by the scenario)
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
@@ -70,6 +71,17 @@ class LearnableContract:
         by = {p.name: p for p in self.params}
         return {k: min(max(v, by[k].lower), by[k].upper) for k, v in values.items()}
 
+    def moved(self, values: dict[str, float], key_there: Sequence[float],
+              key_here: Sequence[float]) -> dict[str, float]:
+        """``values`` learned at ``key_there``, for ``key_here``: each offset parameter
+        (the tripod's step point, from the GFPE) moved with the key, within bounds."""
+        out = {k: float(v) for k, v in values.items()}
+        for name, component in self.offsets.items():
+            if name in out:
+                i = self.key.index(component)
+                out[name] += float(key_here[i]) - float(key_there[i])
+        return self.clip(out)
+
 
 class LearnableParams(ControllerParams):
     """Base of the ``Params`` of a controller with learnable parameters: where the values
@@ -87,6 +99,12 @@ class LearnableParams(ControllerParams):
     store_engine: str | None = Field(
         None, description="use the robot's store learned on this engine (sim-to-sim "
         "transfer); default: the engine the episode runs on")
+    learned_at_key: list[float] | None = Field(
+        None, description="the lookup key the explicitly set values were learned at: "
+        "their offset parameters (the tripod's step point, from the GFPE) move from it "
+        "to this episode's key, as a store's look-up moves them (default: taken as they "
+        "are)")
 
     #: fields that choose the source of the values, not part of a store's fixed settings
-    SOURCE_FIELDS: ClassVar[frozenset[str]] = frozenset({"parameters", "store", "store_engine"})
+    SOURCE_FIELDS: ClassVar[frozenset[str]] = frozenset(
+        {"parameters", "store", "store_engine", "learned_at_key"})

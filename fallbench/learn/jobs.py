@@ -146,8 +146,18 @@ def _changed(old, new: dict) -> list[str]:
         return ["checkpoint format"]
     out = [k for k in ("job", "learning") if old.get(k) != new[k]]
     old_ep, new_ep = old.get("episode") or {}, new["episode"]
-    out += [k for k in sorted(set(old_ep) | set(new_ep)) if old_ep.get(k) != new_ep.get(k)]
+    out += [k for k in sorted(set(old_ep) | set(new_ep))
+            if not _same(old_ep.get(k), new_ep.get(k))]
     return out
+
+
+def _same(old, new) -> bool:
+    """Header values equal, a setting the old one lacks counting as equal where the new
+    one leaves it unset (None: a field added to fallbench since, at its default)."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        return all(_same(old[k], new.get(k)) if k in old else new[k] is None
+                   for k in set(old) | set(new))
+    return old == new
 
 
 def _append(f, record: dict) -> None:
@@ -372,13 +382,9 @@ class JobState:
 
 def moved_values(contract: LearnableContract, params: dict, key_there, key_here
                  ) -> dict[str, float]:
-    """Values learned for the push at ``key_there``, for the push at ``key_here``: each
-    offset parameter (the step point, from the GFPE) moved with the key, within bounds."""
-    values = {k: float(params[k]) for k in contract.names}
-    for name, component in contract.offsets.items():
-        i = list(contract.key).index(component)
-        values[name] += float(key_here[i]) - float(key_there[i])
-    return contract.clip(values)
+    """Values learned for the push at ``key_there``, for the push at ``key_here``
+    (:meth:`LearnableContract.moved`)."""
+    return contract.moved({k: params[k] for k in contract.names}, key_there, key_here)
 
 
 def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job]:
@@ -555,6 +561,29 @@ def neighbours(job: Job, jobs: list[Job], along: tuple[str, ...] = ("magnitude",
     return [by_push[p] for name in along for p in pushes[name] if p in by_push]
 
 
+def between_pushes(job: Job, jobs: list[Job], n: int, seed: int) -> list[Job]:
+    """``n`` untrained pushes on ``job``'s engine drawn uniformly (seeded by ``seed``
+    and the push) from the box between ``job`` and halfway to its next trained
+    magnitude and angle either side (the push itself bounds the box at the grid's
+    edge); rounded to 0.1 N and 0.1 deg, none of them ``job`` itself or a trained push."""
+    mine = [j for j in jobs if j.engine == job.engine]
+    trained = {(j.push_N, j.angle_deg) for j in mine}
+
+    def half_box(values: list[float], value: float) -> tuple[float, float]:
+        side = {v < value: v for v in _either_side(values, value)}
+        return ((value + side[True]) / 2 if True in side else value,
+                (value + side[False]) / 2 if False in side else value)
+    (m0, m1) = half_box([j.push_N for j in mine if j.angle_deg == job.angle_deg], job.push_N)
+    (a0, a1) = half_box([j.angle_deg for j in mine if j.push_N == job.push_N], job.angle_deg)
+    rng = np.random.default_rng(job_seed(seed, job.engine, job.push_N, job.angle_deg) + 1)
+    out: list[Job] = []
+    while len(out) < n and (m1 > m0 or a1 > a0):
+        push = (round(float(rng.uniform(m0, m1)), 1), round(float(rng.uniform(a0, a1)), 1))
+        if push not in trained and all((j.push_N, j.angle_deg) != push for j in out):
+            out.append(Job(job.engine, *push))
+    return out
+
+
 def _either_side(values: list[float], value: float) -> list[float]:
     """The values next to ``value`` (one of ``values``) either side, the lower first."""
     values = sorted(set(values))
@@ -658,7 +687,8 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
                      states: dict) -> list[JobResult]:
     """``learning.robust_check``: each learned push's cheapest values run on its
     neighbouring trained pushes (:func:`neighbours`; offsets moved with their keys; one
-    episode each, as a trial, not checkpointed); if one of them pays the cost's Gamma,
+    episode each, as a trial, not checkpointed) and on ``between_pushes`` untrained
+    pushes around it (:func:`between_pushes`); if one of them pays the cost's Gamma,
     the push's next cheapest distinct values are tried, up to ``candidates``. The first
     that pays it on none is stored (else the one that pays it least often, then the
     cheapest). Rounds of candidates run in parallel over the pushes."""
@@ -667,19 +697,27 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
 
     by_job = {r.job: r for r in results}
     learned_jobs = [r.job for r in results if r.unused is None]
-    n, along = spec.robust_check.candidates, tuple(spec.robust_check.along)
+    check = spec.robust_check
+    n, along = check.candidates, tuple(check.along)
     around = {job: neighbours(job, learned_jobs, along) for job in learned_jobs}
+    between = {job: between_pushes(job, learned_jobs, check.between_pushes, scenario.seed)
+               if check.between_pushes else [] for job in learned_jobs}
     todo = {job: distinct_cheapest(by_job[job], states[job.key].names, n)
-            for job in learned_jobs if around[job]}
+            for job in learned_jobs if around[job] or between[job]}
     tried: dict[Job, list[dict]] = {job: [] for job in todo}
     rank = dict.fromkeys(todo, 0)
     while rank:
         items = []
         for job, k in rank.items():
+            params = todo[job][k]["params"]
             for other in around[job]:
-                _, task = _trial_on(scenario, spec, states, by_job,
-                                    todo[job][k]["params"], job, other)
+                _, task = _trial_on(scenario, spec, states, by_job, params, job, other)
                 items.append(((job, other), task))
+            for other in between[job]:  # untrained: its key is found in the episode
+                values = {name: params[name] for name in states[job.key].names}
+                items.append(((job, other), (scenario, spec, other, {
+                    **states[job.key].trial0_fixed, **values,
+                    "learned_at_key": by_job[job].trials[0]["info"]["key"]})))
         costs: dict[Job, dict[str, dict]] = {job: {} for job in rank}
         for (job, other), ok, value in map_tasks(executor, run_trial, items):
             if not ok:

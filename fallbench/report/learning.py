@@ -173,8 +173,11 @@ def _rules(spec) -> str:
                  "kept them if cheaper.")
     if spec.robust_check is not None:
         rule += (" Robust check: each push's cheapest values then ran on the trained "
-                 f"pushes next to it ({', '.join(spec.robust_check.along)}; one episode "
-                 "each, not counted in its trials); where "
+                 f"pushes next to it ({', '.join(spec.robust_check.along)}"
+                 + (f", and on {spec.robust_check.between_pushes} untrained pushes drawn "
+                    "at random between it and halfway to them, its values moved with "
+                    "each one's key" if spec.robust_check.between_pushes else "")
+                 + "; one episode each, not counted in its trials); where "
                  "one paid Gamma, its next cheapest distinct values were tried (up to "
                  f"{spec.robust_check.candidates}), and the first that paid it on none is "
                  "the one stored (the table's cost learned).")
