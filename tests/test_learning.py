@@ -590,6 +590,9 @@ def test_the_chain_over_the_grid_starts_one_push_cold_per_engine():
     order = [j.key for j in sources_first(jobs[::-1], sources, extra)]
     for key, before in extra.items():
         assert all(order.index(j.key) < order.index(key) for j in [sources[key], *before])
+    # warm_start: grid: the same chain, each push starting from its own engine's only.
+    assert warm_sources(jobs, "grid", "mujoco") == sources
+    assert further_sources(jobs, sources, "grid") == {}
 
 
 def test_mirror_images_share_the_better_values():

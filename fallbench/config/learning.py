@@ -156,7 +156,7 @@ class LearningSpec(StrictModel):
     stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
                                   "every push runs all its trials)")
     warm_start: Literal["none", "first_simulator", "neighbours", "chain",
-                        "chain_engines", "chain_grid"] = Field(
+                        "chain_engines", "grid", "chain_grid"] = Field(
         "none", description="first_simulator: each push is learned first on the scenario's "
         "first simulator; on the others it starts from the best values found there. "
         "neighbours: per engine and push angle, the middle magnitude is learned first and the "
@@ -165,9 +165,10 @@ class LearningSpec(StrictModel):
         "(a continuation along the magnitudes); chain_engines: the same, and trials 2, "
         "3, ... run the best values the run's other engines found for that inner magnitude "
         "(each chain level waits for every engine's), the search starting from the "
-        "cheapest; chain_grid: chain_engines over the grid of pushes: of the middle "
-        "magnitudes only the middle angle's starts cold, the others chaining outward along "
-        "the angle, and each magnitude chained from the one inside it also runs that "
+        "cheapest; grid: the chain over the grid of pushes: of the middle magnitudes "
+        "only the middle angle's starts cold, the others chaining outward along the angle "
+        "(each push starting from its own engine's values only); chain_grid: chain_engines "
+        "over that grid: each magnitude chained from the one inside it also runs that "
         "magnitude's next angle either side (this engine). A warm start is trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
     mirror: bool = Field(
