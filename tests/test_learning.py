@@ -593,6 +593,10 @@ def test_the_chain_over_the_grid_starts_one_push_cold_per_engine():
     # warm_start: grid: the same chain, each push starting from its own engine's only.
     assert warm_sources(jobs, "grid", "mujoco") == sources
     assert further_sources(jobs, sources, "grid") == {}
+    # grid_engines: and the other engines' values of that push, not its angle neighbours'.
+    assert warm_sources(jobs, "grid_engines", "mujoco") == sources
+    assert [j.key for j in further_sources(jobs, sources, "grid_engines")[
+        "mujoco__320N_20deg"]] == ["dart__300N_20deg"]
 
 
 def test_mirror_images_share_the_better_values():

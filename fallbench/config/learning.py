@@ -156,7 +156,7 @@ class LearningSpec(StrictModel):
     stop: StopSpec | None = Field(None, description="a stopping rule per push (default: "
                                   "every push runs all its trials)")
     warm_start: Literal["none", "first_simulator", "neighbours", "chain",
-                        "chain_engines", "grid", "chain_grid"] = Field(
+                        "chain_engines", "grid", "grid_engines", "chain_grid"] = Field(
         "none", description="first_simulator: each push is learned first on the scenario's "
         "first simulator; on the others it starts from the best values found there. "
         "neighbours: per engine and push angle, the middle magnitude is learned first and the "
@@ -167,9 +167,11 @@ class LearningSpec(StrictModel):
         "(each chain level waits for every engine's), the search starting from the "
         "cheapest; grid: the chain over the grid of pushes: of the middle magnitudes "
         "only the middle angle's starts cold, the others chaining outward along the angle "
-        "(each push starting from its own engine's values only); chain_grid: chain_engines "
-        "over that grid: each magnitude chained from the one inside it also runs that "
-        "magnitude's next angle either side (this engine). A warm start is trial 1 (offsets such "
+        "(each push starting from its own engine's values only); grid_engines: the same, "
+        "trials 2, 3, ... running the other engines' values for the push it chains from; "
+        "chain_grid: grid_engines, and each magnitude chained from the one inside it also "
+        "runs that magnitude's next angle either side (this engine). A warm start is "
+        "trial 1 (offsets such "
         "as the step point's moved with the job's own key); the search goes on around it")
     mirror: bool = Field(
         False, description="the robot and the learned landing are mirror-symmetric about "

@@ -393,9 +393,9 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
     and angle, the middle magnitude (the lower of two); ``chain``: the next magnitude
     toward that middle one (which starts cold), so each push starts from the push just
     inside it (``chain_engines`` too; :func:`further_sources` adds the other
-    engines' job for that push); ``grid`` and ``chain_grid``: the chain, but of the
-    middle magnitudes only the middle angle's starts cold, the others chaining outward
-    from it along the angle. Sources learn first."""
+    engines' job for that push); ``grid``, ``grid_engines`` and ``chain_grid``: the
+    chain, but of the middle magnitudes only the middle angle's starts cold, the others
+    chaining outward from it along the angle. Sources learn first."""
     out: dict[str, Job] = {}
     if mode == "first_simulator":
         firsts = {(j.push_N, j.angle_deg): j for j in jobs if j.engine == first_engine}
@@ -403,7 +403,8 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             source = firsts.get((job.push_N, job.angle_deg))
             if job.engine != first_engine and source is not None:
                 out[job.key] = source
-    elif mode in ("neighbours", "chain", "chain_engines", "grid", "chain_grid"):
+    elif mode in ("neighbours", "chain", "chain_engines", "grid", "grid_engines",
+                  "chain_grid"):
         groups: dict[tuple, list[Job]] = {}
         for job in jobs:
             groups.setdefault((job.engine, job.angle_deg), []).append(job)
@@ -414,7 +415,7 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             roots.setdefault(middle.engine, []).append(middle)
             out.update(_chain(group) if mode != "neighbours" else
                        {j.key: middle for j in group if j is not middle})
-        if mode in ("grid", "chain_grid"):  # the middle magnitudes: a chain along the angle
+        if mode in ("grid", "grid_engines", "chain_grid"):  # the middle magnitudes: along the angle
             for line in roots.values():
                 out.update(_chain(sorted(line, key=lambda j: j.angle_deg)))
     return out
@@ -434,7 +435,7 @@ def further_sources(jobs: list[Job], sources: dict[str, Job], mode: str
     ``chain_engines``: job key -> its source's push on the run's other engines;
     ``chain_grid``: those, and for a magnitude chained from the one inside it, that
     magnitude's next angle either side on its own engine (learned before it)."""
-    if mode not in ("chain_engines", "chain_grid"):
+    if mode not in ("chain_engines", "grid_engines", "chain_grid"):
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
     engines = dict.fromkeys(j.engine for j in jobs)

@@ -159,6 +159,13 @@ def _rules(spec) -> str:
                  "it; trial 1 runs the best values (this engine's) of the push it chains "
                  "from and the search goes on around them with the scales x "
                  f"{spec.warm_scale:g}.")
+    elif spec.warm_start == "grid_engines":
+        rule += (" Warm start: per engine the middle push (the middle magnitude at the "
+                 "middle angle) is learned first, then the middle magnitude's other angles "
+                 "outward from it, then every magnitude outward from the one just inside "
+                 "it; trial 1 runs the best values of the push it chains from, the next "
+                 "trials the other engines' for that push, and the search goes on around "
+                 f"the cheapest of them with the scales x {spec.warm_scale:g}.")
     elif spec.warm_start == "chain_grid":
         rule += (" Warm start: per engine the middle push (the middle magnitude at the "
                  "middle angle) is learned first, then the middle magnitude's other angles "
