@@ -842,6 +842,24 @@ def test_the_robust_check_also_runs_untrained_pushes_between(monkeypatch):
                                      for k in between)
     assert all(key == [0.5, 0.1] for push, key in ran if push not in (300.0, 340.0))
 
+    # borrow: a push none of whose candidates holds tries its neighbour's stored values
+    # (which hold), on itself too; they are appended to its trials and stored.
+    spec = spec.model_copy(update={"robust_check": spec.robust_check.model_copy(
+        update={"borrow": True})})
+    donor = JobResult(Job("mujoco", 340.0, 0.0), [
+        {"trial": i, "cost": cost, "params": dict.fromkeys(State.names, knee),
+         "info": {"key": [0.5, 0.1]} if i == 0 else {}}
+        for i, (knee, cost) in enumerate([(0.3, 900.0), (0.6, 5.0)])])
+    needy = JobResult(job, [t for t in res.trials if t["trial"] != 2])  # no 0.6 of its own
+    ran.clear()
+    (checked, held) = run_robust_check(Scenario(), spec, [needy, donor], InlineExecutor(),
+                                       {r.job.key: State() for r in (needy, donor)})
+    assert held.best["trial"] == 1 and len(held.trials) == 2
+    assert len(checked.trials) == 3 and checked.trials[2]["neighbour"] == "mujoco__340N_0deg"
+    assert checked.best["trial"] == 2 and checked.best["params"]["side_knee_rad"] == 0.6
+    assert checked.robust[-1]["from"] == "mujoco__340N_0deg"
+    assert "mujoco__300N_0deg" in checked.robust[-1]["neighbours"]  # run on itself too
+
 
 def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch):
     """learning.mirror_check: a push tries its mirror image's best values (angle ->

@@ -120,6 +120,11 @@ class RobustCheckSpec(StrictModel):
         "pushes drawn at random (seeded by the scenario's seed and the push) between the "
         "push and halfway to its trained neighbours, its values moved with each one's "
         "own key (a value can hold on every trained neighbour and fail halfway to one)")
+    borrow: bool = Field(
+        False, description="a push none of whose candidates holds then tries the values "
+        "stored for its trained neighbours that hold on all of theirs (moved with its "
+        "key; each also run on the push itself, appended to its trials): the first that "
+        "holds is stored")
 
 
 class ColdSpec(StrictModel):

@@ -706,37 +706,93 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
     todo = {job: distinct_cheapest(by_job[job], states[job.key].names, n)
             for job in learned_jobs if around[job] or between[job]}
     tried: dict[Job, list[dict]] = {job: [] for job in todo}
-    rank = dict.fromkeys(todo, 0)
-    while rank:
-        items = []
-        for job, k in rank.items():
-            params = todo[job][k]["params"]
-            for other in around[job]:
-                _, task = _trial_on(scenario, spec, states, by_job, params, job, other)
-                items.append(((job, other), task))
-            for other in between[job]:  # untrained: its key is found in the episode
-                values = {name: params[name] for name in states[job.key].names}
-                items.append(((job, other), (scenario, spec, other, {
-                    **states[job.key].trial0_fixed, **values,
-                    "learned_at_key": by_job[job].trials[0]["info"]["key"]})))
-        costs: dict[Job, dict[str, dict]] = {job: {} for job in rank}
+
+    def checks(job: Job, params: dict) -> list[tuple]:
+        """The episodes that judge ``params``, learned for ``job``: its neighbours and
+        the pushes between."""
+        items = [((job, other), _trial_on(scenario, spec, states, by_job, params, job,
+                                          other)[1]) for other in around[job]]
+        values = {name: params[name] for name in states[job.key].names}
+        for other in between[job]:  # untrained: its key is found in the episode
+            items.append(((job, other), (scenario, spec, other, {
+                **states[job.key].trial0_fixed, **values,
+                "learned_at_key": by_job[job].trials[0]["info"]["key"]})))
+        return items
+
+    def run(items: list[tuple]) -> dict[Job, dict[str, dict]]:
+        costs: dict[Job, dict[str, dict]] = {}
         for (job, other), ok, value in map_tasks(executor, run_trial, items):
             if not ok:
                 raise LearningFailed(f"{job.key}: the robust check on {other.key}: "
                                      f"{type(value).__name__}: {value}")
-            costs[job][other.key] = {"cost_N": value["cost"],
-                                     "gamma": value["parts"]["penalty_N"] > 0}
+            costs.setdefault(job, {})[other.key] = {
+                "cost_N": value["cost"], "gamma": value["parts"]["penalty_N"] > 0,
+                **({"value": value} if other == job else {})}
+        return costs
+
+    def holds(candidate: dict) -> bool:
+        return not any(c["gamma"] for c in candidate["neighbours"].values())
+
+    rank = dict.fromkeys(todo, 0)
+    while rank:
+        costs = run([item for job, k in rank.items()
+                     for item in checks(job, todo[job][k]["params"])])
         for job in list(rank):
             tried[job].append({"trial": todo[job][rank[job]]["trial"],
                                "cost_N": todo[job][rank[job]]["cost"],
-                               "neighbours": dict(sorted(costs[job].items()))})
-            clear = not any(c["gamma"] for c in costs[job].values())
-            if clear or rank[job] + 1 >= len(todo[job]):
+                               "neighbours": dict(sorted(costs.get(job, {}).items()))})
+            if holds(tried[job][-1]) or rank[job] + 1 >= len(todo[job]):
                 del rank[job]
             else:
                 rank[job] += 1
-    return [dataclasses.replace(res, robust=tried[res.job]) if res.job in tried else res
+    extra: dict[Job, list[dict]] = {}
+    if check.borrow:
+        extra = _borrow(tried, around, by_job, states, holds, checks, run,
+                        lambda job, params, other: _trial_on(scenario, spec, states, by_job,
+                                                             params, other, job))
+    return [dataclasses.replace(res, trials=res.trials + extra.get(res.job, []),
+                                robust=tried[res.job]) if res.job in tried else res
             for res in results]
+
+
+def _borrow(tried: dict, around: dict, by_job: dict, states: dict, holds, checks, run,
+            moved) -> dict[Job, list[dict]]:
+    """``robust_check.borrow``: each push none of whose candidates held tries, in turn,
+    the values stored for its neighbours whose stored values hold (moved with its key),
+    on itself and on its checks, until one holds. Returns the trials to append to each
+    push (marked with ``neighbour``, the push whose values they ran); ``tried`` gets
+    their checks."""
+    def stored(job: Job) -> dict:
+        return dataclasses.replace(by_job[job], robust=tried[job]).best
+
+    holding = {job for job, candidates in tried.items()
+               if any(holds(c) and c["trial"] == stored(job)["trial"] for c in candidates)}
+    donors = {job: [o for o in around[job] if o in holding]
+              for job in tried if job not in holding}
+    extra: dict[Job, list[dict]] = {job: [] for job in donors}
+    rank = {job: 0 for job, some in donors.items() if some}
+    while rank:
+        items, values = [], {}
+        for job, k in rank.items():
+            donor = donors[job][k]
+            values[job], task = moved(job, stored(donor)["params"], donor)
+            items.append(((job, job), task))
+            items += checks(job, values[job])
+        costs = run(items)
+        for job in list(rank):
+            donor, mine = donors[job][rank[job]], costs[job].pop(job.key)
+            trial = len(by_job[job].trials) + len(extra[job])
+            extra[job].append({"trial": trial, "u": None, "neighbour": donor.key,
+                               "params": values[job], **mine["value"]})
+            tried[job].append({"trial": trial, "cost_N": mine["cost_N"], "from": donor.key,
+                               "neighbours": dict(sorted({
+                                   **costs[job], job.key: {"cost_N": mine["cost_N"],
+                                                           "gamma": mine["gamma"]}}.items()))})
+            if holds(tried[job][-1]) or rank[job] + 1 >= len(donors[job]):
+                del rank[job]
+            else:
+                rank[job] += 1
+    return extra
 
 
 # Stores --------------------------------------------------------------------------------
