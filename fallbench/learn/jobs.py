@@ -719,15 +719,20 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
                 "learned_at_key": by_job[job].trials[0]["info"]["key"]})))
         return items
 
-    def run(items: list[tuple]) -> dict[Job, dict[str, dict]]:
-        costs: dict[Job, dict[str, dict]] = {}
-        for (job, other), ok, value in map_tasks(executor, run_trial, items):
+    def run(items: list[tuple], values: dict | None = None) -> dict:
+        """{group: {push key: its cost and whether it paid Gamma}} of ``items``
+        (``((group, push), task)``); each whole result goes into ``values`` too."""
+        costs: dict = {}
+        for (group, other), ok, value in map_tasks(executor, run_trial, items):
             if not ok:
-                raise LearningFailed(f"{job.key}: the robust check on {other.key}: "
+                label = (group.key if isinstance(group, Job)
+                         else f"{group[0].key} with {group[1].key}'s values")
+                raise LearningFailed(f"{label}: the robust check on {other.key}: "
                                      f"{type(value).__name__}: {value}")
-            costs.setdefault(job, {})[other.key] = {
-                "cost_N": value["cost"], "gamma": value["parts"]["penalty_N"] > 0,
-                **({"value": value} if other == job else {})}
+            costs.setdefault(group, {})[other.key] = {
+                "cost_N": value["cost"], "gamma": value["parts"]["penalty_N"] > 0}
+            if values is not None:
+                values[(group, other)] = value
         return costs
 
     def holds(candidate: dict) -> bool:
@@ -747,7 +752,7 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
                 rank[job] += 1
     extra: dict[Job, list[dict]] = {}
     if check.borrow:
-        extra = _borrow(tried, around, by_job, states, holds, checks, run,
+        extra = _borrow(tried, around, by_job, holds, checks, run,
                         lambda job, params, other: _trial_on(scenario, spec, states, by_job,
                                                              params, other, job))
     return [dataclasses.replace(res, trials=res.trials + extra.get(res.job, []),
@@ -755,43 +760,36 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
             for res in results]
 
 
-def _borrow(tried: dict, around: dict, by_job: dict, states: dict, holds, checks, run,
-            moved) -> dict[Job, list[dict]]:
-    """``robust_check.borrow``: each push none of whose candidates held tries, in turn,
-    the values stored for its neighbours whose stored values hold (moved with its key),
-    on itself and on its checks, until one holds. Returns the trials to append to each
-    push (marked with ``neighbour``, the push whose values they ran); ``tried`` gets
-    their checks."""
+def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run, moved
+            ) -> dict[Job, list[dict]]:
+    """``robust_check.borrow``: each push none of whose candidates held tries the values
+    stored for each of its neighbours whose stored values hold (moved with its key), on
+    itself and on its checks; the cheapest that holds is then stored (:attr:`JobResult.best`).
+    Returns the trials to append to each push (marked with ``neighbour``, the push whose
+    values they ran); ``tried`` gets their checks."""
     def stored(job: Job) -> dict:
         return dataclasses.replace(by_job[job], robust=tried[job]).best
 
     holding = {job for job, candidates in tried.items()
                if any(holds(c) and c["trial"] == stored(job)["trial"] for c in candidates)}
-    donors = {job: [o for o in around[job] if o in holding]
-              for job in tried if job not in holding}
-    extra: dict[Job, list[dict]] = {job: [] for job in donors}
-    rank = {job: 0 for job, some in donors.items() if some}
-    while rank:
-        items, values = [], {}
-        for job, k in rank.items():
-            donor = donors[job][k]
-            values[job], task = moved(job, stored(donor)["params"], donor)
-            items.append(((job, job), task))
-            items += checks(job, values[job])
-        costs = run(items)
-        for job in list(rank):
-            donor, mine = donors[job][rank[job]], costs[job].pop(job.key)
-            trial = len(by_job[job].trials) + len(extra[job])
-            extra[job].append({"trial": trial, "u": None, "neighbour": donor.key,
-                               "params": values[job], **mine["value"]})
-            tried[job].append({"trial": trial, "cost_N": mine["cost_N"], "from": donor.key,
-                               "neighbours": dict(sorted({
-                                   **costs[job], job.key: {"cost_N": mine["cost_N"],
-                                                           "gamma": mine["gamma"]}}.items()))})
-            if holds(tried[job][-1]) or rank[job] + 1 >= len(donors[job]):
-                del rank[job]
-            else:
-                rank[job] += 1
+    pairs = [(job, donor) for job in tried if job not in holding
+             for donor in around[job] if donor in holding]
+    values, items = {}, []
+    for job, donor in pairs:  # the values on the push itself, then on its checks
+        values[(job, donor)], task = moved(job, stored(donor)["params"], donor)
+        items.append((((job, donor), job), task))
+        items += [(((job, donor), other), t) for (_, other), t in
+                  checks(job, values[(job, donor)])]
+    results: dict = {}
+    costs = run(items, results)
+    extra: dict[Job, list[dict]] = {}
+    for job, donor in pairs:
+        own = results[((job, donor), job)]
+        trial = len(by_job[job].trials) + len(extra.setdefault(job, []))
+        extra[job].append({"trial": trial, "u": None, "neighbour": donor.key,
+                           "params": values[(job, donor)], **own})
+        tried[job].append({"trial": trial, "cost_N": own["cost"], "from": donor.key,
+                           "neighbours": dict(sorted(costs[(job, donor)].items()))})
     return extra
 
 
