@@ -859,6 +859,14 @@ def test_the_robust_check_also_runs_untrained_pushes_between(monkeypatch):
     assert checked.best["trial"] == 2 and checked.best["params"]["side_knee_rad"] == 0.6
     assert checked.robust[-1]["from"] == "mujoco__340N_0deg"
     assert "mujoco__300N_0deg" in checked.robust[-1]["neighbours"]  # run on itself too
+    # ... unless it costs the push more than borrow_max_cost_ratio times its cheapest
+    # (10 N against 5 N here): the push keeps its own, the episode stays in its trials.
+    spec = spec.model_copy(update={"robust_check": spec.robust_check.model_copy(
+        update={"borrow_max_cost_ratio": 1.5})})
+    (checked, _) = run_robust_check(Scenario(), spec, [needy, donor], InlineExecutor(),
+                                    {r.job.key: State() for r in (needy, donor)})
+    assert len(checked.trials) == 3 and checked.best["trial"] == 1
+    assert all("from" not in c for c in checked.robust)
 
 
 def test_the_mirror_check_tries_the_mirror_image_on_the_push_itself(monkeypatch):

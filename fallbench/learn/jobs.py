@@ -753,6 +753,7 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
     extra: dict[Job, list[dict]] = {}
     if check.borrow:
         extra = _borrow(tried, around, by_job, holds, checks, run,
+                        check.borrow_max_cost_ratio,
                         lambda job, params, other: _trial_on(scenario, spec, states, by_job,
                                                              params, other, job))
     return [dataclasses.replace(res, trials=res.trials + extra.get(res.job, []),
@@ -760,11 +761,13 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
             for res in results]
 
 
-def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run, moved
-            ) -> dict[Job, list[dict]]:
+def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run,
+            max_cost_ratio: float, moved) -> dict[Job, list[dict]]:
     """``robust_check.borrow``: each push none of whose candidates held tries the values
     stored for each of its neighbours whose stored values hold (moved with its key), on
-    itself and on its checks; the cheapest that holds is then stored (:attr:`JobResult.best`).
+    itself and on its checks; the cheapest that holds, if it costs at most
+    ``max_cost_ratio`` times the push's cheapest trial, is then stored
+    (:attr:`JobResult.best`).
     Returns the trials to append to each push (marked with ``neighbour``, the push whose
     values they ran); ``tried`` gets their checks."""
     def stored(job: Job) -> dict:
@@ -788,8 +791,9 @@ def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run, moved
         trial = len(by_job[job].trials) + len(extra.setdefault(job, []))
         extra[job].append({"trial": trial, "u": None, "neighbour": donor.key,
                            "params": values[(job, donor)], **own})
-        tried[job].append({"trial": trial, "cost_N": own["cost"], "from": donor.key,
-                           "neighbours": dict(sorted(costs[(job, donor)].items()))})
+        if own["cost"] <= max_cost_ratio * by_job[job].cheapest["cost"]:
+            tried[job].append({"trial": trial, "cost_N": own["cost"], "from": donor.key,
+                               "neighbours": dict(sorted(costs[(job, donor)].items()))})
     return extra
 
 
