@@ -9,9 +9,10 @@
 # hold, where they cost it at most 1.1x its cheapest. It does not replace the shipped
 # stores yet; to compare:
 #   fallbench learn scenarios/learn_tripod_fast.yaml --no-install
-# (2026-12-24, docs/learning.md "Borrowing a neighbour's values"; the search of this
-# recipe took 405 s from an empty folder, the checks 210 s more when rerun on its trials;
-# trials to within 5 % of the stored cost 3.9 / 4.2 / 3.0; Table I with these stores
+# (2026-12-24, docs/learning.md "Borrowing a neighbour's values": 603 s from an empty
+# folder as `fallbench learn` prints it (623 s wall), 0.55x the 60-trial run's 1089 s of
+# an earlier hour, so just over issue 14's 600 s; the same stores as the checks rerun on
+# an earlier run's trials; trials to within 5 % of the stored cost 3.9 / 4.2 / 3.0; Table I with these stores
 # 0.231 / 0.219 / 0.233, worst 0.310 / 0.271 / 0.284; untrained_dense.yaml 41 / 42 / 41
 # real tripods of 42; no held-out push pays Gamma.)
 name: learn_tripod_fast
