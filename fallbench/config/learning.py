@@ -123,11 +123,12 @@ class RobustCheckSpec(StrictModel):
     borrow: bool = Field(
         False, description="a push none of whose candidates holds then tries the values "
         "stored for its trained neighbours that hold on all of theirs (moved with its "
-        "key; each also run on the push itself, appended to its trials): the first that "
-        "holds is stored")
-    borrow_max_cost_ratio: float = Field(
-        1e9, gt=1, description="a borrowed value may be stored only where it costs the "
-        "push at most this times its cheapest trial (else the push keeps its own)")
+        "key; each also run on the push itself, appended to its trials): the cheapest "
+        "that holds is stored")
+    borrow_max_cost_ratio: float | None = Field(
+        None, gt=1, description="a borrowed value may be stored only where it costs the "
+        "push at most this times its cheapest trial (else the push keeps its own; "
+        "default: at any cost)")
 
 
 class ColdSpec(StrictModel):

@@ -691,8 +691,9 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
     episode each, as a trial, not checkpointed) and on ``between_pushes`` untrained
     pushes around it (:func:`between_pushes`); if one of them pays the cost's Gamma,
     the push's next cheapest distinct values are tried, up to ``candidates``. The first
-    that pays it on none is stored (else the one that pays it least often, then the
-    cheapest). Rounds of candidates run in parallel over the pushes."""
+    that pays it on none is stored (else, with ``borrow``, the cheapest of its
+    neighbours' that does, :func:`_borrow`; else the one that pays it least often, then
+    the cheapest). Rounds of candidates run in parallel over the pushes."""
     from fallbench.core.executor import map_tasks
     from fallbench.learn.tasks import run_trial
 
@@ -762,14 +763,13 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
 
 
 def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run,
-            max_cost_ratio: float, moved) -> dict[Job, list[dict]]:
+            max_cost_ratio: float | None, moved) -> dict[Job, list[dict]]:
     """``robust_check.borrow``: each push none of whose candidates held tries the values
     stored for each of its neighbours whose stored values hold (moved with its key), on
     itself and on its checks; the cheapest that holds, if it costs at most
     ``max_cost_ratio`` times the push's cheapest trial, is then stored
-    (:attr:`JobResult.best`).
-    Returns the trials to append to each push (marked with ``neighbour``, the push whose
-    values they ran); ``tried`` gets their checks."""
+    (:attr:`JobResult.best`). Returns the trials to append to each push (marked with
+    ``neighbour``, the push whose values they ran); ``tried`` gets their checks."""
     def stored(job: Job) -> dict:
         return dataclasses.replace(by_job[job], robust=tried[job]).best
 
@@ -791,7 +791,7 @@ def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run,
         trial = len(by_job[job].trials) + len(extra.setdefault(job, []))
         extra[job].append({"trial": trial, "u": None, "neighbour": donor.key,
                            "params": values[(job, donor)], **own})
-        if own["cost"] <= max_cost_ratio * by_job[job].cheapest["cost"]:
+        if max_cost_ratio is None or own["cost"] <= max_cost_ratio * by_job[job].cheapest["cost"]:
             tried[job].append({"trial": trial, "cost_N": own["cost"], "from": donor.key,
                                "neighbours": dict(sorted(costs[(job, donor)].items()))})
     return extra

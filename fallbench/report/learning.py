@@ -152,28 +152,17 @@ def _rules(spec) -> str:
                  "the magnitude just inside it, the next trials the best values the other "
                  "engines found for that magnitude, and the search goes on around the "
                  f"cheapest of them with the scales x {spec.warm_scale:g}.")
-    elif spec.warm_start == "grid":
+    elif spec.warm_start in ("grid", "grid_engines", "chain_grid"):
+        offered = {"grid": "",
+                   "grid_engines": ", the next trials the other engines' for that push",
+                   "chain_grid": ", the next trials the other engines' for that push and "
+                   "(along the magnitude) those of that push's next angle either side"}
         rule += (" Warm start: per engine the middle push (the middle magnitude at the "
                  "middle angle) is learned first, then the middle magnitude's other angles "
                  "outward from it, then every magnitude outward from the one just inside "
                  "it; trial 1 runs the best values (this engine's) of the push it chains "
-                 "from and the search goes on around them with the scales x "
-                 f"{spec.warm_scale:g}.")
-    elif spec.warm_start == "grid_engines":
-        rule += (" Warm start: per engine the middle push (the middle magnitude at the "
-                 "middle angle) is learned first, then the middle magnitude's other angles "
-                 "outward from it, then every magnitude outward from the one just inside "
-                 "it; trial 1 runs the best values of the push it chains from, the next "
-                 "trials the other engines' for that push, and the search goes on around "
-                 f"the cheapest of them with the scales x {spec.warm_scale:g}.")
-    elif spec.warm_start == "chain_grid":
-        rule += (" Warm start: per engine the middle push (the middle magnitude at the "
-                 "middle angle) is learned first, then the middle magnitude's other angles "
-                 "outward from it, then every magnitude outward from the one just inside "
-                 "it; trial 1 runs the best values of the push it chains from, the next "
-                 "trials the other engines' for that push and (along the magnitude) those "
-                 "of that push's next angle either side, and the search goes on around "
-                 f"the cheapest of them with the scales x {spec.warm_scale:g}.")
+                 f"from{offered[spec.warm_start]}, and the search goes on around the "
+                 f"cheapest of them with the scales x {spec.warm_scale:g}.")
     if spec.neighbour_check:
         rule += (" Neighbour check: after its trials, each push tried the best values of "
                  "the pushes next to it (one trial each, counted in its trials) and kept "
@@ -194,7 +183,13 @@ def _rules(spec) -> str:
                  + "; one episode each, not counted in its trials); where "
                  "one paid Gamma, its next cheapest distinct values were tried (up to "
                  f"{spec.robust_check.candidates}), and the first that paid it on none is "
-                 "the one stored (the table's cost learned).")
+                 "the one stored (the table's cost learned)"
+                 + ("; a push none of whose values held then ran its neighbours' stored "
+                    "values that hold, on itself and on its checks, and stored the "
+                    "cheapest that held"
+                    + (f" where it cost at most {spec.robust_check.borrow_max_cost_ratio:g}x "
+                       "its cheapest" if spec.robust_check.borrow_max_cost_ratio else "")
+                    if spec.robust_check.borrow else "") + ".")
     if spec.mirror:
         rule += (" Mirror: in the stores, each push and its mirror image keep the better "
                  "of their learned values (`provenance.mirrored_from`); this table gives "
