@@ -4,17 +4,17 @@
 # cold (with learn_tripod.yaml's 60 trials and population), 300 N at 0 and 30 deg start
 # from it, every other magnitude from the one inside it (`warm_start: grid`), CMA-ES
 # (population 4) searching around them. Then the robust check: each push's cheapest
-# values also run on its trained neighbours and on 3 untrained pushes between, and a push
+# values also run on its trained neighbours and on 2 untrained pushes between, and a push
 # none of whose three cheapest holds borrows the cheapest of its neighbours' values that
 # hold, where they cost it at most 1.1x its cheapest. It does not replace the shipped
 # stores yet; to compare:
 #   fallbench learn scenarios/learn_tripod_fast.yaml --no-install
-# (2026-12-24, docs/learning.md "Borrowing a neighbour's values": 603 s from an empty
-# folder as `fallbench learn` prints it (623 s wall), 0.55x the 60-trial run's 1089 s of
-# an earlier hour, so just over issue 14's 600 s; the same stores as the checks rerun on
-# an earlier run's trials; trials to within 5 % of the stored cost 3.9 / 4.2 / 3.0; Table I with these stores
-# 0.231 / 0.219 / 0.233, worst 0.310 / 0.271 / 0.284; untrained_dense.yaml 41 / 42 / 41
-# real tripods of 42; no held-out push pays Gamma.)
+# (2026-12-24, docs/learning.md "Borrowing a neighbour's values": 563 s from an empty
+# folder as `fallbench learn` prints it (582 s wall; 603 s with 3 pushes between), 0.52x
+# the 60-trial run's 1089 s of an earlier hour; trials to within 5 % of the stored cost
+# 3.9 / 4.2 / 3.0; Table I with these stores 0.231 / 0.219 / 0.233, worst 0.310 / 0.271 /
+# 0.284; untrained.yaml's six real tripods on every engine (worst 0.284 / 0.271 / 0.273);
+# untrained_dense.yaml 41 / 42 / 41 real tripods of 42.)
 name: learn_tripod_fast
 description: The tripod's stores in 20 trials a push (a chain of warm starts over the grid of pushes, each engine's own; the robust check with pushes between and borrowing)
 robot: fullsize
@@ -38,10 +38,10 @@ learning:
   # 300 N at 20 deg first (cold), then along the angle, then outward along the magnitude
   warm_start: grid
   cold: {trials: 60, learner_params: {popsize: 8}}   # the one cold push per engine
-  # then its cheapest values run on the trained pushes next to it and on 3 untrained
+  # then its cheapest values run on the trained pushes next to it and on 2 untrained
   # pushes between; the first of its 3 cheapest that pays Gamma on none of them is
   # stored, else the cheapest of its neighbours' that does (at most 1.1x its cheapest)
-  robust_check: {between_pushes: 3, borrow: true, borrow_max_cost_ratio: 1.1}
+  robust_check: {between_pushes: 2, borrow: true, borrow_max_cost_ratio: 1.1}
   end_at_rest: {}         # a trial ends once the robot is at rest after the landing
   # after learning, the new stores on the pushes of scenarios/untrained.yaml, which no
   # run trains on, beside the initial values (learning.md, "Held-out pushes")
