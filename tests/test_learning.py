@@ -804,6 +804,8 @@ def test_the_robust_check_also_runs_untrained_pushes_between(monkeypatch):
     edge = between_pushes(Job("mujoco", 240.0, 0.0), jobs, 4, seed=3)  # a grid corner
     assert all(240 <= j.push_N <= 250 and 0 <= j.angle_deg <= 10 for j in edge)
     assert between_pushes(Job("mujoco", 240.0, 0.0), [Job("mujoco", 240.0, 0.0)], 4, 3) == []
+    tiny = [Job("mujoco", 240.0, 0.0), Job("mujoco", 240.2, 0.0)]  # room for 2 pushes
+    assert len(between_pushes(tiny[0], tiny, 5, 3)) <= 2
 
     # A stub episode: the values hold between the pushes only where the knee is 0.6.
     ran = []

@@ -578,10 +578,12 @@ def between_pushes(job: Job, jobs: list[Job], n: int, seed: int) -> list[Job]:
     (a0, a1) = half_box([j.angle_deg for j in mine if j.push_N == job.push_N], job.angle_deg)
     rng = np.random.default_rng(job_seed(seed, job.engine, job.push_N, job.angle_deg) + 1)
     out: list[Job] = []
-    while len(out) < n and (m1 > m0 or a1 > a0):
+    for _ in range(100 * n if m1 > m0 or a1 > a0 else 0):  # (a box too small: fewer)
         push = (round(float(rng.uniform(m0, m1)), 1), round(float(rng.uniform(a0, a1)), 1))
         if push not in trained and all((j.push_N, j.angle_deg) != push for j in out):
             out.append(Job(job.engine, *push))
+        if len(out) == n:
+            break
     return out
 
 
