@@ -387,6 +387,13 @@ def moved_values(contract: LearnableContract, params: dict, key_there, key_here
     return contract.moved({k: params[k] for k in contract.names}, key_there, key_here)
 
 
+#: ``learning.warm_start`` modes: those that chain the middle magnitudes along the angle
+#: from one cold push per engine, and those whose pushes also run the other engines'
+#: values for the push they start from, before the search
+GRID_MODES = frozenset({"grid", "grid_engines", "chain_grid"})
+ENGINE_MODES = frozenset({"chain_engines", "grid_engines", "chain_grid"})
+
+
 def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job]:
     """job key -> the job whose best values it starts from (``learning.warm_start``):
     ``first_simulator``: the same push on the first engine; ``neighbours``: per engine
@@ -403,8 +410,7 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             source = firsts.get((job.push_N, job.angle_deg))
             if job.engine != first_engine and source is not None:
                 out[job.key] = source
-    elif mode in ("neighbours", "chain", "chain_engines", "grid", "grid_engines",
-                  "chain_grid"):
+    elif mode in {"neighbours", "chain"} | GRID_MODES | ENGINE_MODES:
         groups: dict[tuple, list[Job]] = {}
         for job in jobs:
             groups.setdefault((job.engine, job.angle_deg), []).append(job)
@@ -415,7 +421,7 @@ def warm_sources(jobs: list[Job], mode: str, first_engine: str) -> dict[str, Job
             roots.setdefault(middle.engine, []).append(middle)
             out.update(_chain(group) if mode != "neighbours" else
                        {j.key: middle for j in group if j is not middle})
-        if mode in ("grid", "grid_engines", "chain_grid"):  # the middle magnitudes: along the angle
+        if mode in GRID_MODES:  # the middle magnitudes: a chain along the angle
             for line in roots.values():
                 out.update(_chain(sorted(line, key=lambda j: j.angle_deg)))
     return out
@@ -435,7 +441,7 @@ def further_sources(jobs: list[Job], sources: dict[str, Job], mode: str
     ``chain_engines``: job key -> its source's push on the run's other engines;
     ``chain_grid``: those, and for a magnitude chained from the one inside it, that
     magnitude's next angle either side on its own engine (learned before it)."""
-    if mode not in ("chain_engines", "grid_engines", "chain_grid"):
+    if mode not in ENGINE_MODES:
         return {}
     by_push = {(j.engine, j.push_N, j.angle_deg): j for j in jobs}
     engines = dict.fromkeys(j.engine for j in jobs)
@@ -633,6 +639,16 @@ def _trial_on(scenario, spec: LearningSpec, states: dict, by_job: dict, params: 
     return values, (scenario, spec, target, {**state.trial0_fixed, **values})
 
 
+def _untrained_trial(scenario, spec: LearningSpec, state: JobState, key, params: dict,
+                     push: Job) -> tuple:
+    """The :func:`~fallbench.learn.tasks.run_trial` argument that runs ``params``,
+    learned for ``state``'s push at ``key``, on an untrained ``push``, whose own key is
+    found in the episode (``learned_at_key``: the controller moves the offsets to it)."""
+    values = {name: params[name] for name in state.names}
+    return (scenario, spec, push, {**state.trial0_fixed, **values,
+                                   "learned_at_key": key})
+
+
 def run_checks(scenario, spec: LearningSpec, results: list[JobResult], executor,
                states: dict, report=None) -> list[JobResult]:
     """``learning.neighbour_check``, ``mirror_check`` and ``engine_check``: each learned
@@ -715,12 +731,10 @@ def run_robust_check(scenario, spec: LearningSpec, results: list[JobResult], exe
         the pushes between."""
         items = [((job, other), _trial_on(scenario, spec, states, by_job, params, job,
                                           other)[1]) for other in around[job]]
-        values = {name: params[name] for name in states[job.key].names}
-        for other in between[job]:  # untrained: its key is found in the episode
-            items.append(((job, other), (scenario, spec, other, {
-                **states[job.key].trial0_fixed, **values,
-                "learned_at_key": by_job[job].trials[0]["info"]["key"]})))
-        return items
+        key = by_job[job].trials[0]["info"]["key"]
+        return items + [((job, other), _untrained_trial(scenario, spec, states[job.key], key,
+                                                        params, other))
+                        for other in between[job]]
 
     def run(items: list[tuple], values: dict | None = None) -> dict:
         """{group: {push key: its cost and whether it paid Gamma}} of ``items``
