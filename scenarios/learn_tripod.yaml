@@ -3,8 +3,20 @@
 #   fallbench learn scenarios/learn_tripod.yaml              # CMA-ES (the default here)
 #   fallbench learn scenarios/learn_tripod.yaml --learner pg # the paper's Algorithm 1
 # Then `fallbench run scenarios/table1.yaml` evaluates none / initial / learned.
+# 20 trials a push, over a chain of warm starts on the grid of pushes, each push starting
+# from its own engine's values only: per engine 300 N at 20 deg starts cold (60 trials,
+# population 8, as learn_tripod_60.yaml learns every push), 300 N at 0 and 30 deg start
+# from it, every other magnitude from the one inside it (`warm_start: grid`), CMA-ES
+# (population 4) searching around them. Then the robust check: each push's cheapest
+# values also run on its trained neighbours and on 2 untrained pushes between, and a push
+# none of whose three cheapest holds borrows the cheapest of its neighbours' values that
+# hold, where they cost it at most 1.1x its cheapest.
+# (2026-12-24, from an empty folder: 524 s as `fallbench learn` prints it, 543 s wall, in
+# the hour of the 60-trial run's README timing; trials to within 5 % of the stored cost
+# 3.9 / 4.2 / 3.0. README "Learning runs" and docs/learning.md give the Table I and the
+# untrained pushes of these stores beside the 60-trial ones.)
 name: learn_tripod
-description: Tripod parameters learned per push on MuJoCo, PyBullet and DART
+description: Tripod parameters learned per push on MuJoCo, PyBullet and DART (20 trials a push over a chain of warm starts on the grid of pushes; the robust check with pushes between and borrowing)
 robot: fullsize
 simulators: [mujoco, pybullet, dart]
 controllers: [tripod]
@@ -21,7 +33,16 @@ learning:
   controller: tripod
   controller_params: {}   # fixed (not learned) tripod settings; saved with the store
   learner: cma
-  trials: 60
+  learner_params: {popsize: 4}   # 5 generations in 20 trials (8 by default)
+  trials: 20
+  # 300 N at 20 deg first (cold), then along the angle, then outward along the magnitude
+  warm_start: grid
+  cold: {trials: 60, learner_params: {popsize: 8}}   # the one cold push per engine
+  # then its cheapest values run on the trained pushes next to it and on 2 untrained
+  # pushes between; the first of its 3 cheapest that pays Gamma on none of them is
+  # stored, else the cheapest of its neighbours' that does (at most 1.1x its cheapest)
+  robust_check: {between_pushes: 2, borrow: true, borrow_max_cost_ratio: 1.1}
+  end_at_rest: {}         # a trial ends once the robot is at rest after the landing
   # after learning, the new stores on the pushes of scenarios/untrained.yaml, which no
   # run trains on, beside the initial values (learning.md, "Held-out pushes")
   holdout: {magnitudes_N: [250, 310, 350], angles_deg: [10, 25]}

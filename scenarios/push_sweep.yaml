@@ -20,8 +20,11 @@ push:
   duration_s: 0.1
   magnitudes_N: [240, 260, 280, 300, 320, 340, 360]
   angles_deg: [0, 20, 30]
-# `fallbench learn scenarios/push_sweep.yaml` learns the tripod parameters on MuJoCo
-learning:                # the same settings as scenarios/learn_tripod.yaml
+# `fallbench learn scenarios/push_sweep.yaml` learns the tripod parameters on MuJoCo,
+# every push cold with 60 trials as scenarios/learn_tripod_60.yaml (the learners are
+# compared on it: README, "Learning runs"); the shipped stores come from the faster
+# recipe of scenarios/learn_tripod.yaml.
+learning:
   learner: cma
   trials: 60
   cost: {ke_weight_N_per_J: 30.0, com_threshold_m: 0.35}
