@@ -7,14 +7,14 @@
 # where cheaper), and its cheapest values run on the trained pushes next to it: where
 # they pay Gamma on one, its next cheapest are tried and the first that holds on all is
 # stored (the robust check); every trial ends once the robot is at rest. It does not
-# replace the shipped stores (learn_tripod.yaml's 60-trial run, which the README's
-# tables use); to compare, learn without installing and run a Table I with these stores:
+# ship the stores (learn_tripod.yaml does); to compare, learn without installing and
+# run a Table I with these stores:
 #   fallbench learn scenarios/learn_tripod_chain.yaml --no-install
-# (2026-12-24, from an empty folder: 958 s on 2 cores, where learn_tripod.yaml took
+# (2026-12-24, from an empty folder: 958 s on 2 cores, where learn_tripod_60.yaml took
 # 1919 s the same day: 0.50x; CMA-ES within 5 % of its cheapest cost in 8.8 / 6.0 / 8.3
 # trials on average (MuJoCo / PyBullet / DART; of the stored cost, 4.3 / 5.0 / 5.8).
 # Table I's learned/none 10 ms peak with these stores: 0.250 / 0.223 / 0.254, worst
-# 0.304 / 0.282 / 0.351, against the shipped stores' 0.260 / 0.222 / 0.259 and
+# 0.304 / 0.282 / 0.351, against the 60-trial stores' 0.260 / 0.222 / 0.259 and
 # 0.301 / 0.285 / 0.316 (DART's worst, 300 N at 0 deg, stores a landing that ends
 # 5 cm higher than its cheapest, which skims the CoM threshold); 21 of 21 real tripods
 # on every engine; on the held-out pushes no Gamma, and untrained.yaml 6 / 6 / 6 real

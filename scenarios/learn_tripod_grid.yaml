@@ -1,18 +1,19 @@
 # The tripod's six parameters learned as in learn_tripod.yaml (the same pushes, engines
 # and cost) in 20 trials a push, over a chain of warm starts on the grid of pushes: per
-# engine only 300 N at 20 deg starts cold (with learn_tripod.yaml's 60 trials and
+# engine only 300 N at 20 deg starts cold (with learn_tripod_60.yaml's 60 trials and
 # population); 300 N at 0 and 30 deg start from it; each magnitude outward then runs the
 # best values of the one inside it (this engine, then the other two), then those of that
 # magnitude's next angle either side (this engine), and CMA-ES (population 4) searches
 # around the cheapest; then the engine check and the robust check, as in
-# learn_tripod_chain.yaml. It does not replace the shipped stores; to compare:
+# learn_tripod_chain.yaml. It does not ship the stores (learn_tripod.yaml does); to
+# compare:
 #   fallbench learn scenarios/learn_tripod_grid.yaml --no-install
-# (2026-12-24, from an empty folder: 1194 s on 2 cores, right before learn_tripod.yaml
+# (2026-12-24, from an empty folder: 1194 s on 2 cores, right before learn_tripod_60.yaml
 # took 2459 s (0.49x; the machine ran slow that hour); later that day 554 s, right after
-# learn_tripod.yaml's 1089 s (0.51x); CMA-ES within 5 % of the stored
+# learn_tripod_60.yaml's 1089 s (0.51x); CMA-ES within 5 % of the stored
 # cost in 5.9 / 6.7 / 5.2 trials on average (MuJoCo / PyBullet / DART; of the cheapest
 # trial's 6.5 / 7.6 / 6.0). Table I's learned/none 10 ms peak with these stores: 0.224 /
-# 0.205 / 0.250, worst 0.307 / 0.246 / 0.309, against the shipped stores' 0.260 / 0.222 /
+# 0.205 / 0.250, worst 0.307 / 0.246 / 0.309, against the 60-trial stores' 0.260 / 0.222 /
 # 0.259, worst 0.301 / 0.285 / 0.316; 21 of 21 real tripods on every engine. But on
 # PyBullet the held-out 350 N at 10 deg pays Gamma: untrained.yaml with these stores
 # lands 6 / 5 / 6 real tripods (PyBullet's 350 N, 10 deg the torso). docs/learning.md.)
