@@ -1,7 +1,9 @@
 """PyBullet and DART: one episode through fallbench against a bare loop on the same model.
 
-Neither engine has a joint PD that is the same control law as fallbench's (PyBullet's
-``PD_CONTROL`` is a stable-PD constraint, DART's ``SERVO`` a velocity servo), so the
+Neither engine has a faster joint PD that is the same control law as fallbench's
+(PyBullet's ``PD_CONTROL`` is the same explicit law, evaluated joint by joint by a
+server plugin through pybullet's own client API, and slower, benchmarks/README.md;
+DART's ``SERVO`` is a velocity servo), so the
 bare loop is the least a user must write to run this model: per engine step, the PD
 torque from the state (numpy), one call to set the torques, the engine step, one call
 to read the joints back, and the push. Same simulator instance (model, settings,

@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from fallbench.core.report import Report
-from fallbench.fileio import atomic_write_text, save_figure
+from fallbench.fileio import atomic_write_text
+from fallbench.report.folder import ReportFolder
 
 WITHIN = 0.05  # "within 5% of the final cost"
 
@@ -39,7 +40,7 @@ def trials_to_within(costs: list[float], fraction: float = WITHIN,
     return int(np.flatnonzero(best <= final * (1.0 + fraction))[0])
 
 
-class LearnView:
+class LearnView(ReportFolder):
     """One learning run: its folder, its jobs' trials, its settings and its robot."""
 
     def __init__(self, folder: str | Path, results: list, spec, scenario, robot, manager,
@@ -72,19 +73,6 @@ class LearnView:
         focus = self.scenario.focus_push()
         mine = self.of(engine)
         return next((r for r in mine if (r.job.push_N, r.job.angle_deg) == focus), mine[0])
-
-    def path(self, relpath: str) -> Path:
-        path = self.root / relpath
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return path
-
-    def write_text(self, relpath: str, text: str) -> Path:
-        path = self.path(relpath)
-        atomic_write_text(path, text)
-        return path
-
-    def save_figure(self, fig, relpath: str, dpi: int = 110) -> Path:
-        return save_figure(fig, self.path(relpath), dpi=dpi)
 
 
 def summary_rows(view: LearnView) -> list[dict]:

@@ -23,7 +23,6 @@ import csv
 import io
 import json
 import math
-from collections.abc import Iterable
 from functools import cached_property
 from pathlib import Path
 
@@ -31,7 +30,7 @@ from pydantic import ValidationError
 
 from fallbench.config.scenario import Scenario
 from fallbench.errors import InputError, PluginError
-from fallbench.fileio import atomic_write_text, save_figure
+from fallbench.report.folder import ReportFolder
 from fallbench.run.results import num, ratio_or_nan
 
 MAX_SUMMARY_BYTES = 200_000_000
@@ -83,7 +82,7 @@ def read_summary(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
-class RunView:
+class RunView(ReportFolder):
     """One results folder, loaded once (see the module docstring)."""
 
     def __init__(self, root: str | Path, manager=None):
@@ -276,35 +275,6 @@ class RunView:
             return EpisodeRecord.load(self.record_path(row))
         except (OSError, ValueError, KeyError):
             return None
-
-    # Writing -------------------------------------------------------------------------
-    def path(self, relpath: str) -> Path:
-        path = self.root / relpath
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return path
-
-    def write_text(self, relpath: str, text: str) -> Path:
-        path = self.path(relpath)
-        atomic_write_text(path, text)
-        return path
-
-    def write_csv(self, relpath: str, header: list[str], rows: Iterable[list]) -> Path:
-        text = io.StringIO(newline="")
-        writer = csv.writer(text)
-        writer.writerow(header)
-        writer.writerows(rows)
-        return self.write_text(relpath, text.getvalue())
-
-    def write_dicts(self, relpath: str, rows: list[dict], fields: list[str] | None = None
-                    ) -> Path:
-        text = io.StringIO(newline="")
-        writer = csv.DictWriter(text, fieldnames=fields or list(rows[0]), extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
-        return self.write_text(relpath, text.getvalue())
-
-    def save_figure(self, fig, relpath: str, dpi: int = 110) -> Path:
-        return save_figure(fig, self.path(relpath), dpi=dpi)
 
 
 def write_reports(view, kind: str = "run") -> tuple[list[Path], list[str]]:
