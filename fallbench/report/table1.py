@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
@@ -105,59 +106,52 @@ def _tripod_note(view: RunView) -> str:
             f"start (standing: {view.standing_com_m:.3f} m).")
 
 
-def _table1_md_no_paper(view: RunView, engine: str, recs: list[dict]) -> str:
-    """Table I for a robot the paper gives no numbers for (NAO): the trunk IMU's peak
-    acceleration beside the impact forces."""
-    head = ("| push N | deg | none 10ms | initial 10ms | learned 10ms | initial/none | "
-            "learned/none | none raw | learned raw | learned/none raw | IMU none m/s2 | "
-            "IMU initial | IMU learned | IMU learned/none | KE none J | KE learned J | "
-            "final CoM m | tripod |")
-    lines = [f"# Table I on {engine}", "",
-             "Peak impact force (N) over the impact links (see `fallbench.metrics`): "
-             "10 ms windowed and raw (per step); the peak trunk IMU acceleration (the "
-             "accelerometer's norm |a - g|, 10 ms average). The paper gives no numbers for "
-             f"this robot. *none* is the baseline `{view.baseline_label}`; *learned* holds "
-             "only parameters learned for this robot on this engine. " + _tripod_note(view),
-             "", head, "|" + "---|" * (head.count("|") - 1)]
-    for r in recs:
-        cells = [f"{r['push_N']:g}", f"{r['angle_deg']:g}", _fmt(r["none_10ms_N"]),
-                 _fmt(r["initial_10ms_N"]), _fmt(r["learned_10ms_N"]),
-                 _fmt(r["initial_10ms_ratio"], 2), _fmt(r["learned_10ms_ratio"], 2),
-                 _fmt(r["none_raw_N"]), _fmt(r["learned_raw_N"]),
-                 _fmt(r["learned_raw_ratio"], 2), _fmt(r["none_imu_mps2"]),
-                 _fmt(r["initial_imu_mps2"]), _fmt(r["learned_imu_mps2"]),
-                 _fmt(r["learned_imu_ratio"], 2), _fmt(r["none_max_ke_J"], 2),
-                 _fmt(r["learned_max_ke_J"], 2), _fmt(r["learned_final_com_m"], 3),
-                 "yes" if r["learned_is_tripod"] else "NO"]
-        lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", *summary_lines(view, engine, recs)]
-    return "\n".join(lines) + "\n"
+def _column(header: str, key: str, digits: int = 0) -> tuple[str, Callable[[dict], str]]:
+    return header, lambda r: _fmt(r[key], digits)
+
+
+_PUSH = [("push N", lambda r: f"{r['push_N']:g}"), ("deg", lambda r: f"{r['angle_deg']:g}"),
+         _column("none 10ms", "none_10ms_N"), _column("initial 10ms", "initial_10ms_N"),
+         _column("learned 10ms", "learned_10ms_N"),
+         _column("initial/none", "initial_10ms_ratio", 2),
+         _column("learned/none", "learned_10ms_ratio", 2), _column("none raw", "none_raw_N")]
+_TRIPOD = ("tripod", lambda r: "yes" if r["learned_is_tripod"] else "NO")
+
+#: For a robot the paper gives no numbers for (NAO, G1, ...): the trunk IMU's peak
+#: acceleration beside the impact forces.
+_COLUMNS_NO_PAPER = [
+    *_PUSH, _column("learned raw", "learned_raw_N"),
+    _column("learned/none raw", "learned_raw_ratio", 2),
+    _column("IMU none m/s2", "none_imu_mps2"), _column("IMU initial", "initial_imu_mps2"),
+    _column("IMU learned", "learned_imu_mps2"),
+    _column("IMU learned/none", "learned_imu_ratio", 2),
+    _column("KE none J", "none_max_ke_J", 2), _column("KE learned J", "learned_max_ke_J", 2),
+    _column("final CoM m", "learned_final_com_m", 3), _TRIPOD]
+_COLUMNS_PAPER = [
+    *_PUSH, _column("initial raw", "initial_raw_N"), _column("learned raw", "learned_raw_N"),
+    _column("learned/none raw", "learned_raw_ratio", 2),
+    _column("paper none", "paper_none_N"), _column("paper initial", "paper_initial_N"),
+    _column("paper learned", "paper_learned_N"),
+    _column("paper initial/none", "paper_initial_ratio", 2),
+    _column("paper learned/none", "paper_learned_ratio", 2),
+    _column("KE none J", "none_max_ke_J"), _column("KE learned J", "learned_max_ke_J"),
+    _column("final CoM m", "learned_final_com_m", 3), _TRIPOD]
 
 
 def _table1_md(view: RunView, engine: str, recs: list[dict]) -> str:
-    if not _has_paper(recs):
-        return _table1_md_no_paper(view, engine, recs)
-    head = ("| push N | deg | none 10ms | initial 10ms | learned 10ms | initial/none | "
-            "learned/none | none raw | initial raw | learned raw | learned/none raw | "
-            "paper none | paper initial | paper learned | paper initial/none | "
-            "paper learned/none | KE none J | KE learned J | final CoM m | tripod |")
+    paper = _has_paper(recs)
+    columns = _COLUMNS_PAPER if paper else _COLUMNS_NO_PAPER
+    measured = ("10 ms windowed and raw (per step). Paper: Table I (Webots, raw peaks, "
+                "rounded to 100 N)." if paper else
+                "10 ms windowed and raw (per step); the peak trunk IMU acceleration (the "
+                "accelerometer's norm |a - g|, 10 ms average). The paper gives no numbers "
+                "for this robot.")
     lines = [f"# Table I on {engine}", "",
              "Peak impact force (N) over the impact links (see `fallbench.metrics`): "
-             "10 ms windowed and raw (per step). Paper: Table I (Webots, raw peaks, rounded "
-             f"to 100 N). *none* is the baseline `{view.baseline_label}`; *learned* holds "
+             f"{measured} *none* is the baseline `{view.baseline_label}`; *learned* holds "
              "only parameters learned for this robot on this engine. " + _tripod_note(view),
-             "", head, "|" + "---|" * (head.count("|") - 1)]
-    for r in recs:
-        cells = [f"{r['push_N']:g}", f"{r['angle_deg']:g}", _fmt(r["none_10ms_N"]),
-                 _fmt(r["initial_10ms_N"]), _fmt(r["learned_10ms_N"]),
-                 _fmt(r["initial_10ms_ratio"], 2), _fmt(r["learned_10ms_ratio"], 2),
-                 _fmt(r["none_raw_N"]), _fmt(r["initial_raw_N"]), _fmt(r["learned_raw_N"]),
-                 _fmt(r["learned_raw_ratio"], 2), _fmt(r["paper_none_N"]),
-                 _fmt(r["paper_initial_N"]), _fmt(r["paper_learned_N"]),
-                 _fmt(r["paper_initial_ratio"], 2), _fmt(r["paper_learned_ratio"], 2),
-                 _fmt(r["none_max_ke_J"]), _fmt(r["learned_max_ke_J"]),
-                 _fmt(r["learned_final_com_m"], 3), "yes" if r["learned_is_tripod"] else "NO"]
-        lines.append("| " + " | ".join(cells) + " |")
+             "", "| " + " | ".join(h for h, _ in columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(cell(r) for _, cell in columns) + " |" for r in recs]
     lines += ["", *summary_lines(view, engine, recs)]
     return "\n".join(lines) + "\n"
 
