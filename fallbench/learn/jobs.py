@@ -786,16 +786,16 @@ def _borrow(tried: dict, around: dict, by_job: dict, holds, checks, run,
     ``max_cost_ratio`` times the push's cheapest trial, is then stored
     (:attr:`JobResult.best`). Returns the trials to append to each push (marked with
     ``neighbour``, the push whose values they ran); ``tried`` gets their checks."""
-    def stored(job: Job) -> dict:
-        return dataclasses.replace(by_job[job], robust=tried[job]).best
-
+    # What each push stores after its own candidates (``tried`` changes only below).
+    stored = {job: dataclasses.replace(by_job[job], robust=candidates).best
+              for job, candidates in tried.items()}
     holding = {job for job, candidates in tried.items()
-               if any(holds(c) and c["trial"] == stored(job)["trial"] for c in candidates)}
+               if any(holds(c) and c["trial"] == stored[job]["trial"] for c in candidates)}
     pairs = [(job, donor) for job in tried if job not in holding
              for donor in around[job] if donor in holding]
     values, items = {}, []
     for job, donor in pairs:  # the values on the push itself, then on its checks
-        values[(job, donor)], task = moved(job, stored(donor)["params"], donor)
+        values[(job, donor)], task = moved(job, stored[donor]["params"], donor)
         items.append((((job, donor), job), task))
         items += [(((job, donor), other), t) for (_, other), t in
                   checks(job, values[(job, donor)])]
