@@ -164,18 +164,27 @@ def cmd_run(args) -> int:
 
 
 def _run(args, scenario, executor, folder: Path, EpisodeRunner, ResultsDir) -> int:
+    from fallbench.run.conditions import store_mismatches
+
     runner = EpisodeRunner(scenario)
     results = ResultsDir(folder, scenario, runner)
     study = len(scenario.timesteps_s) > 1  # keys "mujoco" or, in a study, "mujoco@0.001s"
     reports = {f"{name}@{dt:g}s" if study else name: runner.simulator(name, dt).report()
                for name in scenario.simulators for dt in scenario.timesteps_s}
     robot = runner.robot
+    mismatches = store_mismatches(scenario, runner.pm, robot)
+    for m in mismatches:
+        err.print(f"warning: {m.line()}", markup=False)
     results.write_run_json(reports, {"name": robot.name, "urdf": str(robot.source_urdf),
                                      "engine_urdf": str(robot.urdf_path),
                                      "urdf_changes": [str(f) for f in robot.prepared.fixes],
                                      "mass_kg": runner.kin.mass_kg,
                                      "standing_base_height_m": runner.base_height_m,
-                                     "standing_com_height_m": runner.standing_com_m})
+                                     "standing_com_height_m": runner.standing_com_m},
+                           stores_learned_otherwise=[
+                               {"store": str(m.store), "simulator": m.simulator,
+                                "timestep_s": m.timestep_s, "differences": list(m.differences)}
+                               for m in mismatches])
     episodes = scenario.episodes()
     todo = [e for e in episodes if args.force or not results.is_done(e)]
     if len(todo) < len(episodes):
@@ -322,6 +331,7 @@ def _learn_on(executor, args, scenario, spec, pm, robot, workers: int, folder: P
     from fallbench.learn.jobs import Job, run_jobs, store_from_results
     from fallbench.report.learning import LearnView
     from fallbench.report.view import write_reports as run_reports
+    from fallbench.run.conditions import run_conditions
 
     jobs = [Job(sim, float(m), float(a)) for sim in scenario.simulators
             for m in scenario.push.magnitudes_N for a in scenario.push.angles_deg]
@@ -373,6 +383,7 @@ def _learn_on(executor, args, scenario, spec, pm, robot, workers: int, folder: P
             if res.unused is not None:
                 out.print(f"not learned: {res.job.key} {res.unused}", markup=False)
         store = store_from_results(robot, sim, spec, mine, manager=pm)
+        store.learned_with = run_conditions(scenario, sim, scenario.timesteps_s[0], pm)
         if not store.entries:
             out.print(f"no store for {sim}: none of its pushes used the parameters")
             continue

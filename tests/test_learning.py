@@ -1094,3 +1094,51 @@ def test_held_out_pushes_run_with_the_new_store_and_the_initial_values(tmp_path)
     assert "- mujoco, robust check: the cheapest values of" in text
     entries = json.loads(store.read_text())["entries"]
     assert all(len(e["provenance"]["robust_check"]) >= 1 for e in entries)
+
+
+def test_a_store_records_its_conditions_and_a_run_under_others_says_so(tmp_path, capsys):
+    """A learned store keeps the time step, settling time and resolved engine settings of
+    its trials (``learned_with``); ``fallbench run`` with that store at another time step
+    or engine setting warns once per store and condition and lists it in ``run.json``,
+    and says nothing when the conditions are the learning's."""
+    pytest.importorskip("mujoco")
+    from fallbench.cli import main
+
+    scenario = tmp_path / "learn.yaml"
+    scenario.write_text(small(trials=2))
+    assert main(["learn", str(scenario), "--out", str(tmp_path / "out"), "--no-install"]) == 0
+    store = tmp_path / "out" / "learn_cma" / "tripod-fullsize-mujoco.json"
+    learned_with = json.loads(store.read_text())["learned_with"]
+    assert learned_with["timestep_s"] == 0.002 and learned_with["settle_s"] == 0.2
+    assert learned_with["engine_settings"]["friction"] == 1.0
+    assert ParameterStore.load(store).learned_with == learned_with
+
+    def run(name: str, timestep: str, engine: str = "") -> tuple[str, dict]:
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(f"""
+name: {name}
+robot: fullsize
+simulators: [mujoco]
+controllers: [{{name: tripod, params: {{store: {store}}}}}]
+timestep_s: {timestep}
+settle_s: 0.2
+duration_s: 1.0
+mcap: false
+{engine}
+push: {{body: trunk, duration_s: 0.1, magnitudes_N: [280], angles_deg: [0]}}
+""")
+        capsys.readouterr()
+        assert main(["run", str(path), "--out", str(tmp_path / name)]) == 0
+        run_json = json.loads((tmp_path / name / "run.json").read_text())
+        return capsys.readouterr().err, run_json
+
+    err, info = run("same", "0.002")
+    assert "learned under other conditions" not in err and info["stores_learned_otherwise"] == []
+    err, info = run("other", "0.001", "engine: {mujoco: {friction: 0.8}}")
+    lines = [x for x in err.splitlines() if "learned under other conditions" in x]
+    assert len(lines) == 1 and str(store) in lines[0].replace("\n", "")
+    assert "timestep_s: 0.002 -> 0.001" in lines[0]
+    assert "engine_settings.friction: 1.0 -> 0.8" in lines[0]
+    (entry,) = info["stores_learned_otherwise"]
+    assert entry["simulator"] == "mujoco" and entry["timestep_s"] == 0.001
+    assert len(entry["differences"]) == 2

@@ -9,6 +9,7 @@ A store is a readable JSON file kept with the robot,
      "offsets": {"step_x_m": "gfpe_x_m", "step_y_m": "gfpe_y_m"},
      "controller_params": {"trunk_pitch_deg": 55.0, ...},
      "lookup": {"rule": "...", "k": 3, "radius": 0.08, "eps": 0.001},
+     "learned_with": {"timestep_s": 0.001, "settle_s": 0.5, "engine_settings": {...}},
      "entries": [
         {"id": "280N_0deg", "key": [0.16, -0.02], "push_N": 280, "angle_deg": 0,
          "params": {"step_x_m": ..., ...},
@@ -22,6 +23,11 @@ Lookup rule (:meth:`ParameterStore.lookup`), for the key ``g`` of a new push:
 3. a parameter listed in ``offsets`` (the tripod's step point) is blended as an offset
    from its entry's key component and added to ``g``'s, so a step learned for one push
    moves with the GFPE of the next; the others are blended as they are.
+
+``learned_with`` (written by ``fallbench learn`` since 2026-12-25; absent in older stores)
+holds the conditions the trials ran under: the time step, the settling time and the
+engine's settings with every default filled in, so a run under other conditions can say
+so (:func:`condition_differences`) even after a default changes.
 
 Every number in a store must be finite; a store that is not what this module writes is
 refused with one ``FILE: FIELD: problem`` line.
@@ -67,7 +73,8 @@ class ParameterStore:
                  params: list[str], offsets: dict[str, str] | None = None,
                  entries: list[dict] | None = None, key_unit: str = "",
                  key_description: str = "", k: int = 3, radius: float = 0.08,
-                 eps: float = 1e-3, controller_params: dict | None = None):
+                 eps: float = 1e-3, controller_params: dict | None = None,
+                 learned_with: dict | None = None):
         self.controller, self.robot, self.engine = controller, robot, engine
         self.key_fields, self.params = list(key_fields), list(params)
         self.key_unit, self.key_description = key_unit, key_description
@@ -76,6 +83,8 @@ class ParameterStore:
         #: uses them with the store's parameters unless a scenario sets them
         self.controller_params = dict(controller_params or {})
         self.entries = list(entries or [])
+        #: the conditions of the learning trials (see the module); None if not recorded
+        self.learned_with = dict(learned_with) if learned_with else None
         self.k, self.radius, self.eps = k, radius, eps
 
     # Files ---------------------------------------------------------------------------
@@ -132,6 +141,9 @@ class ParameterStore:
         fixed = data.get("controller_params", {})
         if not isinstance(fixed, dict):
             raise bad("controller_params", "must be an object")
+        learned_with = data.get("learned_with")
+        if learned_with is not None and not isinstance(learned_with, dict):
+            raise bad("learned_with", "must be an object (the conditions of the learning)")
         entries = data.get("entries")
         if not isinstance(entries, list) or not entries:
             raise bad("entries", "no entries (relearn with `fallbench learn`)")
@@ -158,7 +170,7 @@ class ParameterStore:
                    params=params, offsets=offsets, entries=entries,
                    key_unit=key.get("unit", ""), key_description=key.get("description", ""),
                    k=int(rule["k"]), radius=float(rule["radius"]), eps=float(rule["eps"]),
-                   controller_params=fixed)
+                   controller_params=fixed, learned_with=learned_with)
 
     _cache: dict[Path, tuple[int, ParameterStore]] = {}
 
@@ -185,6 +197,7 @@ class ParameterStore:
             "params": self.params, "offsets": self.offsets,
             "controller_params": self.controller_params,
             "lookup": {"rule": RULE, "k": self.k, "radius": self.radius, "eps": self.eps},
+            **({"learned_with": self.learned_with} if self.learned_with else {}),
             "entries": self.entries,
         }
 
@@ -223,3 +236,32 @@ class ParameterStore:
             out[name] = float(np.dot(w, vals))
         return Lookup(out, [(int(i), float(wi)) for i, wi in zip(near, w)],
                       [self.entries[int(i)]["id"] for i in near])
+
+
+def learning_conditions(timestep_s: float, settle_s: float, engine_settings) -> dict:
+    """``learned_with`` for trials run at ``timestep_s`` after ``settle_s`` with
+    ``engine_settings`` (the engine's settings model, every default filled in)."""
+    return {"timestep_s": float(timestep_s), "settle_s": float(settle_s),
+            "engine_settings": engine_settings.model_dump(mode="json")}
+
+
+def condition_differences(learned_with: dict | None, now: dict) -> list[str]:
+    """What differs between a store's ``learned_with`` and the conditions ``now`` (the
+    same form), one ``name: learned -> now`` string each; [] if the store records none."""
+    if not learned_with:
+        return []
+    flat_then, flat_now = _flat(learned_with), _flat(now)
+    return [f"{k}: {flat_then.get(k, 'unset')!r} -> {flat_now.get(k, 'unset')!r}"
+            for k in sorted(set(flat_then) | set(flat_now))
+            if flat_then.get(k) != flat_now.get(k)]
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flat(v, name + "."))
+        else:
+            out[name] = v
+    return out

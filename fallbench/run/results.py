@@ -119,7 +119,10 @@ class ResultsDir:
         return saved.get("files") is not None and all(
             _readable(self.path(spec, suffix)) for suffix in saved["files"])
 
-    def write_run_json(self, simulator_reports: dict[str, dict], robot_info: dict) -> None:
+    def write_run_json(self, simulator_reports: dict[str, dict], robot_info: dict,
+                       stores_learned_otherwise: list[dict] | None = None) -> None:
+        """``stores_learned_otherwise``: the stores this run reads that were learned
+        under other conditions (:func:`fallbench.run.conditions.store_mismatches`)."""
         info = {
             "scenario": self.scenario.model_dump(mode="json"),
             "versions": package_versions(),
@@ -127,6 +130,7 @@ class ResultsDir:
             "git": git_commit(),
             "robot": robot_info,
             "simulators": simulator_reports,
+            "stores_learned_otherwise": stores_learned_otherwise or [],
             "platform": {"machine": platform.machine(), "system": platform.system(),
                          "cpu_count": os.cpu_count()},
         }
