@@ -419,7 +419,7 @@ def _merged(store, target: Path, scenario_name: str, defaults: dict | None = Non
     same push id at the same key: a refinement of it; ``learn --merge``). The two must
     have been learned with the same fixed settings; a setting one of them predates
     counts as its default (``defaults``: the controller's, for the robot)."""
-    from fallbench.core.store import ParameterStore
+    from fallbench.core.store import ParameterStore, condition_differences
 
     def push_id(entry) -> str:  # the push, without the scenario a merge tagged it with
         return entry["id"].split(":")[-1]
@@ -450,10 +450,17 @@ def _merged(store, target: Path, scenario_name: str, defaults: dict | None = Non
         raise InputError.at(str(target), "controller_params", (
             f"its other entries were learned with other fixed settings ({changes}); "
             "relearn them too, or install without --merge"))
+    conditions = condition_differences(old.learned_with, store.learned_with or {})
+    if kept and conditions:
+        raise InputError.at(str(target), "learned_with", (
+            f"its other entries were learned under other conditions ({'; '.join(conditions)}); "
+            "relearn them too, or install without --merge"))
     merged = ParameterStore.from_json(store.to_json(), str(target))
     merged.entries = kept + store.entries
     merged.k, merged.radius, merged.eps = old.k, old.radius, old.eps
     merged.controller_params = fixed_new or fixed_old
+    if kept and not old.learned_with:  # the kept entries' conditions were not recorded
+        merged.learned_with = None
     return merged
 
 

@@ -1057,6 +1057,32 @@ def test_merge_refuses_other_fixed_settings_but_not_a_setting_the_store_predates
         _merged(refined(trunk_pitch_deg=40.0), target, "r")
 
 
+def test_merge_refuses_entries_learned_under_other_conditions(tmp_path):
+    """``learn --merge`` keeps one ``learned_with`` per store: other conditions than the
+    installed entries' are refused; an installed store that records none makes the
+    merged one record none."""
+    from fallbench.cli import _merged
+    from fallbench.errors import InputError
+
+    def store(dt, push="240N_0deg", key=(0.10, 0.0)):
+        s = tripod_store()
+        s.learned_with = {"timestep_s": dt, "settle_s": 0.5, "engine_settings": {"friction": 1.0}}
+        s.add(push, key, params(0.05, -0.10, 0.0))
+        return s
+
+    target = tmp_path / "store.json"
+    store(0.001).save(target)
+    assert _merged(store(0.001, "280N_0deg", (0.2, 0.0)), target, "r").learned_with[
+        "timestep_s"] == 0.001
+    with pytest.raises(InputError, match=r"learned_with: .*timestep_s: 0.001 -> 0.002"):
+        _merged(store(0.002, "280N_0deg", (0.2, 0.0)), target, "r")
+    assert _merged(store(0.002), target, "r").learned_with["timestep_s"] == 0.002  # replaces all
+    old = tripod_store()
+    old.add("240N_0deg", (0.10, 0.0), params(0.05, -0.10, 0.0))
+    old.save(target)
+    assert _merged(store(0.001, "280N_0deg", (0.2, 0.0)), target, "r").learned_with is None
+
+
 def test_held_out_pushes_run_with_the_new_store_and_the_initial_values(tmp_path):
     """``learning.holdout``: after learning, each held-out push runs with the run's own
     store (looked up, not installed) and with the initial values, as learning trials;
