@@ -134,6 +134,34 @@ def write_reports(folder: Path) -> tuple[list[Path], int]:
     return written, len(failed)
 
 
+#: An episode whose kinetic energy at the end is over this fraction of its peak was
+#: still falling (or rolling) when it ended.
+STILL_MOVING_FRACTION = 0.1
+
+
+def warn_still_moving(summary: Path, scenario_file) -> None:
+    """One warning line if any ``ok`` episode ended with its robot still moving: its
+    impacts may be yet to come (a ``duration_s`` too short for the fall)."""
+    import csv
+
+    moving = []
+    with open(summary, newline="") as f:
+        for row in csv.DictReader(f):
+            try:
+                final = float(row.get("final_kinetic_energy_J") or "nan")
+                peak = float(row.get("max_kinetic_energy_full_J") or "nan")
+            except ValueError:
+                continue
+            if row.get("status") == "ok" and final > STILL_MOVING_FRACTION * peak > 0:
+                moving.append((row["episode_id"], final, final / peak))
+    if moving:
+        first, final, fraction = moving[0]
+        err.print(f"warning: {scenario_file}: duration_s: {len(moving)} episode(s) ended "
+                  f"with the robot still moving (e.g. {first}: {final:.0f} J of kinetic "
+                  f"energy, {fraction:.0%} of its peak), so impacts may be missing; "
+                  "lengthen duration_s", markup=False)
+
+
 def warn_stale(view) -> None:
     stale = view.stale()
     if stale:
@@ -222,6 +250,7 @@ def _run(args, scenario, executor, folder: Path, EpisodeRunner, ResultsDir) -> i
                   "rerun to continue")
         return 130
     summary = results.write_summary()
+    warn_still_moving(summary, args.scenario)
     written, failed = write_reports(results.root)
     for path in written:
         out.print(f"report: {path}")

@@ -37,7 +37,7 @@ class DivergenceError(FallbenchError):
     """The simulated state became non-finite or exploded."""
 
     def __init__(self, message: str, time_s: float | None = None):
-        self.time_s = time_s
+        self.time_s, self.reason = time_s, message
         super().__init__(message if time_s is None else f"{message} at t={time_s:.4f} s")
 
 

@@ -363,8 +363,9 @@ def test_a_non_finite_learner_setting_is_one_line(tmp_path, capsys):
 # 9. Divergence -------------------------------------------------------------------------
 @pytest.mark.parametrize("engine", ["mujoco", "dart"])
 def test_a_diverging_push_gets_a_row_with_blank_metrics_and_reports_go_on(tmp_path, capsys,
-                                                                          engine):
+                                                                          engine, monkeypatch):
     pytest.importorskip({"mujoco": "mujoco", "dart": "dartpy"}[engine])
+    monkeypatch.chdir(tmp_path)
     data = {**SMALL, "simulators": [engine], "controllers": ["none", "limp"],
             "push": {"duration_s": 0.1, "magnitudes_N": [1e9], "angles_deg": [0]}}
     out = tmp_path / "out"
@@ -376,6 +377,30 @@ def test_a_diverging_push_gets_a_row_with_blank_metrics_and_reports_go_on(tmp_pa
     for row in summary:
         assert row["status"] in ("diverged", "error") and row["error"]
         assert row["peak_force_N"] == "" and row["final_com_height_m"] == ""
+        if row["status"] == "diverged":  # when, on the runner's clock (MuJoCo resets its own)
+            t_ok, t_bad = (float(x) for x in re.findall(
+                r"between t=([0-9.]+) s \(the last check that passed\) and t=([0-9.]+) s",
+                row["error"])[0])
+            settle = SMALL["settle_s"]
+            assert settle <= t_ok < t_bad <= settle + 0.1 + 1e-9  # during the push
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # MuJoCo's warnings stay in the row
+
+
+def test_an_episode_too_short_for_its_fall_is_flagged(tmp_path, capsys):
+    """A robot still falling when the episode ends: a warning naming duration_s (its
+    row has the kinetic energy at the end); the same push given time to land: none."""
+    pytest.importorskip("mujoco")
+    for duration, warned in ((0.6, True), (2.5, False)):
+        data = {**SMALL, "simulators": ["mujoco"], "controllers": ["none"],
+                "duration_s": duration}
+        path = write(tmp_path, data)
+        assert main(["run", str(path), "--out", str(tmp_path / f"out{duration}")]) == 0
+        err = capsys.readouterr().err
+        assert (f"{path}: duration_s: 1 episode(s) ended with the robot still moving"
+                in err.replace("\n", "")) is warned
+        (row,) = rows(tmp_path / f"out{duration}")
+        assert (float(row["final_kinetic_energy_J"])
+                > 0.1 * float(row["max_kinetic_energy_full_J"])) is warned
 
 
 # 10. Worker counts and resources ---------------------------------------------------------

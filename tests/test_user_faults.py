@@ -142,6 +142,18 @@ class NotFinite(Controller):
         return None
 
 
+class BadIntent(Controller):
+    """Declares its landing as a string, not a LandingIntent."""
+
+    name = "bad_intent"
+
+    def intent(self):
+        return "knees please"
+
+    def command(self, t_s, sim):
+        return None
+
+
 class Faulty:
     __name__ = "faulty_plugin"
 
@@ -149,6 +161,7 @@ class Faulty:
     def register_controllers(self, register):
         register("refuses", Refuses)
         register("not_finite", NotFinite)
+        register("bad_intent", BadIntent)
 
 
 def test_a_controller_that_cannot_be_built_fails_validate_not_every_episode(tmp_path, capsys):
@@ -169,6 +182,19 @@ def test_a_non_finite_command_is_the_controllers_error_not_a_divergence(tmp_path
     assert rows["none"]["status"] == "ok"
     assert rows["not_finite"]["status"] == "error"
     assert "controller 'not_finite' sent a non-finite joint command" in rows["not_finite"]["error"]
+
+
+def test_a_controller_whose_intent_is_not_a_landing_intent_gets_an_error_row(tmp_path):
+    """The row is kept (status error, the controller named), never lost."""
+    pytest.importorskip("mujoco")
+    reset_plugin_manager(PluginManager(plugins=[Faulty()]))
+    path = write(tmp_path, controllers=["none", "bad_intent"])
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
+    rows = {r["controller"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+    assert rows["none"]["status"] == "ok"
+    bad = rows["bad_intent"]
+    assert bad["status"] == "error" and bad["peak_force_N"] == ""
+    assert "controller 'bad_intent': intent() returned str, not a LandingIntent" in bad["error"]
 
 
 # Scenarios -------------------------------------------------------------------------------

@@ -61,6 +61,8 @@ ENERGY_COLUMNS = (
       label="min CoM height (m)"),
     M("final_com_height_m", "m", "the CoM height at the end", show="final CoM m", trial=True),
     M("min_potential_energy_J", "J", "the lowest m g z_CoM"),
+    M("final_kinetic_energy_J", "J", "the full-body kinetic energy at the end (well above 0: "
+      "the robot was still moving when the episode ended)"),
 )
 TRUNK_COLUMNS = (
     M("peak_trunk_accel_mps2", "m/s^2", "the largest 10 ms average of the IMU link's "
@@ -146,6 +148,7 @@ def energy(ep: EpisodeData) -> dict:
         "min_com_height_m": float(com[:, 2].min()),
         "final_com_height_m": float(com[-1, 2]),
         "min_potential_energy_J": float(rec["pe_J"][start:].min()),
+        "final_kinetic_energy_J": float(rec["ke_full_J"][-1]),
     }
 
 

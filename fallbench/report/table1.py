@@ -279,8 +279,11 @@ def transfer(view: RunView) -> tuple[list[str], list[str], dict]:
             view.ratio(row, "peak_force_10ms_N", require_fall=False))
     sources = sorted({s for s, _ in ratios})
     targets = sorted(view.engines)
-    table = {key: (float(np.nanmean(v)), float(np.nanmax(v)), len(v))
-             for key, v in ratios.items()}
+    def finite(v):  # a baseline with no impact gives NaN ratios
+        v = [x for x in v if np.isfinite(x)]
+        return (float(np.mean(v)), float(np.max(v))) if v else (float("nan"), float("nan"))
+
+    table = {key: (*finite(v), len(v)) for key, v in ratios.items()}
     return sources, targets, table
 
 

@@ -24,6 +24,11 @@ def run_conditions(scenario: Scenario, simulator: str, timestep_s: float, manage
     return learning_conditions(timestep_s, scenario.settle_s, settings)
 
 
+#: What a run is compared on; the settling time is recorded, not compared (it only says
+#: how long the robot stood before the push).
+COMPARED = ("timestep_s", "engine_settings")
+
+
 @dataclass(frozen=True)
 class Mismatch:
     store: Path
@@ -39,8 +44,8 @@ class Mismatch:
 
 def store_mismatches(scenario: Scenario, manager, robot) -> list[Mismatch]:
     """Every store the scenario's controllers read whose ``learned_with`` differs from
-    the run's conditions. A store learned on another engine (sim-to-sim transfer) is
-    compared on the time step and settling time only; a store that records no
+    the run's conditions (:data:`COMPARED`). A store learned on another engine
+    (sim-to-sim transfer) is compared on the time step only; a store that records no
     conditions is not compared."""
     found: dict[tuple, Mismatch] = {}
     for spec in scenario.controller_specs():
@@ -54,10 +59,9 @@ def store_mismatches(scenario: Scenario, manager, robot) -> list[Mismatch]:
                     if path is None or not Path(path).is_file():
                         continue
                     store = ParameterStore.load_cached(path)
-                    then, here = store.learned_with, now
-                    if then and store.engine != sim:  # another engine's settings
-                        then, here = ({k: v for k, v in d.items() if k != "engine_settings"}
-                                      for d in (then, now))
+                    compared = COMPARED if store.engine == sim else ("timestep_s",)
+                    then, here = ({k: v for k, v in d.items() if k in compared}
+                                  for d in (store.learned_with or {}, now))
                     diffs = condition_differences(then, here)
                     if diffs:
                         key = (str(path), sim, dt)

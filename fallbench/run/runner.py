@@ -21,7 +21,7 @@ import numpy as np
 
 from fallbench.config.scenario import EpisodeSpec, Scenario
 from fallbench.core.controller import Controller
-from fallbench.core.intent import check_landing
+from fallbench.core.intent import LandingIntent, check_landing
 from fallbench.core.recording import EpisodeRecord
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import Simulator
@@ -118,6 +118,9 @@ class EpisodeRunner:
             # What it aimed for, asked after the episode: a controller that chooses its
             # landing when the fall is detected (directional) declares the one it chose.
             intent = controller.intent()
+            if intent is not None and not isinstance(intent, LandingIntent):
+                raise TypeError(f"controller '{spec.controller.name}': intent() returned "
+                                f"{type(intent).__name__}, not a LandingIntent (or None)")
             push_start_s = record.meta["push_start_s"]
             if status == "ok" and record.n > 1 and record.time_s[-1] > push_start_s:
                 per_link = self._measure(record, sim, controller, intent, row, link_poses)
@@ -126,16 +129,25 @@ class EpisodeRunner:
             per_link = []
             if os.environ.get(DEBUG_ENV):
                 traceback.print_exc()
+        intent_json = None
+        if controller is not None:
+            try:  # a third party's attributes: a broken one is this row's error, not a lost row
+                row["params_source"] = str(controller.params_source)
+                row["swing_foot"] = controller.swing_foot or ""
+                if controller.info:
+                    row["controller_info"] = json.dumps(_jsonable(controller.info),
+                                                        sort_keys=True)
+                intent_json = intent.to_json() if intent else None
+            except Exception as exc:  # noqa: BLE001
+                status, per_link = "error", []
+                row = {k: row[k] for k in (*IDENTITY_COLUMNS, "timestep_s") if k in row}
+                error = "; ".join(x for x in (error, f"controller '{spec.controller.name}': "
+                                                     f"{type(exc).__name__}: {exc}") if x)
         row["status"] = status
         row["error"] = error
-        if controller is not None:
-            row["params_source"] = controller.params_source
-            row["swing_foot"] = controller.swing_foot or ""
-            if controller.info:
-                row["controller_info"] = json.dumps(_jsonable(controller.info), sort_keys=True)
         row["wall_s"] = round(time.perf_counter() - wall0, 3)
         return EpisodeResult(spec, status, {c: row.get(c, "") for c in self.columns()},
-                             record, per_link, intent=intent.to_json() if intent else None)
+                             record, per_link, intent=intent_json)
 
     def _measure(self, record, sim, controller, intent, row: dict, link_poses: bool) -> list:
         """Derive the record, fill ``row`` with every registered metric and the landing
@@ -225,6 +237,7 @@ class EpisodeRunner:
         rest_since = None  # the first step of the current stretch at rest
         rest_com = None  # the CoM there
         meta["ended_at_rest_s"] = None
+        checked = stepped = 0  # steps known finite by the last check; steps taken
         try:
             k = 0
             while k < n_total:
@@ -275,16 +288,25 @@ class EpisodeRunner:
                         n = min(n, rest_check - k % rest_check)
                 if n == 1:
                     sim.step()
+                    stepped = k + 1
                     if k % DIVERGENCE_CHECK_STEPS == 0:
                         sim.check()
+                        checked = stepped
                 else:  # nothing changes for n steps: one batched call (MuJoCo: rollout)
                     sim.advance(n)
+                    stepped = k + n
                     push[k + 1:k + n] = push[k]
                     sim.check()
+                    checked = stepped
                 k += n
             sim.check()
         except DivergenceError as exc:
             status, error = "diverged", str(exc)
+            if exc.time_s is not None and stepped > checked:
+                # The runner's clock (an engine may reset its own, as MuJoCo does): the
+                # state went bad after the last check that passed.
+                error = (f"{exc.reason} between t={checked * dt:.4f} s (the last check "
+                         f"that passed) and t={stepped * dt:.4f} s")
             if isinstance(exc, NonFiniteCommandError) and not sim.diverged():
                 # The state the controller read was finite: its own fault.
                 status = "error"

@@ -29,6 +29,15 @@ from fallbench.core.robot import Robot
 from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
 
 
+def _engine_warning(text: str) -> None:
+    """MuJoCo's warnings (a bad acceleration, a full contact buffer) are read from
+    ``data.warning`` and reported in the episode's row; without a handler MuJoCo prints
+    each one and appends it to ``MUJOCO_LOG.TXT`` in the working directory."""
+
+
+mujoco.set_mju_user_warning(_engine_warning)
+
+
 class MujocoSettings(SimSettings):
     solref_timeconst_s: float = Field(
         0.005, gt=0, description="contact stiffness time constant (MuJoCo solref[0]); >= 2 dt")
