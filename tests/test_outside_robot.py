@@ -141,6 +141,11 @@ def _misspell_posture(meta: dict) -> None:
     meta["standing_posture_rad"]["l_kne"] = meta["standing_posture_rad"].pop("l_knee")
 
 
+def _swap_hands(meta: dict) -> None:
+    roles = meta["roles"]
+    roles["left_hand"], roles["right_hand"] = roles["right_hand"], roles["left_hand"]
+
+
 BAD = {
     "a role naming no link": (dict(mutate_yaml=_set("roles.trunk", "torsoo")),
                               "robot.yaml: roles.trunk: no link 'torsoo'", "did you mean 'torso'"),
@@ -153,6 +158,15 @@ BAD = {
     "unsupported geometry": (dict(mutate_urdf=_capsule),
                              f"{PACKAGE}.urdf: links.head.collision[0]: unsupported geometry "
                              "<capsule>", "box, cylinder, sphere, mesh"),
+    "two roles on one link": (dict(mutate_yaml=_set("roles.trunk", "l_foot")),
+                              "robot.yaml: roles.left_foot: 'l_foot' is also roles.trunk",
+                              "a link of their own"),
+    "the hands swapped": (dict(mutate_yaml=_swap_hands),
+                          "robot.yaml: roles.left_hand: 'r_hand' is moved by none of "
+                          "joints.left_arm", "name the left arm's hand link"),
+    "a joint of the other arm": (dict(mutate_yaml=_set("joints.left_arm.elbow", "r_elbow")),
+                                 "robot.yaml: joints.left_arm.elbow: 'r_elbow' does not move "
+                                 "roles.left_hand 'l_hand'", "name the left arm's elbow joint"),
     "a mass mismatch": (dict(mutate_yaml=_set("total_mass_kg", 50.0)),
                         "robot.yaml: total_mass_kg: 50 kg, but the URDF's links weigh 55",
                         "correct one of them"),

@@ -263,12 +263,14 @@ class Robot:
             if link not in links:
                 raise bad(f"roles.{role}", f"no link '{link}' in {self.source_urdf.name}"
                           + _suggest(link, links))
+        self._check_distinct_roles(bad)
         for group, functions in meta.joints.items():
             for function, joint in functions.items():
                 if joint not in actuated:
                     raise bad(f"joints.{group}.{function}", (
                         f"no actuated joint '{joint}' in {self.source_urdf.name}"
                         + _suggest(joint, actuated)))
+        self._check_limb_chains(bad)
         for field in ("standing_posture_rad", "straight_arms_rad"):
             for joint, angle in getattr(meta, field).items():
                 if joint not in actuated:
@@ -303,6 +305,51 @@ class Robot:
             raise bad("total_mass_kg", (
                 f"{meta.total_mass_kg:g} kg, but the URDF's links weigh {mass:.6g} kg (as every "
                 "engine loads it); correct one of them"))
+
+    def _check_distinct_roles(self, bad) -> None:
+        """Each foot, hand and knee names a link of its own (a left and a right one apart,
+        none of them the trunk, pelvis or head); the trunk and the pelvis may share one."""
+        roles = self.meta.roles
+        own = [r for r in ("left_foot", "right_foot", "left_hand", "right_hand",
+                           "left_knee", "right_knee", "head") if r in roles]
+        for i, role in enumerate(own):
+            for other in [*own[:i], *(r for r in ("trunk", "pelvis") if r in roles)]:
+                if roles[role] == roles[other]:
+                    raise bad(f"roles.{role}", (
+                        f"'{roles[role]}' is also roles.{other}: each foot, hand, knee and "
+                        "the head name a link of their own"))
+        for side, other in (("left", "right"), ("right", "left")):
+            knee, foot = roles.get(f"{side}_knee"), roles.get(f"{other}_foot")
+            if knee and foot and knee in self.urdf.ancestors(foot):
+                raise bad(f"roles.{side}_knee", (
+                    f"'{knee}' is on the {other} leg (above roles.{other}_foot '{foot}')"))
+
+    def _check_limb_chains(self, bad) -> None:
+        """The joints of ``<side>_leg`` and ``<side>_arm`` move that side's foot or hand
+        (they lie above it, or below it: a wrist or finger joint past the hand's link).
+        A joint of the other limb is silent otherwise: turning it moves nothing the
+        controllers watch."""
+        urdf, roles = self.urdf, self.meta.roles
+        for group, functions in self.meta.joints.items():
+            side, _, limb = group.partition("_")
+            end_role = {"leg": f"{side}_foot", "arm": f"{side}_hand"}.get(limb)
+            if side not in SIDES or end_role not in roles:
+                continue
+            end = roles[end_role]
+            chain = {end, *urdf.ancestors(end)}
+            below = set(urdf.subtree(end))
+            off = {function: joint for function, joint in functions.items()
+                   if urdf.joint(joint).child not in chain
+                   and urdf.joint(joint).parent not in below}
+            if off and len(off) == len(functions):
+                raise bad(f"roles.{end_role}", (
+                    f"'{end}' is moved by none of joints.{group} "
+                    f"({', '.join(functions.values())}): name the {side} {limb}'s "
+                    f"{'foot' if limb == 'leg' else 'hand'} link"))
+            for function, joint in off.items():
+                raise bad(f"joints.{group}.{function}", (
+                    f"'{joint}' does not move roles.{end_role} '{end}' (it is not on the "
+                    f"chain to it): name the {side} {limb}'s {function} joint"))
 
     # The URDF ------------------------------------------------------------------------
     @property
