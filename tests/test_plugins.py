@@ -212,6 +212,50 @@ def test_metric_columns_are_checked_when_registered():
         Metric("final_tilt", "deg", "no unit in the name")
 
 
+class _BadName:
+    """An installed plugin that registers a name no scenario could use."""
+
+    @fallbench.hookimpl
+    def register_controllers(self, register):
+        register("crouch_ok", Crouch)
+        register("bad name", Crouch)
+
+
+class _EntryPoint:
+    """What importlib.metadata lists for an installed plugin."""
+
+    def __init__(self, name, module):
+        self.name, self.value, self.module, self.dist = name, f"{name}_module", module, None
+
+    def load(self):
+        return self.module
+
+
+def test_an_installed_plugin_with_an_invalid_name_is_left_out_not_fatal(monkeypatch, capsys):
+    """Every command still works: the plugin is left out whole and named, as a plugin
+    whose module fails to import is; given to PluginManager directly, it raises."""
+    import importlib.metadata
+
+    real = importlib.metadata.entry_points
+    bad = _BadName()
+
+    def entry_points(group=None, **kw):
+        found = list(real(group=group, **kw)) if group else real(**kw)
+        return [*found, _EntryPoint("badname", bad)] if group == "fallbench" else found
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+    pm = PluginManager()
+    assert "badname" in pm.broken and "must be an identifier" in pm.broken["badname"]
+    assert "crouch_ok" not in pm.registry("controller").names()  # its parts left out
+    assert "none" in pm.registry("controller").names()
+    reset_plugin_manager(pm)
+    assert main(["plugins"]) == 0
+    assert "badname" in capsys.readouterr().out
+    # Tried directly, and also installed: registered once, its error raised.
+    with pytest.raises(PluginError, match="must be an identifier"):
+        PluginManager(plugins=[bad])
+
+
 def test_plugin_controller_params_are_validated():
     pm = PluginManager(plugins=[ThirdParty()])
     robot = pm.robot("fullsize")()

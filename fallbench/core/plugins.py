@@ -194,10 +194,14 @@ class PluginManager:
         self.broken: dict[str, str] = {}
         if load_entry_points:
             self._load_entry_points()
+        #: plugins given to the constructor (a developer trying one): their errors raise
+        self._explicit: set[str] = set()
         for plugin in plugins:
-            self.pm.register(plugin)
+            if not self.pm.is_registered(plugin):  # (an installed one is loaded already)
+                self.pm.register(plugin)
             name = self.pm.get_name(plugin)
-            self.versions[name] = _module_version(plugin)
+            self._explicit.add(name)
+            self.versions.setdefault(name, _module_version(plugin))
         self.pm.check_pending()
         self.registries = {kind: Registry(kind, broken=self.broken) for kind in KINDS}
         self._collect()
@@ -243,15 +247,21 @@ class PluginManager:
                 registry._provider = impl.plugin_name
                 try:
                     impl.function(register=registry)
-                except PluginError:
-                    raise
+                except PluginError as exc:  # an invalid or duplicate name, bad columns
+                    if impl.plugin_name in self._explicit:
+                        raise
+                    self._leave_out(impl.plugin_name, f"{hook_name}: {exc}")
                 except Exception as exc:  # a third party's hook: its parts left out
-                    self.broken[impl.plugin_name] = f"{hook_name}: {_one_line(exc)}"
-                    for reg in self.registries.values():
-                        for name in [n for n, e in reg.entries.items()
-                                     if e.provider == impl.plugin_name]:
-                            del reg.entries[name]
+                    self._leave_out(impl.plugin_name, f"{hook_name}: {_one_line(exc)}")
             registry._provider = "?"
+
+    def _leave_out(self, plugin: str, why: str) -> None:
+        """An installed plugin whose hook failed: every part it registered is removed,
+        and it is reported (``fallbench plugins``, a warning line on every command)."""
+        self.broken[plugin] = why
+        for reg in self.registries.values():
+            for name in [n for n, e in reg.entries.items() if e.provider == plugin]:
+                del reg.entries[name]
 
     def registry(self, kind: str) -> Registry:
         return self.registries[kind]
