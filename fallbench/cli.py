@@ -275,6 +275,8 @@ def cmd_compare(args) -> int:
 
 def _executor(args, workers: int):
     """The executor named on the command line (``local`` by default)."""
+    import inspect
+
     from fallbench.core.plugins import get_plugin_manager
 
     if workers < 1:
@@ -284,6 +286,10 @@ def _executor(args, workers: int):
     except FallbenchError as exc:
         raise InputError.at("command line", "--executor", str(exc)) from None
     options = {"address": args.address} if getattr(args, "address", None) else {}
+    if options and "address" not in inspect.signature(cls).parameters:
+        raise InputError.at("command line", "--address", (
+            f"a cluster's address, for an executor that takes one (--executor ray); the "
+            f"{args.executor} executor takes none"))
     return cls(workers, **options)
 
 
@@ -648,6 +654,9 @@ def _main(args) -> int:
     except FallbenchError as exc:
         err.print(f"error: {exc}", markup=False)
         return EXIT_FAILURE
+    except KeyboardInterrupt:  # outside the loops that keep their results (those say so)
+        err.print("interrupted", markup=False)
+        return 130
     except BrokenPipeError:  # `fallbench show ... | head`: the reader has what it wanted
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout

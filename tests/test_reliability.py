@@ -403,6 +403,32 @@ def test_an_episode_too_short_for_its_fall_is_flagged(tmp_path, capsys):
                 > 0.1 * float(row["max_kinetic_energy_full_J"])) is warned
 
 
+@pytest.mark.parametrize("change, field, words", [
+    ({"push": {**SMALL["push"], "angles_deg": [0, 360]}}, "push.angles_deg",
+     "push the same way"),
+    ({"report": {"focus_push_N": 999}}, "report", "focus_push_N 999 is not one of"),
+    ({"report": {"focus_angle_deg": 45}}, "report", "focus_angle_deg 45 is not one of"),
+    ({"name": "a" * 300}, "name", "at most 100 characters"),
+])
+def test_settings_that_would_fail_or_do_nothing_later_are_refused(tmp_path, capsys, change,
+                                                                   field, words):
+    path = write(tmp_path, {**SMALL, **change})
+    line = one_line(capsys, ["validate", str(path)])
+    assert line.startswith(f"{path}: {field}: ") and words in line
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--address", "x:1"], "the local executor takes none"),
+    (["--executor", "ray", "--address", "127.0.0.1:1"], "nothing answers at 127.0.0.1:1"),
+])
+def test_a_cluster_address_that_cannot_work_is_one_line(tmp_path, capsys, argv, words):
+    if "ray" in argv:
+        pytest.importorskip("ray")
+    path = write(tmp_path, SMALL)
+    line = one_line(capsys, ["run", str(path), "--out", str(tmp_path / "o"), *argv])
+    assert line.startswith("command line: --address: ") and words in line
+
+
 # 10. Worker counts and resources ---------------------------------------------------------
 @pytest.mark.parametrize("workers", ["-1", "0"])
 def test_a_bad_worker_count_is_one_line(tmp_path, capsys, workers):

@@ -25,6 +25,7 @@ PositiveFloat = Annotated[float, Field(gt=0)]
 #: fallbench.config.validate).
 MAX_DURATION_S = 3600.0  # s, simulated time per episode
 MAX_TIMESTEP_S = 0.1  # s
+MAX_NAME_CHARS = 100  # a scenario's name is a folder's
 
 
 class ControllerSpec(StrictModel):
@@ -86,12 +87,18 @@ class PushSpec(StrictModel):
 
     @field_validator("magnitudes_N", "angles_deg")
     @classmethod
-    def _distinct(cls, values: list[float]) -> list[float]:
+    def _distinct(cls, values: list[float], info: ValidationInfo) -> list[float]:
         # Episode files are named with :g; two values that print alike would share one.
         shown = [f"{v:g}" for v in values]
         dup = sorted({x for x in shown if shown.count(x) > 1})
         if dup:
             raise ValueError(f"values repeat (as episode names print them): {', '.join(dup)}")
+        if info.field_name == "angles_deg":
+            turned = [round(v % 360.0, 9) for v in values]
+            same = sorted({f"{v:g}" for v, t in zip(values, turned) if turned.count(t) > 1})
+            if same:
+                raise ValueError(f"angles push the same way ({', '.join(same)} deg are one "
+                                 "direction, 360 deg apart): give each direction once")
         return values
 
 
@@ -135,7 +142,8 @@ ROBOT = r"^(?:(?!\.{1,2}$)[A-Za-z0-9_.-]+|[^\x00-\x1f]+\.ya?ml)$"
 class Scenario(StrictModel):
     """The contents of a scenario YAML file."""
 
-    name: str = Field(pattern=IDENTIFIER, description="results go to results/<name>/")
+    name: str = Field(pattern=IDENTIFIER, max_length=MAX_NAME_CHARS,
+                      description="results go to results/<name>/")
     description: str = ""
     robot: str = Field(pattern=ROBOT, description="a registered robot's name, or a "
                        "robot.yaml file (relative to the scenario file)")
@@ -202,6 +210,19 @@ class Scenario(StrictModel):
                              f"(duration_s {duration_s:g} s): give a longer duration_s, long "
                              "enough for the fall")
         return push
+
+    @field_validator("report")
+    @classmethod
+    def _focus_is_a_push(cls, report, info: ValidationInfo):
+        push = info.data.get("push")
+        if push is None:
+            return report
+        for field, pushes in (("focus_push_N", "magnitudes_N"), ("focus_angle_deg", "angles_deg")):
+            value, given = getattr(report, field), getattr(push, pushes)
+            if value is not None and not any(abs(value - v) < 1e-9 for v in given):
+                raise ValueError(f"{field} {value:g} is not one of push.{pushes} "
+                                 f"({', '.join(f'{v:g}' for v in given)}): give one of them")
+        return report
 
     @field_validator("timestep_s")
     @classmethod

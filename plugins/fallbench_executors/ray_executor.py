@@ -10,11 +10,31 @@ every result and is the only one to write files.
 from __future__ import annotations
 
 import os
+import socket
 
 import ray
 from ray.exceptions import NodeDiedError, WorkerCrashedError
 
 from fallbench.core.executor import Executor, WorkerDied
+from fallbench.errors import InputError
+
+#: How long to wait for a cluster's head to answer before giving up (s).
+CONNECT_TIMEOUT_S = 10.0
+
+
+def _reachable(address: str) -> None:
+    """A ``host:port`` (or ``ray://host:port``) address must answer: Ray itself retries
+    an unreachable one for minutes."""
+    target = address.removeprefix("ray://")
+    host, sep, port = target.rpartition(":")
+    if address == "auto" or not sep or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        raise InputError.at("command line", "--address", (
+            f"nothing answers at {target} ({exc.strerror or exc}): start the head with "
+            "`ray start --head`, and give its address as `ray start` prints it")) from None
 
 
 class RayExecutor(Executor):
@@ -24,9 +44,16 @@ class RayExecutor(Executor):
         super().__init__(workers, **options)
         self._owns = not ray.is_initialized()
         if self._owns:
+            if address:
+                _reachable(address)
             kwargs = {"address": address} if address else {"num_cpus": workers or os.cpu_count()}
-            ray.init(**kwargs, include_dashboard=False, log_to_driver=False,
-                     ignore_reinit_error=True)
+            try:
+                ray.init(**kwargs, include_dashboard=False, log_to_driver=False,
+                         ignore_reinit_error=True)
+            except ConnectionError as exc:  # `auto` with no cluster on this machine
+                raise InputError.at("command line", "--address", (
+                    f"no Ray cluster at '{address}' ({str(exc).split('.')[0]}): start one "
+                    "with `ray start --head`, or leave --address out for a local Ray")) from None
         self._remote = {}
         self._refs: dict = {}
         self._next = 0
