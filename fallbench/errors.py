@@ -41,6 +41,11 @@ class DivergenceError(FallbenchError):
         super().__init__(message if time_s is None else f"{message} at t={time_s:.4f} s")
 
 
+class CommandError(FallbenchError, ValueError):
+    """A joint command that is not one (a wrong type, a wrong size, negative gains): the
+    controller's fault, recorded as the episode's ``error``."""
+
+
 class NonFiniteCommandError(DivergenceError):
     """A joint command with a NaN or an infinity: the controller's fault where the state
     it read was finite (the runner then records an ``error``), else a divergence."""

@@ -154,6 +154,29 @@ class BadIntent(Controller):
         return None
 
 
+class BadCommand(Controller):
+    """Sends, at the trigger, what its ``kind`` param names instead of a JointCommand."""
+
+    name = "bad_command"
+    kind = "list"
+
+    def trigger(self, t_s, sim):
+        super().trigger(t_s, sim)
+        q = sim.state().joint_pos_rad.copy()
+        if self.kind == "list":
+            return list(q)
+        if self.kind == "short":
+            return JointCommand(q[:-1], self.kp[:-1], self.kd[:-1])
+        return JointCommand(q, -self.kp, self.kd)
+
+    def command(self, t_s, sim):
+        return None
+
+
+def _bad(kind):
+    return type(f"Bad_{kind}", (BadCommand,), {"name": f"bad_{kind}", "kind": kind})
+
+
 class Faulty:
     __name__ = "faulty_plugin"
 
@@ -162,6 +185,8 @@ class Faulty:
         register("refuses", Refuses)
         register("not_finite", NotFinite)
         register("bad_intent", BadIntent)
+        for kind in ("list", "short", "negative"):
+            register(f"bad_{kind}", _bad(kind))
 
 
 def test_a_controller_that_cannot_be_built_fails_validate_not_every_episode(tmp_path, capsys):
@@ -195,6 +220,21 @@ def test_a_controller_whose_intent_is_not_a_landing_intent_gets_an_error_row(tmp
     bad = rows["bad_intent"]
     assert bad["status"] == "error" and bad["peak_force_N"] == ""
     assert "controller 'bad_intent': intent() returned str, not a LandingIntent" in bad["error"]
+
+
+def test_a_malformed_command_is_the_named_controllers_error(tmp_path):
+    pytest.importorskip("mujoco")
+    reset_plugin_manager(PluginManager(plugins=[Faulty()]))
+    path = write(tmp_path, controllers=["bad_list", "bad_short", "bad_negative"])
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
+    rows = {r["controller"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+    for kind, words in (("list", "a list, not a JointCommand"),
+                        ("short", "JointCommand.q_des_rad has shape (19,), expected (20,)"),
+                        ("negative", "JointCommand.kp_Nm_per_rad is negative for 20 joint(s)")):
+        row = rows[f"bad_{kind}"]
+        assert row["status"] == "error", row
+        assert row["error"].startswith(f"controller 'bad_{kind}' sent a bad joint command: ")
+        assert words in row["error"], row["error"]
 
 
 # Scenarios -------------------------------------------------------------------------------

@@ -26,7 +26,7 @@ from pydantic import Field
 
 from fallbench.core.params import StrictModel
 from fallbench.core.robot import Robot
-from fallbench.errors import DivergenceError, NonFiniteCommandError
+from fallbench.errors import CommandError, DivergenceError, NonFiniteCommandError
 
 
 @dataclass(frozen=True)
@@ -159,17 +159,24 @@ class Simulator(ABC):
     def apply(self, command: JointCommand) -> None:
         """Use ``command`` from the next step on. A non-finite command is a divergence:
         it never reaches the engine (MuJoCo, for one, would run on with zeros)."""
+        if not isinstance(command, JointCommand):
+            raise CommandError(f"a {type(command).__name__}, not a JointCommand (or None)")
         nj = len(self.joint_names)
         for name in ("q_des_rad", "kp_Nm_per_rad", "kd_Nms_per_rad", "tau_ff_Nm"):
             value = getattr(command, name)
             if value is None:
                 continue
             if np.shape(value) != (nj,):
-                raise ValueError(f"{self.name}: JointCommand.{name} has shape "
-                                 f"{np.shape(value)}, expected ({nj},)")
+                raise CommandError(f"JointCommand.{name} has shape {np.shape(value)}, "
+                                   f"expected ({nj},) (one per joint of robot "
+                                   f"'{self.robot.name}')")
             if not np.all(np.isfinite(value)):
                 raise NonFiniteCommandError(f"{self.name}: non-finite joint command ({name})",
                                             self.time_s)
+            if name in ("kp_Nm_per_rad", "kd_Nms_per_rad") and np.any(np.asarray(value) < 0):
+                raise CommandError(f"JointCommand.{name} is negative for "
+                                   f"{int(np.sum(np.asarray(value) < 0))} joint(s) (smallest "
+                                   f"{float(np.min(value)):g}): gains are >= 0")
         self._apply(command)
 
     @abstractmethod

@@ -25,7 +25,7 @@ from fallbench.core.intent import LandingIntent, check_landing
 from fallbench.core.recording import EpisodeRecord
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import Simulator
-from fallbench.errors import DivergenceError, NonFiniteCommandError
+from fallbench.errors import CommandError, DivergenceError, NonFiniteCommandError
 from fallbench.metrics.context import EpisodeData
 from fallbench.metrics.imu import derive_imu
 from fallbench.physics.kinematics import Kinematics
@@ -126,6 +126,8 @@ class EpisodeRunner:
                 per_link = self._measure(record, sim, controller, intent, row, link_poses)
         except Exception as exc:  # noqa: BLE001 - one broken episode must not stop a sweep
             status, error = "error", f"{type(exc).__name__}: {exc}"
+            if isinstance(exc, CommandError):
+                error = f"controller '{spec.controller.display}' sent a bad joint command: {exc}"
             per_link = []
             if os.environ.get(DEBUG_ENV):
                 traceback.print_exc()
