@@ -25,6 +25,10 @@ class InputError(FallbenchError):
         return cls(f"{source}: {field}: {problem}")
 
 
+class NotARobotFile(InputError):
+    """A file given as a robot.yaml that is a scenario."""
+
+
 class PluginError(InputError):
     """An unknown, duplicate or unusable plugin."""
 

@@ -158,6 +158,10 @@ BAD = {
     "unsupported geometry": (dict(mutate_urdf=_capsule),
                              f"{PACKAGE}.urdf: links.head.collision[0]: unsupported geometry "
                              "<capsule>", "box, cylinder, sphere, mesh"),
+    "a role left out": (dict(mutate_yaml=lambda meta: meta["roles"].pop("imu")),
+                        "robot.yaml: roles: missing: imu", "every robot names trunk"),
+    "a sign of no function": (dict(mutate_yaml=_set("signs.elboww", 1)),
+                              "robot.yaml: signs: unknown function(s) elboww", "known: "),
     "two roles on one link": (dict(mutate_yaml=_set("roles.trunk", "l_foot")),
                               "robot.yaml: roles.left_foot: 'l_foot' is also roles.trunk",
                               "a link of their own"),

@@ -417,6 +417,13 @@ def test_settings_that_would_fail_or_do_nothing_later_are_refused(tmp_path, caps
     assert line.startswith(f"{path}: {field}: ") and words in line
 
 
+def test_a_scenario_given_as_the_robot_is_one_line_at_the_robot_field(tmp_path, capsys):
+    other = write(tmp_path, SMALL, "other.yaml")
+    path = write(tmp_path, {**SMALL, "robot": "other.yaml"})
+    line = one_line(capsys, ["validate", str(path)])
+    assert line.startswith(f"{path}: robot: {other} is a scenario, not a robot.yaml")
+
+
 @pytest.mark.parametrize("argv, words", [
     (["--address", "x:1"], "the local executor takes none"),
     (["--executor", "ray", "--address", "127.0.0.1:1"], "nothing answers at 127.0.0.1:1"),

@@ -13,7 +13,7 @@ from pydantic import ValidationError
 
 from fallbench.config.scenario import Scenario
 from fallbench.core.validation import format_validation_error
-from fallbench.errors import InputError, MissingDependencyError, PluginError
+from fallbench.errors import InputError, MissingDependencyError, NotARobotFile, PluginError
 
 #: Memory an episode's recording may take (its raw and derived arrays), bytes.
 EPISODE_MEMORY_LIMIT_BYTES = 4 * 2**30
@@ -49,6 +49,10 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
         robot = pm.robot(scenario.robot)()
     except (PluginError, MissingDependencyError) as exc:
         raise InputError.at(source, "robot", str(exc)) from None
+    except NotARobotFile:
+        raise InputError.at(source, "robot", (
+            f"{scenario.robot} is a scenario, not a robot.yaml: give a robot's name "
+            "(`fallbench plugins` lists them) or its robot.yaml")) from None
     check_robot_controllers(robot, pm)
     if scenario.push.body not in robot.meta.roles and scenario.push.body not in robot.link_names:
         raise InputError.at(source, "push.body", (

@@ -30,14 +30,14 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, PositiveFloat, ValidationError, model_validator
+from pydantic import Field, PositiveFloat, ValidationError, field_validator, model_validator
 
 from fallbench.core.description import PreparedUrdf, display_urdf, prepare_urdf
 from fallbench.core.packages import find_package, package_roots
 from fallbench.core.params import StrictModel
 from fallbench.core.urdf import UrdfModel, parse_urdf
 from fallbench.core.validation import format_validation_error
-from fallbench.errors import InputError
+from fallbench.errors import InputError, NotARobotFile
 from fallbench.yamlio import load_yaml
 
 STANDARD_GRAVITY_MPS2 = 9.81  # m/s^2, the weight behind robot-relative forces (engines' default)
@@ -162,16 +162,23 @@ class RobotMeta(StrictModel):
         "{hit_force_N}: the parts that must not be hit (the head, cameras, the IMU's link); "
         "a role covers its links (role_links), a link its rigidly attached links")
 
-    @model_validator(mode="after")
-    def _complete(self) -> RobotMeta:
-        missing = [role for role in REQUIRED_ROLES if role not in self.roles]
+    @field_validator("roles")
+    @classmethod
+    def _every_role(cls, roles: dict) -> dict:
+        missing = [role for role in REQUIRED_ROLES if role not in roles]
         if missing:
-            raise ValueError(f"roles missing: {', '.join(missing)}")
-        unknown = sorted(set(self.signs) - set(FUNCTIONS))
+            raise ValueError(f"missing: {', '.join(missing)} (every robot names "
+                             f"{', '.join(REQUIRED_ROLES)})")
+        return roles
+
+    @field_validator("signs")
+    @classmethod
+    def _known_functions(cls, signs: dict) -> dict:
+        unknown = sorted(set(signs) - set(FUNCTIONS))
         if unknown:
-            raise ValueError(f"signs: unknown function(s) {', '.join(unknown)} (known: "
+            raise ValueError(f"unknown function(s) {', '.join(unknown)} (known: "
                              f"{', '.join(FUNCTIONS)})")
-        return self
+        return signs
 
 
 #: How far outside a joint's URDF limits a declared posture angle may be (rounding).
@@ -240,7 +247,7 @@ class Robot:
         if not isinstance(data, dict):
             raise InputError.at(str(path), "-", "a robot.yaml is a mapping of keys to values")
         if "push" in data and "simulators" in data and "urdf" not in data:
-            raise InputError.at(str(path), "-", (
+            raise NotARobotFile.at(str(path), "-", (
                 "this is a scenario, not a robot.yaml: run it with `fallbench run "
                 f"{path}`; check-robot takes a robot's name or its robot.yaml"))
         try:
