@@ -265,6 +265,16 @@ def cmd_compare(args) -> int:
     if failed:
         return EXIT_FAILURE
     if not written:
+        from collections import Counter
+
+        from fallbench.report.view import read_summary
+
+        status = Counter(r.get("status", "") for r in read_summary(path))
+        if not status.get("ok"):
+            raise InputError.at(str(path / "summary.csv"), "status", (
+                "no episode here ended ok ("
+                + ", ".join(f"{n} {s}" for s, n in sorted(status.items()))
+                + "): nothing to compare; `fallbench show` lists their errors"))
         raise InputError.at(str(path), "simulators", (
             "no report applies to this folder (compare needs several engines or time "
             "steps, or a baseline and other controllers)"))

@@ -325,6 +325,18 @@ def test_a_garbage_summary_is_one_line(tmp_path, capsys, content):
         assert "summary.csv" in one_line(capsys, [command, str(tmp_path)])
 
 
+def test_a_summary_cut_off_mid_row_is_one_line(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    data = {**SMALL, "controllers": ["none", "limp"]}
+    out = tmp_path / "out"
+    assert main(["run", str(write(tmp_path, data)), "--out", str(out)]) == 0
+    summary = out / "summary.csv"
+    summary.write_bytes(summary.read_bytes()[:-200])
+    for command in ("show", "compare"):
+        line = one_line(capsys, [command, str(out)])
+        assert line.startswith(f"{summary}: row 2: has ") and "cut off" in line
+
+
 @pytest.mark.parametrize("store, words", [
     ("[1, 2, 3]", "a JSON object"), ("{not json", "invalid JSON"),
 ])
@@ -374,6 +386,8 @@ def test_a_diverging_push_gets_a_row_with_blank_metrics_and_reports_go_on(tmp_pa
     assert "Traceback" not in captured.err
     summary = rows(out)
     assert len(summary) == 2 and code in (0, 1)
+    line = one_line(capsys, ["compare", str(out)])  # nothing to compare, and it says why
+    assert line.startswith(f"{out / 'summary.csv'}: status: no episode here ended ok (")
     for row in summary:
         assert row["status"] in ("diverged", "error") and row["error"]
         assert row["peak_force_N"] == "" and row["final_com_height_m"] == ""

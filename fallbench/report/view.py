@@ -74,6 +74,12 @@ def read_summary(root: str | Path) -> list[dict[str, str]]:
         raise InputError.at(str(path), "-", (
             f"not a summary written by fallbench (needs the columns "
             f"{', '.join(sorted(needed))}); rerun `fallbench run`"))
+    cut = next((i for i, r in enumerate(rows) if any(v is None for v in r.values())), None)
+    if cut is not None:  # fewer fields than the header: the file ends mid-row
+        raise InputError.at(str(path), f"row {cut + 1}", (
+            f"has {sum(v is not None for v in rows[cut].values())} of {len(header)} fields "
+            "(the file was cut off?); rerun `fallbench run` to write it again from the "
+            "episodes"))
     bad = [r["episode_id"] for r in rows if not all(
         math.isfinite(num(r, k)) for k in ("push_N", "angle_deg", "timestep_s"))]
     if bad:
