@@ -79,6 +79,36 @@ def test_the_robots_files_count(tmp_path):
     assert after["knee"] != before["knee"] and after["none"] != before["none"]
 
 
+def test_an_edited_plugin_module_changes_its_controllers_key(tmp_path, monkeypatch):
+    """A plugin installed with ``pip install -e`` keeps its version while its code
+    changes: the file that defines the controller is part of the key."""
+    import importlib
+    import sys
+
+    module = tmp_path / "crouch_plugin.py"
+    source = (
+        "import fallbench\n"
+        "from fallbench.core.controller import Controller\n\n"
+        "class Crouch(Controller):\n"
+        "    name = 'crouch'\n\n"
+        "    def command(self, t_s, sim):\n"
+        "        return None  # {}\n\n"
+        "@fallbench.hookimpl\n"
+        "def register_controllers(register):\n"
+        "    register('crouch', Crouch)\n")
+    module.write_text(source.format("first"))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    mod = importlib.import_module("crouch_plugin")
+    scenario = {**BASE, "controllers": ["none", "crouch"]}
+    pm = PluginManager(plugins=[mod])
+    pm.versions = {**pm.versions, "crouch_plugin": "crouch-plugin==1.0"}
+    before = keys(scenario, pm)
+    module.write_text(source.format("edited: the knees further"))
+    after = keys(scenario, pm)
+    assert after["crouch"] != before["crouch"] and after["none"] == before["none"]
+    sys.modules.pop("crouch_plugin", None)
+
+
 def test_a_new_plugin_version_changes_the_key():
     other = PluginManager()
     other.versions = {**other.versions, "controllers": "fallbench-controllers==9.9"}

@@ -3,7 +3,9 @@
 :func:`episode_key` hashes everything that can change an episode's row or files:
 
 - the versions of the plugin distributions that provide its simulator, robot,
-  controller and the metrics (a new release of any of them reruns its episodes);
+  controller and the metrics (a new release of any of them reruns its episodes), and
+  the contents of the files that define the simulator, the controller and the metric
+  functions (so an edited plugin installed with ``pip install -e`` reruns them too);
 - the resolved engine settings (the backend's settings model with every default
   filled in) and the resolved controller parameters (the robot's defaults, then the
   scenario's params): a changed default reruns the episodes it affects;
@@ -15,6 +17,7 @@
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 from pathlib import Path
 
@@ -41,6 +44,16 @@ def file_hash(path: str | Path) -> str:
     return _FILE_HASHES[key]
 
 
+def source_hash(obj) -> str:
+    """The content hash of the file that defines ``obj`` (a class or a function; "" for
+    one without a source file)."""
+    try:
+        path = inspect.getsourcefile(inspect.unwrap(obj))
+    except TypeError:  # a builtin, a partial
+        return ""
+    return file_hash(path) if path else ""
+
+
 def episode_key(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> str:
     """The cache key of one episode (see the module docstring)."""
     blob = json.dumps(episode_config(scenario, spec, manager, robot), sort_keys=True,
@@ -63,10 +76,12 @@ def episode_config(scenario: Scenario, spec: EpisodeSpec, manager, robot) -> dic
               for setting in controller.store_settings(params)]
     providers = {e.provider for e in manager.registry("metric").entries.values()}
     providers |= {sim_entry.provider, ctrl_entry.provider} | robot_provider
+    code = [sim_entry.load(), controller, *(fn for _, fn in manager.providers())]
     relevant = {
         "results_format": RESULTS_FORMAT,
         "plugins": sorted({manager.versions.get(name, "?") for name in providers}),
         "metrics": [m.column for m in manager.metrics()],
+        "code": sorted({source_hash(obj) for obj in code}),
         "robot": robot.name,
         "robot_files": {str(p.name): file_hash(p) for p in robot.description_files()},
         "simulator": spec.simulator,
