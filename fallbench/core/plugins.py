@@ -170,7 +170,7 @@ class Registry:
             raise PluginError(self.unknown_message(name)) from None
 
     def unknown_message(self, name: str) -> str:
-        close = difflib.get_close_matches(str(name), self.names(), n=1, cutoff=0.5)
+        close = difflib.get_close_matches(str(name), self.names(), n=1, cutoff=0.6)
         hint = (f"did you mean '{close[0]}'?" if close
                 else f"known: {', '.join(self.names()) or 'none'}")
         broken = "".join(f"; plugin '{plugin}' did not load ({why})"
