@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from fallbench.core.params import StrictModel
 
@@ -88,6 +88,22 @@ class RestSpec(StrictModel):
         "energy threshold; one at rest under 1.2 mm, median)")
 
 
+def distinct_push_values(values: list[float], field_name: str) -> list[float]:
+    """Push magnitudes or angles, each once: episode files are named with ``:g`` (two
+    values that print alike would share one), and angles 360 deg apart are one push."""
+    shown = [f"{v:g}" for v in values]
+    dup = sorted({x for x in shown if shown.count(x) > 1})
+    if dup:
+        raise ValueError(f"values repeat (as episode names print them): {', '.join(dup)}")
+    if field_name == "angles_deg":
+        turned = [round(v % 360.0, 9) for v in values]
+        same = sorted({f"{v:g}" for v, t in zip(values, turned) if turned.count(t) > 1})
+        if same:
+            raise ValueError(f"angles push the same way ({', '.join(same)} deg are one "
+                             "direction, 360 deg apart): give each direction once")
+    return values
+
+
 class HoldoutSpec(StrictModel):
     """Pushes the learning run does not train on: after learning, each engine's new
     store runs on them (the controller looks its values up, as for any untrained push)
@@ -98,6 +114,11 @@ class HoldoutSpec(StrictModel):
         min_length=1, description="push magnitudes, N")
     angles_deg: list[Annotated[float, Field(ge=-360, le=360)]] = Field(
         min_length=1, description="push angles, deg (0: from behind, as the scenario's)")
+
+    @field_validator("magnitudes_N", "angles_deg")
+    @classmethod
+    def _distinct(cls, values: list[float], info: ValidationInfo) -> list[float]:
+        return distinct_push_values(values, info.field_name)
 
 
 class RobustCheckSpec(StrictModel):

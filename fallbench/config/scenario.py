@@ -16,7 +16,13 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, NonNegativeInt, ValidationInfo, field_validator, model_validator
 
-from fallbench.config.learning import IDENTIFIER, DamageSpec, LearningSpec, ReportSpec
+from fallbench.config.learning import (
+    IDENTIFIER,
+    DamageSpec,
+    LearningSpec,
+    ReportSpec,
+    distinct_push_values,
+)
 from fallbench.core.params import StrictModel
 
 #: A finite number > 0.
@@ -88,18 +94,7 @@ class PushSpec(StrictModel):
     @field_validator("magnitudes_N", "angles_deg")
     @classmethod
     def _distinct(cls, values: list[float], info: ValidationInfo) -> list[float]:
-        # Episode files are named with :g; two values that print alike would share one.
-        shown = [f"{v:g}" for v in values]
-        dup = sorted({x for x in shown if shown.count(x) > 1})
-        if dup:
-            raise ValueError(f"values repeat (as episode names print them): {', '.join(dup)}")
-        if info.field_name == "angles_deg":
-            turned = [round(v % 360.0, 9) for v in values]
-            same = sorted({f"{v:g}" for v, t in zip(values, turned) if turned.count(t) > 1})
-            if same:
-                raise ValueError(f"angles push the same way ({', '.join(same)} deg are one "
-                                 "direction, 360 deg apart): give each direction once")
-        return values
+        return distinct_push_values(values, info.field_name)
 
 
 class TriggerSpec(StrictModel):

@@ -78,6 +78,7 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
                 f"{spec.name} needs {', '.join(missing)} in {robot.source} (the joint of each "
                 "function, and its sign; see docs/robots.md)"))
         params = check_controller_params(cls, robot, spec.params, source, f"{field}.params")
+        check_learnable_sources(cls, params, pm, source, f"{field}.params")
         for sim in scenario.simulators:
             check_controller_files(cls, robot, params, sim, source, f"{field}.params")
         check_controller_builds(cls, robot, spec.params, source, field)
@@ -150,6 +151,30 @@ def check_controller_params(cls, robot, params: dict, source: str, field: str):
 
 def _params_keys(controller: str) -> str:
     return f"`fallbench schema {controller}` lists its parameters"
+
+
+def check_learnable_sources(cls, params, pm, source: str, field: str) -> None:
+    """``store_engine`` names a simulator; ``learned_at_key`` has the key's length and
+    moves values that are given (alone it would do nothing)."""
+    contract = cls.learnable_for(params) if cls.learnable is not None else None
+    if contract is None:
+        return
+    engine = getattr(params, "store_engine", None)
+    known = pm.registry("simulator").names()
+    if engine is not None and engine not in known:
+        raise InputError.at(source, f"{field}.store_engine", (
+            f"no simulator '{engine}' (known: {', '.join(known)})"))
+    key = getattr(params, "learned_at_key", None)
+    if key is None:
+        return
+    if len(key) != len(contract.key):
+        raise InputError.at(source, f"{field}.learned_at_key", (
+            f"{len(key)} values for the key ({', '.join(contract.key)}); give "
+            f"{len(contract.key)}"))
+    if not any(getattr(params, name, None) is not None for name in contract.names):
+        raise InputError.at(source, f"{field}.learned_at_key", (
+            f"it moves the learnable values given here to each push's key, and none is "
+            f"given ({', '.join(contract.names)}); give them, or leave it out"))
 
 
 def check_controller_builds(cls, robot, params: dict, source: str, field: str) -> None:
@@ -257,6 +282,21 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
         learner_cls.Params.model_validate(spec.learner_params)
     except ValidationError as exc:
         raise format_validation_error(source, exc, "learning.learner_params / --set") from None
+    if spec.holdout is not None:
+        trained = [(m, a % 360.0) for m in scenario.push.magnitudes_N
+                   for a in scenario.push.angles_deg]
+        both = [(m, a) for m in spec.holdout.magnitudes_N for a in spec.holdout.angles_deg
+                if any(abs(m - tm) < 1e-9 and abs(a % 360.0 - ta) < 1e-9 for tm, ta in trained)]
+        if both:
+            raise InputError.at(source, "learning.holdout", (
+                f"{both[0][0]:g} N at {both[0][1]:g} deg is also a trained push (push:): "
+                "held-out pushes are the ones the run does not train on"))
+    if spec.cold is not None:  # the cold pushes' settings, on top of those
+        try:
+            learner_cls.Params.model_validate({**spec.learner_params,
+                                               **spec.cold.learner_params})
+        except ValidationError as exc:
+            raise format_validation_error(source, exc, "learning.cold.learner_params") from None
 
     return spec.model_copy(update={"controller": name,
                                    "scales": {**contract.scales, **spec.scales}})
