@@ -167,6 +167,15 @@ def test_an_episode_without_link_poses_has_the_same_metrics():
     assert "link_pos_W" in full.record.arrays and "link_pos_W" not in full.record.lazy
     imu = full.record.link_index(runner.robot.link("imu"))
     assert np.array_equal(full.record["link_vel_W"][:, imu], full.record["imu_vel_W"])
+    # Every link's velocity at the pose rows: the derivative of its position there.
+    rec = full.record
+    pos, vel = rec["link_pos_W"], rec["link_vel_W"]
+    rows = np.flatnonzero(~np.isnan(pos[:, 0, 0]))
+    assert len(rows) > 50 and np.isfinite(vel[rows]).all()
+    step = rows[1] - rows[0]
+    fd = (pos[rows[1:]] - pos[rows[:-1]]) / (step * rec.timestep_s)
+    mid = 0.5 * (vel[rows[1:]] + vel[rows[:-1]])
+    assert np.median(np.abs(fd - mid)) < 0.02  # m/s (a 10 ms difference of the fall)
     # A record sent to another process takes them along, built.
     sent = pickle.loads(pickle.dumps(full.record))
     assert not sent.lazy and np.array_equal(sent["link_quat_xyzw"], full.record["link_quat_xyzw"],

@@ -52,7 +52,7 @@ DERIVED_FIELDS = (
     "pe_J",
     "link_pos_W",
     "link_quat_xyzw",
-    "link_vel_W",
+    "link_vel_W",  # m/s, each link frame's origin, world frame, at the pose rows (100 Hz)
     "imu_vel_W",  # m/s, IMU link origin, world frame (every step; link_vel_W has it too)
     "imu_acc_W",  # m/s^2, IMU link origin, world frame, gravity excluded (10 ms average)
     "imu_specific_force_B",  # m/s^2, the accelerometer reading, IMU frame, +g up at rest

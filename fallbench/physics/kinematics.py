@@ -187,8 +187,9 @@ class Kinematics:
             return out
 
         def link_vel() -> np.ndarray:
-            out = np.full((n, nl, 3), np.nan)
-            out[:, imu] = imu_vel
+            out = np.full((n, nl, 3), np.nan)  # NaN off the pose rows, as the poses
+            out[rows] = self.frame_velocities(rec, rows)
+            out[:, imu] = imu_vel  # the IMU link's at every step
             return out
 
         rec.set_lazy("link_pos_W", lambda: at_rows("pos", 3))
@@ -242,6 +243,21 @@ class Kinematics:
             for i, fid in enumerate(self.frame_ids):
                 pos[k, i], rot[k, i] = oMf[fid].translation, oMf[fid].rotation
         return pos, rot
+
+    def frame_velocities(self, rec, rows: np.ndarray) -> np.ndarray:
+        """Every URDF link frame origin's world velocity (n, nl, 3) at ``rows``."""
+        n, nl = len(rows), len(self.frame_ids)
+        out = np.empty((n, nl, 3))
+        if not n:
+            return out
+        Q, V = (x[rows] for x in self.q_v_rows(rec))
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        for k in range(n):
+            pin.forwardKinematics(self.model, self.data, Q[k], V[k])
+            pin.updateFramePlacements(self.model, self.data)
+            for i, fid in enumerate(self.frame_ids):
+                out[k, i] = pin.getFrameVelocity(self.model, self.data, fid, frame).linear
+        return out
 
     @cached_property
     def _link_frames(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
