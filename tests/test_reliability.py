@@ -423,6 +423,8 @@ def test_an_episode_too_short_for_its_fall_is_flagged(tmp_path, capsys):
     ({"report": {"focus_push_N": 999}}, "report", "focus_push_N 999 is not one of"),
     ({"report": {"focus_angle_deg": 45}}, "report", "focus_angle_deg 45 is not one of"),
     ({"name": "a" * 300}, "name", "at most 100 characters"),
+    ({"engine": {"mujoco": {"solref_timeconst_s": 0.001}}}, "engine.mujoco.solref_timeconst_s",
+     "under 2 x the time step (0.002 s)"),
 ])
 def test_settings_that_would_fail_or_do_nothing_later_are_refused(tmp_path, capsys, change,
                                                                    field, words):

@@ -88,9 +88,13 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
             raise InputError.at(source, f"engine.{name}", (
                 f"settings for a simulator this scenario does not run (it runs: {known})"))
         try:
-            sims[name].Settings.model_validate(settings)
+            resolved = sims[name].Settings.model_validate(settings)
         except ValidationError as exc:
             raise format_validation_error(source, exc, f"engine.{name}") from None
+        for dt in scenario.timesteps_s:
+            problem = resolved.timestep_problem(dt)
+            if problem:
+                raise InputError.at(source, f"engine.{name}.{problem[0]}", problem[1])
     check_report(scenario, source, pm)
     check_learning(scenario, source, pm, robot)
 

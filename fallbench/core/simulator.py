@@ -49,6 +49,11 @@ class SimSettings(StrictModel):
     gravity_mps2: float = Field(9.81, gt=0, description="magnitude of gravity, along -z")
     friction: float = Field(1.0, gt=0, description="floor-robot Coulomb friction coefficient")
 
+    def timestep_problem(self, timestep_s: float) -> tuple[str, str] | None:
+        """``(setting, problem)`` if a setting cannot work at ``timestep_s`` (a backend's
+        override: one the engine would silently change); checked with the scenario."""
+        return None
+
 
 @dataclass
 class State:

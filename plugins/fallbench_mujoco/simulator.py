@@ -42,6 +42,17 @@ class MujocoSettings(SimSettings):
     solref_timeconst_s: float = Field(
         0.005, gt=0, description="contact stiffness time constant (MuJoCo solref[0]); >= 2 dt")
     solref_dampratio: float = Field(1.0, gt=0, description="contact damping ratio (solref[1])")
+
+    def timestep_problem(self, timestep_s: float) -> tuple[str, str] | None:
+        # MuJoCo clamps a time constant under 2 dt to 2 dt, without a word; a default is
+        # clamped too (the joint limits' 0.002 s at a 2 ms step: run.json's *_used).
+        for name in ("solref_timeconst_s", "limit_timeconst_s"):
+            value = getattr(self, name)
+            if name in self.model_fields_set and value < 2 * timestep_s - 1e-12:
+                return name, (f"{value:g} s is under 2 x the time step ({timestep_s:g} s), "
+                              f"which MuJoCo silently uses instead: give at least "
+                              f"{2 * timestep_s:g} s, or a shorter time step")
+        return None
     limit_timeconst_s: float = Field(
         0.002, gt=0, description="joint-limit stiffness time constant (joint solreflimit); "
         "MuJoCo's default 0.02 s lets a falling knee overshoot its limit by 0.16 rad")
@@ -296,6 +307,9 @@ class MujocoSimulator(Simulator):
             "contact_model": "soft (MuJoCo convex optimisation)",
             "solref": [s.solref_timeconst_s, s.solref_dampratio],
             "joint_limit_solref": [s.limit_timeconst_s, 1.0],
+            # what MuJoCo uses: a time constant under 2 dt is taken as 2 dt
+            "solref_used": [max(s.solref_timeconst_s, 2 * self.timestep_s), s.solref_dampratio],
+            "joint_limit_solref_used": [max(s.limit_timeconst_s, 2 * self.timestep_s), 1.0],
             "solimp": list(map(float, self.model.geom_solimp[self._floor])),
             "cone": s.cone,
             "integrator": s.integrator,
