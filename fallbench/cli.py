@@ -62,16 +62,28 @@ def cmd_schema(args) -> int:
     from fallbench.core.plugins import get_plugin_manager
     from fallbench.core.robot import RobotMeta
 
+    pm = get_plugin_manager()
     if args.what == "scenario":
         model = Scenario
     elif args.what == "robot":
         model = RobotMeta
-    else:
-        try:
-            model = get_plugin_manager().controller(args.what).Params
-        except FallbenchError as exc:
+    else:  # a controller's params, a learner's (learner_params), a simulator's (engine:)
+        found = [(kind, attr) for kind, attr in (("controller", "Params"),
+                                                  ("learner", "Params"),
+                                                  ("simulator", "Settings"))
+                 if args.what in pm.registry(kind).entries]
+        if not found:
+            known = {kind: ", ".join(pm.registry(kind).names())
+                     for kind in ("controller", "learner", "simulator")}
             raise InputError.at("command line", "schema", (
-                f"'{args.what}' is neither 'scenario', 'robot' nor a controller: {exc}")) from None
+                f"'{args.what}' is neither 'scenario', 'robot', a controller "
+                f"({known['controller']}), a learner ({known['learner']}) nor a simulator "
+                f"({known['simulator']})"))
+        kind, attr = found[0]
+        try:
+            model = getattr(pm.registry(kind).load(args.what), attr)
+        except FallbenchError as exc:
+            raise InputError.at("command line", "schema", str(exc)) from None
     print(json.dumps(model.model_json_schema(), indent=2))
     return EXIT_OK
 
@@ -628,10 +640,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--simulators", nargs="+", help="engines to check (default: every one "
                    "installed)")
     p.set_defaults(func=cmd_check_robot)
-    p = sub.add_parser("schema", help="print the JSON schema of a scenario, of robot.yaml "
-                       "or of a controller's parameters")
+    p = sub.add_parser("schema", help="print the JSON schema of a scenario, of robot.yaml, "
+                       "of a controller's params, a learner's learner_params or a "
+                       "simulator's engine settings")
     p.add_argument("what", nargs="?", default="scenario",
-                   help="scenario (the default), robot, or a controller's name")
+                   help="scenario (the default), robot, or a controller's, learner's or "
+                   "simulator's name")
     p.set_defaults(func=cmd_schema)
     return parser
 

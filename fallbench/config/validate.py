@@ -90,7 +90,8 @@ def check_scenario_plugins(scenario: Scenario, source: str, manager=None) -> Non
         try:
             resolved = sims[name].Settings.model_validate(settings)
         except ValidationError as exc:
-            raise format_validation_error(source, exc, f"engine.{name}") from None
+            raise format_validation_error(source, exc, f"engine.{name}", keys=(
+                f"`fallbench schema {name}` lists its settings")) from None
         for dt in scenario.timesteps_s:
             problem = resolved.timestep_problem(dt)
             if problem:
@@ -285,7 +286,8 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
     try:
         learner_cls.Params.model_validate(spec.learner_params)
     except ValidationError as exc:
-        raise format_validation_error(source, exc, "learning.learner_params / --set") from None
+        raise format_validation_error(source, exc, "learning.learner_params / --set", keys=(
+            f"`fallbench schema {spec.learner}` lists its settings")) from None
     if spec.holdout is not None:
         trained = [(m, a % 360.0) for m in scenario.push.magnitudes_N
                    for a in scenario.push.angles_deg]
@@ -300,7 +302,8 @@ def check_learning(scenario: Scenario, source: str, pm, robot, spec=None):
             learner_cls.Params.model_validate({**spec.learner_params,
                                                **spec.cold.learner_params})
         except ValidationError as exc:
-            raise format_validation_error(source, exc, "learning.cold.learner_params") from None
+            raise format_validation_error(source, exc, "learning.cold.learner_params", keys=(
+                f"`fallbench schema {spec.learner}` lists its settings")) from None
 
     return spec.model_copy(update={"controller": name,
                                    "scales": {**contract.scales, **spec.scales}})
