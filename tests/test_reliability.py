@@ -440,8 +440,9 @@ def test_a_scenario_given_as_the_robot_is_one_line_at_the_robot_field(tmp_path, 
     assert line.startswith(f"{path}: robot: {other} is a scenario, not a robot.yaml")
 
 
-LEARN = {**SMALL, "controllers": ["tripod"],
-         "learning": {"learner": "cma", "trials": 2}}
+
+
+LEARN_CMA = {**SMALL, "controllers": ["tripod"], "learning": {"learner": "cma", "trials": 2}}
 
 
 @pytest.mark.parametrize("change, field, words", [
@@ -451,20 +452,20 @@ LEARN = {**SMALL, "controllers": ["tripod"],
      "controllers[0].params.learned_at_key", "3 values for the key"),
     ({"controllers": [{"name": "tripod", "params": {"learned_at_key": [0.1, 0.0]}}]},
      "controllers[0].params.learned_at_key", "none is given"),
-    ({"learning": {**LEARN["learning"], "cold": {"trials": 2,
+    ({"learning": {**LEARN_CMA["learning"], "cold": {"trials": 2,
                                                   "learner_params": {"popsizee": 8}}}},
      "learning.cold.learner_params.popsizee", "unknown key"),
-    ({"learning": {**LEARN["learning"], "holdout": {"magnitudes_N": [200],
+    ({"learning": {**LEARN_CMA["learning"], "holdout": {"magnitudes_N": [200],
                                                      "angles_deg": [0]}}},
      "learning.holdout", "200 N at 0 deg is also a trained push"),
-    ({"learning": {**LEARN["learning"], "holdout": {"magnitudes_N": [290],
+    ({"learning": {**LEARN_CMA["learning"], "holdout": {"magnitudes_N": [290],
                                                      "angles_deg": [0, 360]}}},
      "learning.holdout.angles_deg", "push the same way"),
 ])
 def test_learnable_settings_that_would_fail_later_are_refused(tmp_path, capsys, change,
                                                               field, words):
     pytest.importorskip("placo")
-    path = write(tmp_path, {**LEARN, **change})
+    path = write(tmp_path, {**LEARN_CMA, **change})
     line = one_line(capsys, ["validate", str(path)])
     assert line.startswith(f"{path}: {field}: ") and words in line, line
 
