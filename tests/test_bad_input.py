@@ -247,3 +247,16 @@ def test_the_learning_section_is_validated(tmp_path, capsys, learning, field, wo
     assert main(["validate", str(path)]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert f": {field}" in line and words in line, line
+
+
+def test_every_name_pattern_is_said_in_words():
+    """A name that does not match its schema's pattern is told what a name may hold; a
+    pattern missing from NAME_PATTERNS would be quoted as a regular expression."""
+    from fallbench.config.learning import IDENTIFIER
+    from fallbench.config.scenario import ROBOT
+    from fallbench.core.robot import RobotMeta
+    from fallbench.core.validation import NAME_PATTERNS
+
+    robot_name = next(m.pattern for m in RobotMeta.model_fields["name"].metadata
+                      if hasattr(m, "pattern"))
+    assert {IDENTIFIER, ROBOT, robot_name} <= set(NAME_PATTERNS)

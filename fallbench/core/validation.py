@@ -54,6 +54,16 @@ def _misspelt(errors: list[dict]) -> dict[int, str]:
     return out
 
 
+#: The name patterns of the schemas, in words (any other pattern is quoted as it is).
+NAME_PATTERNS = {
+    r"^(?!\.{1,2}$)[A-Za-z0-9_.-]+$":
+        "a name of letters, digits, '_', '-' and '.' (not '.' or '..')",
+    r"^(?:(?!\.{1,2}$)[A-Za-z0-9_.-]+|[^\x00-\x1f]+\.ya?ml)$":
+        "a name of letters, digits, '_', '-' and '.', or a .yaml file",
+    r"^[A-Za-z0-9_]+$": "a name of letters, digits and '_'",
+}
+
+
 def format_validation_error(source: str, exc: ValidationError, prefix: str = "",
                             keys: str = SCENARIO_KEYS) -> InputError:
     """One line per field; ``keys`` says where the valid keys are listed (an unknown
@@ -87,9 +97,13 @@ def format_validation_error(source: str, exc: ValidationError, prefix: str = "",
             msg = f"unknown key; did you mean '{misspelt[index]}' (required)?"
         elif err["type"] == "extra_forbidden":
             msg = f"unknown key (check the spelling; {keys})"
+        elif err["type"] == "string_pattern_mismatch" and (
+                err.get("ctx", {}).get("pattern") in NAME_PATTERNS):
+            msg = (f"must be {NAME_PATTERNS[err['ctx']['pattern']]} "
+                   f"(got {_shown(err.get('input'))})")
         elif err["type"] == "string_pattern_mismatch":
-            msg = ("must be a name of letters, digits, '_', '-' and '.' (not '.' or '..')"
-                   f" (got {_shown(err.get('input'))})")
+            msg = (f"must match {err.get('ctx', {}).get('pattern')} (see its description: "
+                   f"{keys}) (got {_shown(err.get('input'))})")
         elif "input" in err and err["type"] not in ("missing",) and not unset and not (
                 err["type"] == "value_error" and isinstance(err["input"], dict | list)):
             msg = f"{msg} (got {_shown(err['input'])})"

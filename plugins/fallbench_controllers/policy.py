@@ -64,8 +64,10 @@ class PolicyParams(ControllerParams):
         None, description="offset: q_stand + action_scale_rad * clip(a, -1, 1); absolute: rad")
     action_scale_rad: float | None = Field(None, gt=0, le=10.0,
                                            description="offset mode: the target change of 1")
-    model_sha256: str | None = Field(None, pattern=r"^[0-9a-f]{16}$", description="the "
-                                     "model's content hash (filled in; give it to pin a model)")
+    model_sha256: str | None = Field(
+        None, pattern=r"^[0-9a-f]{16}([0-9a-f]{48})?$", description="the model's content "
+        "hash: the first 16 hex digits of its SHA-256, or all 64 as `sha256sum` prints "
+        "them (filled in; give it to pin a model)")
 
 
 class PolicyProblem(Exception):
@@ -153,7 +155,7 @@ def load_policy(params: PolicyParams, robot) -> tuple[PolicyLayout, OnnxPolicy, 
                             "looked for beside the scenario, then in the working "
                             "directory)", params.model_path)
     policy, sha = _open(path)
-    if params.model_sha256 is not None and params.model_sha256 != sha:
+    if params.model_sha256 is not None and params.model_sha256[:16] != sha:
         raise PolicyProblem("model_sha256", f"{path} has hash {sha}, not the pinned one "
                             "(the model changed: update model_sha256, or remove it)",
                             params.model_sha256)
