@@ -343,6 +343,9 @@ def cmd_learn(args) -> int:
     from fallbench.core.plugins import get_plugin_manager
     from fallbench.core.validation import format_validation_error
 
+    if args.merge and not args.install:
+        raise InputError.at("command line", "--merge", (
+            "merges into the installed store, and --no-install installs nothing: drop one"))
     scenario = load_scenario(args.scenario)
     spec = scenario.learning or LearningSpec()
     update = {k: v for k, v in (("learner", args.learner), ("trials", args.trials))

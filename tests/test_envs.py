@@ -194,3 +194,10 @@ def test_a_bad_scenario_is_one_line(tmp_path):
     with pytest.raises(InputError) as exc:
         FallEnv(str(tmp_path / "missing.yaml"))
     assert "missing.yaml: -: file not found" in exc.value.lines[0]
+
+
+def test_a_control_rate_the_time_step_cannot_keep_is_refused():
+    from fallbench.errors import InputError
+
+    with pytest.raises(InputError, match="3000 Hz is not a whole number of 0.001 s"):
+        FallEnv(scenario(), control_rate_Hz=3000.0)

@@ -200,3 +200,33 @@ def test_the_model_hash_is_in_the_resolved_params(model, tmp_path):
     assert default_layout(runner.robot).observation == \
         runner.pm.controller("policy").resolved_params(
             runner.robot, {"model_path": str(model)}).observation_layout
+
+
+def nan_onnx(path: Path) -> Path:
+    """A model whose every action is NaN (its weights are)."""
+    x = helper.make_tensor_value_info("obs", TensorProto.FLOAT, ["batch", N_OBS])
+    y = helper.make_tensor_value_info("action", TensorProto.FLOAT, ["batch", N_ACT])
+    W = np.full((N_OBS, N_ACT), np.nan, np.float32)
+    graph = helper.make_graph([helper.make_node("MatMul", ["obs", "W"], ["action"])], "nan",
+                              [x], [y], [numpy_helper.from_array(W, "W")])
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 8
+    onnx.save(model, str(path))
+    return path
+
+
+def test_a_broken_model_or_an_unreachable_rate_is_the_episodes_error(model, tmp_path):
+    """A model giving only non-finite actions would run as `none` (each joint holds its
+    posture): its episode is an error; so is a control rate the time step cannot keep."""
+    runner = EpisodeRunner(Scenario.model_validate(scenario(nan_onnx(tmp_path / "nan.onnx"))))
+    result = runner.run(runner.scenario.episodes()[1])
+    assert result.status == "error"
+    assert "non-finite actions on each of its first 10 ticks" in result.row["error"]
+    runner = EpisodeRunner(Scenario.model_validate(scenario(model, control_rate_Hz=3000.0)))
+    result = runner.run(runner.scenario.episodes()[1])
+    assert result.status == "error"
+    assert "control_rate_Hz: 3000 Hz is not a whole number of 0.001 s" in result.row["error"]
+    runner = EpisodeRunner(Scenario.model_validate(scenario(model, control_rate_Hz=500.0)))
+    result = runner.run(runner.scenario.episodes()[1])
+    assert result.status == "ok"
+    assert json.loads(result.row["controller_info"])["control_rate_used_Hz"] == 500.0

@@ -20,6 +20,7 @@ import pinocchio as pin
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import DIVERGENCE, JointCommand, Simulator
 from fallbench.envs.layout import JOINT_ENTRIES, SCALAR_ENTRIES, VECTOR_ENTRIES, PolicyLayout
+from fallbench.errors import InputError
 from fallbench.metrics.impacts import WINDOW_S
 from fallbench.physics.kinematics import Kinematics
 
@@ -34,9 +35,22 @@ MAX_ACCEL_MPS2 = 1.0e4
 MAX_TIME_S = 3600.0
 
 
+#: A policy acts at its control_rate_Hz to within this fraction, or is refused.
+RATE_TOLERANCE = 0.01
+
+
 def control_period_steps(layout: PolicyLayout, timestep_s: float) -> int:
-    """Physics steps per control period (at least 1)."""
-    return max(1, int(round(1.0 / (layout.control_rate_Hz * timestep_s))))
+    """Physics steps per control period: a whole number, so the rate must be one the
+    time step can keep (to :data:`RATE_TOLERANCE`), else :class:`InputError`."""
+    requested = layout.control_rate_Hz
+    period = max(1, int(round(1.0 / (requested * timestep_s))))
+    used = 1.0 / (period * timestep_s)
+    if abs(used - requested) > RATE_TOLERANCE * requested:
+        raise InputError(
+            f"control_rate_Hz: {requested:g} Hz is not a whole number of {timestep_s:g} s "
+            f"engine steps (it would act at {used:g} Hz): give {used:g} Hz, or another "
+            "time step")
+    return period
 
 
 def accel_window_steps(timestep_s: float) -> int:

@@ -35,7 +35,7 @@ from fallbench.core.controller import Controller, ControllerParams
 from fallbench.core.params import FILE
 from fallbench.envs.layout import PolicyLayout, default_layout, sidecar_path
 from fallbench.envs.observation import ActionMap, ObservationBuilder
-from fallbench.errors import InputError
+from fallbench.errors import CommandError, InputError
 from fallbench.physics.kinematics import kinematics_for
 
 #: The params that declare the layout (resolved_params fills them in).
@@ -68,6 +68,10 @@ class PolicyParams(ControllerParams):
         None, pattern=r"^[0-9a-f]{16}([0-9a-f]{48})?$", description="the model's content "
         "hash: the first 16 hex digits of its SHA-256, or all 64 as `sha256sum` prints "
         "them (filled in; give it to pin a model)")
+
+
+#: A model whose first this many actions are all non-finite is broken.
+BROKEN_TICKS = 10
 
 
 class PolicyProblem(Exception):
@@ -247,7 +251,8 @@ class Policy(Controller):
             self.builder = ObservationBuilder(self.robot, self.kin, self.layout,
                                               sim.timestep_s)
         self.builder.reset()
-        self.ticks = 0
+        self.ticks = self.non_finite_ticks = 0
+        self.info["control_rate_used_Hz"] = 1.0 / (self.builder.period * sim.timestep_s)
         return super().reset(sim)
 
     def _step_of(self, t_s: float) -> int:
@@ -260,6 +265,13 @@ class Policy(Controller):
         b.set_action(action)
         self.ticks += 1
         self.info["ticks"] = self.ticks
+        if not np.all(np.isfinite(action)):  # those joints hold their standing posture
+            self.non_finite_ticks += 1
+            self.info["non_finite_action_ticks"] = self.non_finite_ticks
+            if self.non_finite_ticks == self.ticks == BROKEN_TICKS:
+                raise CommandError(
+                    f"its model gave non-finite actions on each of its first {BROKEN_TICKS} "
+                    "ticks: a broken model (holding the posture, it would run as `none`)")
         return self.actions.command(action)
 
     def trigger(self, t_s, sim):
