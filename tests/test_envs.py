@@ -201,3 +201,18 @@ def test_a_control_rate_the_time_step_cannot_keep_is_refused():
 
     with pytest.raises(InputError, match="3000 Hz is not a whole number of 0.001 s"):
         FallEnv(scenario(), control_rate_Hz=3000.0)
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"pushN": 280}, "unknown option(s) pushN"), ({"push_N": -100}, "finite number > 0"),
+    ({"push_N": float("nan")}, "finite number > 0"), ({"push_N": "280"}, "(got '280')"),
+    ({"angle_deg": 1e9}, "in -360..360"),
+])
+def test_bad_reset_options_are_one_line(options, words):
+    from fallbench.errors import InputError
+
+    env = FallEnv(scenario())
+    with pytest.raises(InputError, match=r"reset\(options\)") as info:
+        env.reset(seed=0, options=options)
+    assert len(info.value.lines) == 1 and words in info.value.lines[0]
+    env.close()

@@ -187,6 +187,19 @@ class FallEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = options or {}
+        unknown = sorted(set(options) - {"push_N", "angle_deg"})
+        if unknown:
+            raise InputError.at(SOURCE, "reset(options)", (
+                f"unknown option(s) {', '.join(map(str, unknown))} (known: push_N, "
+                "angle_deg)"))
+        for name, ok in (("push_N", lambda v: 0 < v), ("angle_deg", lambda v: -360 <= v <= 360)):
+            value = options.get(name)
+            if value is not None and (isinstance(value, bool) or not isinstance(
+                    value, (int, float, np.integer, np.floating))
+                    or not math.isfinite(value) or not ok(value)):
+                raise InputError.at(SOURCE, f"reset(options).{name}", (
+                    f"must be a finite number {'> 0' if name == 'push_N' else 'in -360..360'}"
+                    f" (got {value!r})"))
         push_N, angle_deg = self.sample_push()
         push_N = float(options.get("push_N", push_N))
         angle_deg = float(options.get("angle_deg", angle_deg))
