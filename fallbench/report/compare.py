@@ -185,11 +185,14 @@ class TimestepReport(Report):
             for e in engines:
                 vals = [means[metric][e, dt] for dt in timesteps]
                 a, b = means[metric][e, small[0]], means[metric][e, small[1]]
-                change = abs(a - b) / abs(a) if a else math.nan
+                # (0 at the smallest step and not at the next: no relative change to give)
+                change = 0.0 if a == b else abs(a - b) / abs(a) if a else math.inf
                 ok = "yes" if change < CONVERGED_REL else "no"
+                shown = ("n/a (0 at the smallest step)" if math.isinf(change)
+                         else "n/a" if math.isnan(change) else f"{change:.1%}")
                 csv_rows.append([metric, e, *[f"{v:.6g}" for v in vals], f"{change:.4g}", ok])
                 lines.append(f"| {label} | {e} | " + " | ".join(_fmt(v) for v in vals)
-                             + f" | {change:.1%} | {ok} |")
+                             + f" | {shown} | {ok} |")
         csv_path = view.write_csv("compare/timestep.csv", header, csv_rows)
         md_path = view.write_text("compare/timestep.md", "\n".join(lines) + "\n")
         return [csv_path, md_path, self._plot(view, engines, timesteps, means, numbers)]
