@@ -154,18 +154,14 @@ STILL_MOVING_FRACTION = 0.1
 def warn_still_moving(summary: Path, scenario_file) -> None:
     """One warning line if any ``ok`` episode ended with its robot still moving: its
     impacts may be yet to come (a ``duration_s`` too short for the fall)."""
-    import csv
+    from fallbench.report.view import read_summary
+    from fallbench.run.results import num
 
     moving = []
-    with open(summary, newline="") as f:
-        for row in csv.DictReader(f):
-            try:
-                final = float(row.get("final_kinetic_energy_J") or "nan")
-                peak = float(row.get("max_kinetic_energy_full_J") or "nan")
-            except ValueError:
-                continue
-            if row.get("status") == "ok" and final > STILL_MOVING_FRACTION * peak > 0:
-                moving.append((row["episode_id"], final, final / peak))
+    for row in read_summary(summary.parent):
+        final, peak = num(row, "final_kinetic_energy_J"), num(row, "max_kinetic_energy_full_J")
+        if row.get("status") == "ok" and final > STILL_MOVING_FRACTION * peak > 0:
+            moving.append((row["episode_id"], final, final / peak))
     if moving:
         first, final, fraction = moving[0]
         err.print(f"warning: {scenario_file}: duration_s: {len(moving)} episode(s) ended "
