@@ -423,6 +423,10 @@ def test_an_episode_too_short_for_its_fall_is_flagged(tmp_path, capsys):
     ({"report": {"focus_push_N": 999}}, "report", "focus_push_N 999 is not one of"),
     ({"report": {"focus_angle_deg": 45}}, "report", "focus_angle_deg 45 is not one of"),
     ({"name": "a" * 300}, "name", "at most 100 characters"),
+    ({"controllers": [{"name": "knee", "params": {"knee_rad": 100}}]},
+     "controllers[0].params.knee_rad", "less than or equal to 6.28"),
+    ({"controllers": [{"name": "tripod", "params": {"trunk_pitch_deg": 1000}}]},
+     "controllers[0].params.trunk_pitch_deg", "less than or equal to 135"),
     ({"engine": {"mujoco": {"solref_timeconst_s": 0.001}}}, "engine.mujoco.solref_timeconst_s",
      "under 2 x the time step (0.002 s)"),
 ])

@@ -49,14 +49,23 @@ def set_by_function(q: np.ndarray, robot, angles) -> None:
         q[idx[joint]] = zero + sign * angle
 
 
+#: A joint angle beyond a full turn is a typo (degrees given as radians, say).
+TURN_RAD = 2 * np.pi
+
+
 class KneeParams(ControllerParams):
     """Joint angles by function (the robot's signs map them onto its joints)."""
 
-    knee_rad: float = Field(1.9, description="knee flexion")
-    hip_flexion_rad: float = Field(0.5, description="hip flexion (the thighs forward)")
-    ankle_pitch_rad: float = Field(0.3, description="plantar flexion (the toes down)")
-    shoulder_flexion_rad: float = Field(1.3, description="the arms raised forward")
-    elbow_flexion_rad: float = Field(0.4, description="elbows slightly bent to take the load")
+    knee_rad: float = Field(1.9, ge=-TURN_RAD, le=TURN_RAD,
+                           description="knee flexion")
+    hip_flexion_rad: float = Field(0.5, ge=-TURN_RAD, le=TURN_RAD,
+                                  description="hip flexion (the thighs forward)")
+    ankle_pitch_rad: float = Field(0.3, ge=-TURN_RAD, le=TURN_RAD,
+                                  description="plantar flexion (the toes down)")
+    shoulder_flexion_rad: float = Field(1.3, ge=-TURN_RAD, le=TURN_RAD,
+                                       description="the arms raised forward")
+    elbow_flexion_rad: float = Field(0.4, ge=-TURN_RAD, le=TURN_RAD,
+                                    description="elbows slightly bent to take the load")
 
 
 KNEE_NEEDS = tuple((f"{side}_{limb}", function) for side in ("left", "right")

@@ -107,7 +107,8 @@ class TripodParams(LearnableParams):
                                          "stance (m)")
     swing_s: float | None = Field(None, gt=0, description="swing duration (s)")
     step_height_m: float | None = Field(None, ge=0, description="swing-foot clearance (m)")
-    trunk_pitch_deg: float = Field(55.0, description="forward trunk bend at the end of the swing")
+    trunk_pitch_deg: float = Field(55.0, ge=-90, le=135,
+                                   description="forward trunk bend at the end of the swing")
     arm_s: float | None = Field(None, gt=0, description="time to bring the arms to their "
                                 "targets (s)")
     max_step_m: float | None = Field(None, gt=0, description="reach: max stance-to-swing "
