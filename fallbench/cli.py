@@ -414,6 +414,12 @@ def _learn_on(executor, args, scenario, spec, pm, robot, workers: int, folder: P
         err.print(f"interrupted: every finished trial is kept in {folder}; rerun to resume")
         return 130
     wall_s = time.perf_counter() - wall0
+    unread = [r for r in results if r.unread_trials]
+    if unread:
+        err.print(f"note: {len(unread)} push(es) have up to "
+                  f"{max(r.unread_trials for r in unread)} more trials in {folder} than this "
+                  "run's budget (learning.trials / --trials); they are kept there and not "
+                  "used: the stores come from the first ones", markup=False)
     # Every invocation is kept: a resumed run's wall time only covers its new trials.
     runs = []
     if (folder / "learn.json").is_file():

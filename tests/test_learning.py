@@ -1168,3 +1168,22 @@ push: {{body: trunk, duration_s: 0.1, magnitudes_N: [280], angles_deg: [0]}}
     (entry,) = info["stores_learned_otherwise"]
     assert entry["simulator"] == "mujoco" and entry["timestep_s"] == 0.001
     assert len(entry["differences"]) == 2
+
+
+def test_a_smaller_budget_than_the_checkpoints_says_so(tmp_path, capsys):
+    """Learning again with fewer trials than a folder's checkpoints hold uses the first
+    ones (as a rerun must), and says that more are kept there."""
+    pytest.importorskip("mujoco")
+    from fallbench.cli import main
+
+    scenario = tmp_path / "learn.yaml"
+    scenario.write_text(small(trials=3))
+    out = tmp_path / "out"
+    assert main(["learn", str(scenario), "--out", str(out), "--no-install"]) == 0
+    capsys.readouterr()
+    assert main(["learn", str(scenario), "--out", str(out), "--no-install",
+                 "--trials", "1"]) == 0
+    err = capsys.readouterr().err.replace("\n", " ")
+    assert "note: 1 push(es) have up to 2 more trials in" in err
+    assert main(["learn", str(scenario), "--out", str(out), "--no-install"]) == 0
+    assert "more trials in" not in capsys.readouterr().err

@@ -78,6 +78,9 @@ class JobResult:
     #: ``learning.robust_check``: each candidate it tried (its trial, its cost, its
     #: costs on the neighbouring pushes), cheapest first; None without the check
     robust: list[dict] | None = None
+    #: trials in the checkpoint past this run's budget (a smaller ``trials`` than the
+    #: run that wrote them): kept on disk, not used
+    unread_trials: int = 0
 
     @property
     def cheapest(self) -> dict:
@@ -377,7 +380,8 @@ class JobState:
     def result(self) -> JobResult:
         return JobResult(self.job, self.trials[: self.budget + 1], self.header,
                          ", ".join(source.job.key for source in self.sources) or None,
-                         self.stopped, self.unused)
+                         self.stopped, self.unused,
+                         unread_trials=max(0, len(self.trials) - (self.budget + 1)))
 
 
 def moved_values(contract: LearnableContract, params: dict, key_there, key_here
