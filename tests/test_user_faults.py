@@ -198,12 +198,18 @@ def test_a_controller_that_cannot_be_built_fails_validate_not_every_episode(tmp_
     assert not (tmp_path / "out").exists()
 
 
+def faulty_rows(tmp_path, controllers: list[str]) -> dict[str, dict]:
+    """Run one push with the faulty plugin's ``controllers`` (some episode errs: exit 1);
+    the summary's rows by controller."""
+    reset_plugin_manager(PluginManager(plugins=[Faulty()]))
+    path = write(tmp_path, controllers=controllers)
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
+    return {r["controller"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+
+
 def test_a_non_finite_command_is_the_controllers_error_not_a_divergence(tmp_path):
     pytest.importorskip("mujoco")
-    reset_plugin_manager(PluginManager(plugins=[Faulty()]))
-    path = write(tmp_path, controllers=["none", "not_finite"])
-    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
-    rows = {r["controller"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+    rows = faulty_rows(tmp_path, ["none", "not_finite"])
     assert rows["none"]["status"] == "ok"
     assert rows["not_finite"]["status"] == "error"
     assert "controller 'not_finite' sent a non-finite joint command" in rows["not_finite"]["error"]
@@ -212,10 +218,7 @@ def test_a_non_finite_command_is_the_controllers_error_not_a_divergence(tmp_path
 def test_a_controller_whose_intent_is_not_a_landing_intent_gets_an_error_row(tmp_path):
     """The row is kept (status error, the controller named), never lost."""
     pytest.importorskip("mujoco")
-    reset_plugin_manager(PluginManager(plugins=[Faulty()]))
-    path = write(tmp_path, controllers=["none", "bad_intent"])
-    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
-    rows = {r["controller"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+    rows = faulty_rows(tmp_path, ["none", "bad_intent"])
     assert rows["none"]["status"] == "ok"
     bad = rows["bad_intent"]
     assert bad["status"] == "error" and bad["peak_force_N"] == ""
@@ -224,10 +227,7 @@ def test_a_controller_whose_intent_is_not_a_landing_intent_gets_an_error_row(tmp
 
 def test_a_malformed_command_is_the_named_controllers_error(tmp_path):
     pytest.importorskip("mujoco")
-    reset_plugin_manager(PluginManager(plugins=[Faulty()]))
-    path = write(tmp_path, controllers=["bad_list", "bad_short", "bad_negative"])
-    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
-    rows = {r["controller"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+    rows = faulty_rows(tmp_path, ["bad_list", "bad_short", "bad_negative"])
     for kind, words in (("list", "a list, not a JointCommand"),
                         ("short", "JointCommand.q_des_rad has shape (19,), expected (20,)"),
                         ("negative", "JointCommand.kp_Nm_per_rad is negative for 20 joint(s)")):

@@ -48,22 +48,22 @@ def store_mismatches(scenario: Scenario, manager, robot) -> list[Mismatch]:
     (sim-to-sim transfer) is compared on the time step only; a store that records no
     conditions is not compared."""
     found: dict[tuple, Mismatch] = {}
+    conditions = {(sim, dt): run_conditions(scenario, sim, dt, manager)
+                  for sim in scenario.simulators for dt in scenario.timesteps_s}
     for spec in scenario.controller_specs():
         cls = manager.controller(spec.name)
         params = cls.resolved_params(robot, spec.params)
-        for sim in scenario.simulators:
-            for dt in scenario.timesteps_s:
-                now = run_conditions(scenario, sim, dt, manager)
-                for setting in cls.store_settings(params):
-                    path = cls.store_file(robot, setting, sim)
-                    if path is None or not Path(path).is_file():
-                        continue
-                    store = ParameterStore.load_cached(path)
-                    compared = COMPARED if store.engine == sim else ("timestep_s",)
-                    then, here = ({k: v for k, v in d.items() if k in compared}
-                                  for d in (store.learned_with or {}, now))
-                    diffs = condition_differences(then, here)
-                    if diffs:
-                        key = (str(path), sim, dt)
-                        found.setdefault(key, Mismatch(Path(path), sim, dt, tuple(diffs)))
+        for (sim, dt), now in conditions.items():
+            for setting in cls.store_settings(params):
+                path = cls.store_file(robot, setting, sim)
+                if path is None or not Path(path).is_file():
+                    continue
+                store = ParameterStore.load_cached(path)
+                compared = COMPARED if store.engine == sim else ("timestep_s",)
+                then, here = ({k: v for k, v in d.items() if k in compared}
+                              for d in (store.learned_with or {}, now))
+                diffs = condition_differences(then, here)
+                if diffs:
+                    key = (str(path), sim, dt)
+                    found.setdefault(key, Mismatch(Path(path), sim, dt, tuple(diffs)))
     return list(found.values())

@@ -29,6 +29,11 @@ from fallbench.core.robot import Robot
 from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
 
 
+def time_constant_used(time_constant_s: float, timestep_s: float) -> float:
+    """The solref time constant MuJoCo uses: at least 2 time steps (its "refsafe")."""
+    return max(time_constant_s, 2 * timestep_s)
+
+
 def _engine_warning(text: str) -> None:
     """MuJoCo's warnings (a bad acceleration, a full contact buffer) are read from
     ``data.warning`` and reported in the episode's row; without a handler MuJoCo prints
@@ -48,7 +53,7 @@ class MujocoSettings(SimSettings):
         # clamped too (the joint limits' 0.002 s at a 2 ms step: run.json's *_used).
         for name in ("solref_timeconst_s", "limit_timeconst_s"):
             value = getattr(self, name)
-            if name in self.model_fields_set and value < 2 * timestep_s - 1e-12:
+            if name in self.model_fields_set and time_constant_used(value, timestep_s) > value:
                 return name, (f"{value:g} s is under 2 x the time step ({timestep_s:g} s), "
                               f"which MuJoCo silently uses instead: give at least "
                               f"{2 * timestep_s:g} s, or a shorter time step")
@@ -308,8 +313,10 @@ class MujocoSimulator(Simulator):
             "solref": [s.solref_timeconst_s, s.solref_dampratio],
             "joint_limit_solref": [s.limit_timeconst_s, 1.0],
             # what MuJoCo uses: a time constant under 2 dt is taken as 2 dt
-            "solref_used": [max(s.solref_timeconst_s, 2 * self.timestep_s), s.solref_dampratio],
-            "joint_limit_solref_used": [max(s.limit_timeconst_s, 2 * self.timestep_s), 1.0],
+            "solref_used": [time_constant_used(s.solref_timeconst_s, self.timestep_s),
+                            s.solref_dampratio],
+            "joint_limit_solref_used": [time_constant_used(s.limit_timeconst_s,
+                                                           self.timestep_s), 1.0],
             "solimp": list(map(float, self.model.geom_solimp[self._floor])),
             "cone": s.cone,
             "integrator": s.integrator,
