@@ -129,7 +129,7 @@ def test_episode_loop_vs_engine_step(benchmark, engine, monkeypatch):
 def test_pybullet_episode_before_and_after(benchmark):
     """A whole PyBullet episode (280 N, ``none``, metrics included) with the explicit PD
     (the default: 4 substeps of 0.25 ms for the full-size robot's wrists) and with
-    ``pd_integration: implicit`` (the light joints' damping implicit: 1 substep),
+    ``pd_integration: implicit`` (the light joints' damping implicit: 2 substeps),
     alternating rounds."""
     import statistics
 

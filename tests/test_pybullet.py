@@ -10,7 +10,7 @@ pytest.importorskip("pybullet")
 from fallbench.config.scenario import Scenario  # noqa: E402
 from fallbench.core.robot import Robot  # noqa: E402
 from fallbench.errors import DivergenceError  # noqa: E402
-from fallbench.physics.kinematics import GRAVITY_MPS2  # noqa: E402
+from fallbench.physics.kinematics import GRAVITY_MPS2, Kinematics  # noqa: E402
 from fallbench.run.runner import EpisodeRunner  # noqa: E402
 from fallbench_controllers.baselines import NoControl  # noqa: E402
 from fallbench_pybullet.simulator import PybulletSimulator  # noqa: E402
@@ -47,14 +47,38 @@ def test_mass_and_report(robot, sim):
     assert report["engine_timestep_s"] == pytest.approx(DT / report["substeps"])
     assert report["substeps"] == 4  # "auto": the wrists' explicit PD needs 4 at 1 ms
     assert report["pd_integration"] == "explicit"
+    # with the implicit PD, more than 2 explicit substeps become 2, where the wrists'
+    # implicit damping ratio is 3.1
     implicit = PybulletSimulator(robot, DT, {"pd_integration": "implicit"})
-    assert implicit.report()["substeps"] == 1  # implicit wrist damping: the springs need 1
+    assert implicit.report()["substeps"] == 2
+    assert implicit.report()["substeps_auto"]["sized_for"] == "implicit damping"
     implicit.close()
     assert report["gravity_mps2"] == pytest.approx(GRAVITY_MPS2)
     assert report["num_sub_steps"] == 0
     assert report["solver_iterations"] == sim.settings.solver_iterations
     assert report["contact_model"] == "rigid LCP (sequential impulse)"
     assert "product" in report["friction_combination"]
+
+
+def test_the_implicit_pd_changes_nothing_where_the_explicit_pd_needs_at_most_2_substeps():
+    """NAO's explicit PD needs 2 substeps: with the implicit PD it runs the same 2, no
+    joint is over the limit there, so a push is the explicit PD's bit for bit."""
+    from fallbench.core.plugins import get_plugin_manager
+
+    nao = get_plugin_manager().robot("nao")()
+    runs = []
+    for settings in ({"pd_integration": "implicit"}, {}):
+        sim = PybulletSimulator(nao, DT, settings)
+        assert sim.report()["substeps"] == 2 and not sim._implicit_joints.any()
+        sim.reset(Kinematics(nao).standing_base_height())
+        sim.apply(NoControl(nao).reset(sim))
+        sim.set_external_force(nao.link("trunk"), np.array([30.0, 0.0, 0.0]))
+        for _ in range(300):
+            sim.step()
+        runs.append(sim.state())
+        sim.close()
+    for key in ("base_pos_W", "joint_pos_rad", "joint_vel_radps"):
+        np.testing.assert_array_equal(getattr(runs[0], key), getattr(runs[1], key))
 
 
 def test_standing_com_and_link_poses_match_pinocchio(robot, kin, sim):
@@ -229,8 +253,6 @@ def test_fall_matches_mujoco(push_rows):
 
 def test_custom_robot_with_rotated_base_inertia(tmp_path, robot):
     """The base CoM frame may be offset *and* rotated: the state still is the link origin."""
-    from fallbench.physics.kinematics import Kinematics
-
     urdf = robot.urdf_path.read_text()
     old = '<inertial><origin xyz="0 0 0.03" rpy="0 0 0"/><mass value="8"/>'
     assert old in urdf

@@ -43,20 +43,32 @@ joint's effective inertia in the free-floating robot. For ``fullsize`` at 1 ms t
 with one engine step per 1 ms step, the wrists sit in a torque-saturated limit cycle
 (+-25 rad/s while "standing still"; MuJoCo: 6e-5 rad/s). ``"auto"`` picks the fewest
 substeps that bring every joint under :data:`AUTO_DAMPING_LIMIT` and keep the engine
-step under 1 ms x sqrt(leg / 0.67 m) (:data:`AUTO_MAX_STEP_S`): 4 engine steps of
-0.25 ms for ``fullsize``, 2 for NAO and the G1, 1 for the Talos, the PD re-evaluated and
-the push re-applied at each.
+step under 1 ms x sqrt(leg / 0.67 m) (:data:`AUTO_MAX_STEP_S`): for the explicit PD 4
+engine steps of 0.25 ms for ``fullsize``, 2 for NAO and the G1, 1 for the Talos, the PD
+re-evaluated and the push re-applied at each.
 
 ``pd_integration: implicit`` integrates the damping backward on exactly the joints over
-the limit whose subtree does not touch the floor (a landed hand or a standing foot
-makes the joint move much more than its subtree, and its explicit damper stable):
+the limit whose subtree does not hold the floor (a link of it touching at 2 points or
+more: a standing foot, or one on an edge, makes the joint move much more than its
+subtree, and its explicit damper stable; one point, such as a sphere hand, does not):
 ``tau_damp = -(kd + d) qd / (1 + h (kd + d) / I_eff)``, as MuJoCo does (there with the
-whole M); ``auto`` then sizes the substeps on the springs alone (1 for ``fullsize``:
-0.28x the time). It keeps the cross-engine agreement of a fall without control (peak KE
-within 2.4 %, impulse 4.3 %, first contact 16 ms over scenarios/cross_engine.yaml), but
-not the full-size robot's knee fall: at 1 ms (and at 0.5 ms) it lands on the torso or
-its knees 0.3 s late, where 3 or 4 substeps of the explicit PD (0.33, 0.25 ms) agree
-with each other to 13 ms. So the explicit PD with its substeps stays the default.
+whole M); every other joint keeps the explicit law. ``substeps: auto`` then keeps the
+explicit PD's own substeps where they are at most :data:`AUTO_MAX_EXPLICIT_SUBSTEPS` (2:
+NAO, the G1 and the Talos, whose joints then all stay explicit, bit for bit as with
+``explicit``), and otherwise takes the fewest that bring the implicit joints' ratio under
+:data:`AUTO_IMPLICIT_DAMPING_LIMIT` (``fullsize``: 2 engine steps of 0.5 ms, the wrists
+at 3.1 and the ankles at 2.7, instead of 4 explicit ones; 0.43-0.48x the time).
+Measured on the full-size robot's 21 pushes of scenarios/push_sweep.yaml against 4
+explicit substeps: ``none`` the same first non-foot contact link on 21 of 21, within 2
+ms, peak KE within 1.3 %, impulse within 1.7 %; the knee fall (ankles at 0, the robot's
+own default) the shanks first on 21/21, within 62 ms; the tripod's PyBullet store,
+learned with the explicit PD, 21/21 tripods at 0.250 (worst 0.309) of ``none``'s 10 ms
+peak against 0.219 (0.271). It is not the default yet: a landed tripod's feet rock on
+their edges (an ankle roll at 6.4 rad/s, against 4.7 with 4 explicit substeps), so
+the robot is not at rest 3.2 s into a 240 N push, and the shipped PyBullet stores were
+learned with the explicit PD (docs/engines.md).
+``pd_integration: explicit`` (the default) is the plain law everywhere, stable only while
+``(kd + d) h / I_eff < 2``: with ``substeps: auto``, 4 engine steps for ``fullsize``.
 Scaling the whole PD torque by that factor (the springs too) was worse: a standing
 robot's legs got too weak (first contact 41 ms early). Recorded and reported contact
 forces are the mean over the substeps of a step, i.e. the step's impulse /
@@ -125,6 +137,12 @@ PLANE_FRICTION = 1.0  # the plane's own coefficient; the pair gets robot x plane
 #: Explicit PD stability margins used by ``substeps: auto`` (the hard limits are 2 and 2).
 AUTO_DAMPING_LIMIT = 1.6  # max (kd + damping) h / I_eff, 20 % under the limit 2
 AUTO_SPRING_LIMIT = 1.0  # max h sqrt(kp / I_eff)
+#: ``substeps: auto`` with the implicit PD: the explicit PD's substeps where they are at
+#: most this many, else the fewest keeping the implicit joints' (kd + damping) h / I_eff
+#: under AUTO_IMPLICIT_DAMPING_LIMIT (the diagonal correction agrees with 4 explicit
+#: substeps at 3.1, the full-size robot's wrists at 0.5 ms, not at 6.1: docs/engines.md)
+AUTO_MAX_EXPLICIT_SUBSTEPS = 2
+AUTO_IMPLICIT_DAMPING_LIMIT = 3.2
 AUTO_MAX_SUBSTEPS = 64
 #: The longest engine step 'auto' takes, for a robot whose leg is REF_LEG_M long; a
 #: robot's own is this times sqrt(leg / REF_LEG_M) (the same fraction of its pendulum
@@ -165,19 +183,20 @@ class PybulletSettings(SimSettings):
         "would be unstable explicitly ((kd + d) h / I_eff above the limit with the robot's own "
         "gains, d the URDF joint damping, I_eff = 1 / (M^-1)_ii of the standing "
         "free-floating robot: light end links such as wrists and a foot in the air). "
-        "'implicit': there, backward Euler on the damping, tau_damp = "
-        "-(kd + d) qd / (1 + h (kd + d) / I_eff), as MuJoCo's implicitfast treats kd and d "
-        "(there with the whole M), and the other joints explicit; 'auto' then sizes the "
-        "substeps on the springs alone: 0.28x the time for the full-size robot, but its knee "
-        "fall is not its 0.25 ms one any more (docs/engines.md). 'explicit' (the default): "
-        "tau = kp e + tau_ff - kd qd and pybullet's own joint damping everywhere, stable "
-        "only while (kd + d) h / I_eff < 2")
+        "'implicit': there, while no link of the joint's subtree touches the floor at 2 "
+        "points or more, backward Euler on the damping, tau_damp = -(kd + d) qd / "
+        "(1 + h (kd + d) / I_eff), as MuJoCo's implicitfast treats kd and d (there with the "
+        "whole M), and the other joints explicit; with substeps 'auto' the full-size robot "
+        "runs 2 engine steps a millisecond instead of 4 (docs/engines.md). 'explicit' (the "
+        "default): tau = kp e + tau_ff - kd qd and pybullet's own joint damping everywhere, "
+        "stable only while (kd + d) h / I_eff < 2")
     substeps: Annotated[int, Field(ge=1, le=AUTO_MAX_SUBSTEPS)] | Literal["auto"] = Field(
         "auto", description="engine steps per fallbench step (engine step h = timestep_s / "
         "substeps); the Python PD is re-evaluated and the push re-applied every engine step, "
         "contact forces are averaged over them. 'auto': the fewest substeps with "
-        f"h sqrt(kp / I_eff) <= {AUTO_SPRING_LIMIT} (and, with explicit PD integration, "
-        f"(kd + damping) h / I_eff <= {AUTO_DAMPING_LIMIT}) for every joint, from the "
+        f"h sqrt(kp / I_eff) <= {AUTO_SPRING_LIMIT} and (kd + damping) h / I_eff <= "
+        f"{AUTO_DAMPING_LIMIT} for every joint (with the implicit PD, where that takes more "
+        f"than {AUTO_MAX_EXPLICIT_SUBSTEPS}: <= {AUTO_IMPLICIT_DAMPING_LIMIT} instead), from the "
         "robot's own gains and I_eff = 1 / (M^-1)_ii of the free-floating robot in its "
         f"standing posture, and h <= {AUTO_MAX_STEP_S * 1e3:g} ms x sqrt(leg / "
         f"{REF_LEG_M} m) (impacts)")
@@ -377,28 +396,43 @@ class PybulletSimulator(Simulator):
 
     def _auto_substeps(self, damping: dict[str, float]) -> int:
         """Fewest substeps that keep the PD of every joint stable, with margin: the spring
-        always (explicit), the damping too when it is integrated explicitly."""
-        explicit = self.settings.pd_integration == "explicit"
-        need, worst = 1.0, ""
+        and the explicit damping; with the implicit PD, where the explicit damping takes
+        more than AUTO_MAX_EXPLICIT_SUBSTEPS, the implicit joints' damping ratio under
+        AUTO_IMPLICIT_DAMPING_LIMIT instead."""
+        from fallbench.physics.kinematics import kinematics_for
+
+        spring, damp = {}, {}
         for name, inertia in zip(self.joint_names, self._i_eff, strict=True):
             try:
                 gains = self.robot.gains(name)
             except InputError:  # no default gains: nothing to size the substeps on
                 continue
-            ratio_damp = (gains.kd_Nms_per_rad + damping[name]) * self.timestep_s / inertia
-            ratio_spring = math.sqrt(gains.kp_Nm_per_rad / inertia) * self.timestep_s
-            n = max(ratio_damp / AUTO_DAMPING_LIMIT if explicit else 0.0,
-                    ratio_spring / AUTO_SPRING_LIMIT)
-            if n > need:
-                need, worst = n, name
-        from fallbench.physics.kinematics import kinematics_for
-
+            damp[name] = (gains.kd_Nms_per_rad + damping[name]) * self.timestep_s / inertia
+            spring[name] = math.sqrt(gains.kp_Nm_per_rad / inertia) * self.timestep_s
         max_step = AUTO_MAX_STEP_S * math.sqrt(kinematics_for(self.robot).leg_length_m()
                                                / REF_LEG_M)
         by_size = self.timestep_s / max_step
+
+        def needed(damping_limit: float) -> tuple[float, str]:
+            need, worst = 1.0, ""
+            for name in spring:
+                n = max(damp[name] / damping_limit, spring[name] / AUTO_SPRING_LIMIT)
+                if n > need:
+                    need, worst = n, name
+            return need, worst
+
+        def count(need: float) -> int:
+            return min(AUTO_MAX_SUBSTEPS, max(1, math.ceil(max(need, by_size) - 1e-9)))
+
+        need, worst = needed(AUTO_DAMPING_LIMIT)
+        implicit = (self.settings.pd_integration == "implicit"
+                    and count(need) > AUTO_MAX_EXPLICIT_SUBSTEPS)
+        if implicit:
+            need, worst = needed(AUTO_IMPLICIT_DAMPING_LIMIT)
         self._auto_info = {"limiting_joint": worst, "ratio_to_limit_at_one_substep":
-                           round(float(need), 3), "max_engine_step_s": round(max_step, 6)}
-        return min(AUTO_MAX_SUBSTEPS, max(1, math.ceil(max(need, by_size) - 1e-9)))
+                           round(float(need), 3), "max_engine_step_s": round(max_step, 6),
+                           "sized_for": "implicit damping" if implicit else "explicit PD"}
+        return count(need)
 
     # Lifecycle ---------------------------------------------------------------------
     def reset(self, base_height_m: float) -> None:
@@ -480,8 +514,9 @@ class PybulletSimulator(Simulator):
                 links = list(map(_LINK_A, cps))
                 c_link += links
                 c_force += map(_NORMAL_FORCE, cps)
-                if self._implicit:
-                    self._touching = frozenset(links)
+                if self._implicit:  # links holding at 2 points or more
+                    seen: set[int] = set()
+                    self._touching = frozenset(x for x in links if x in seen or seen.add(x))
             elif self._implicit:
                 self._touching = frozenset()
         self._k += 1

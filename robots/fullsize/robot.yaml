@@ -52,3 +52,9 @@ gains:
   right_leg: {kp_Nm_per_rad: 1500.0, kd_Nms_per_rad: 15.0}
   left_arm: {kp_Nm_per_rad: 300.0, kd_Nms_per_rad: 3.0}
   right_arm: {kp_Nm_per_rad: 300.0, kd_Nms_per_rad: 3.0}
+controllers:
+  # The knee fall's default 0.3 rad of plantar flexion brings this robot to a squat that
+  # nearly balances: when (and whether) it tips on onto its shanks then varies from 0.76
+  # to 2.13 s between the engines and PD forms. With the ankles at 0 it lands on its
+  # shanks 0.45-0.66 s after the push on every engine (docs/engines.md).
+  knee: {ankle_pitch_rad: 0.0}
