@@ -280,3 +280,24 @@ def test_custom_robot_with_rotated_base_inertia(tmp_path, robot):
 def test_conformance_suite(robot):
     testing = pytest.importorskip("fallbench.testing")
     testing.assert_conformant(PybulletSimulator, robot)
+
+
+def test_the_implicit_pd_keeps_a_landed_hand_s_wrist_implicit():
+    """A sphere hand on the floor touches at one point and can still turn about it, so
+    its wrist's damping stays implicit: at 2 substeps (wrist ratio 3.1) the explicit one
+    sat in a limit cycle at about 20 rad/s once the tripod's hands had landed."""
+    from fallbench.config.scenario import ControllerSpec, EpisodeSpec
+
+    runner = EpisodeRunner(scenario(controllers=["tripod"],
+                                    engine={"pybullet": {"pd_integration": "implicit"}},
+                                    push=dict(duration_s=0.1, magnitudes_N=[240],
+                                              angles_deg=[0])))
+    spec = EpisodeSpec("pybullet", ControllerSpec(name="tripod",
+                                                  params={"parameters": "initial"}),
+                       240.0, 0.0, DT)
+    result = runner.run(spec, link_poses=False)
+    assert result.row["landing_as_intended"] == "yes"
+    names = runner.simulator("pybullet").joint_names
+    qd = result.record.arrays["joint_vel_radps"][-500:]  # the last 0.5 s, hands down
+    wrists = [names.index(w) for w in ("l_wrist", "r_wrist")]
+    assert np.abs(qd[:, wrists]).max() < 5.0
