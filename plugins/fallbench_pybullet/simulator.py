@@ -57,7 +57,7 @@ explicit PD's own substeps where they are at most :data:`AUTO_MAX_EXPLICIT_SUBST
 NAO, the G1 and the Talos, whose joints then all stay explicit, bit for bit as with
 ``explicit``), and otherwise takes the fewest that bring the implicit joints' ratio under
 :data:`AUTO_IMPLICIT_DAMPING_LIMIT` (``fullsize``: 2 engine steps of 0.5 ms, the wrists
-at 3.1 and the ankles at 2.7, instead of 4 explicit ones; 0.43-0.48x the time).
+at 3.1 and the ankles at 2.7, instead of 4 explicit ones; 0.43-0.62x the time).
 Measured on the full-size robot's 21 pushes of scenarios/push_sweep.yaml against 4
 explicit substeps: ``none`` the same first non-foot contact link on 21 of 21, within 2
 ms, peak KE within 1.3 %, impulse within 1.7 %; the knee fall (ankles at 0, the robot's
