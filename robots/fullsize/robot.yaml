@@ -56,5 +56,5 @@ controllers:
   # The knee fall's default 0.3 rad of plantar flexion brings this robot to a squat that
   # nearly balances: when (and whether) it tips on onto its shanks then varies from 0.76
   # to 2.13 s between the engines and PD forms. With the ankles at 0 it lands on its
-  # shanks 0.45-0.66 s after the push on every engine (docs/engines.md).
+  # shanks 0.45-0.64 s after the push on every engine (docs/engines.md).
   knee: {ankle_pitch_rad: 0.0}
