@@ -55,10 +55,9 @@ def _pybullet_bare(runner, spec, sim, command):
     trunk = sim._link_index[runner.robot.link("trunk")]
     kp = np.asarray(command.kp_Nm_per_rad, float)
     kd = np.asarray(command.kd_Nms_per_rad, float)
-    # the joints the implicit PD treats (fallbench's default): their damping backward
-    # Euler, as fallbench does while their subtree is off the floor
-    h = sim.timestep_s / sim._n_sub
-    kd = np.where(sim._implicit_joints, kd / (1.0 + h * (kd + sim._damping) / sim._i_eff), kd)
+    # with pd_integration: implicit, the joints it treats get their damping backward
+    # Euler, as fallbench gives them while their subtree is off the floor
+    kd = np.where(sim._implicit_joints, kd * sim.implicit_damping_scale(kd), kd)
     q_des = np.asarray(command.q_des_rad, float)
     effort = sim._effort
     force = push_force_W(spec.push_N, spec.angle_deg).tolist()

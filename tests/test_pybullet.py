@@ -7,7 +7,8 @@ import pytest
 
 pytest.importorskip("pybullet")
 
-from fallbench.config.scenario import Scenario  # noqa: E402
+from fallbench.config.scenario import ControllerSpec, EpisodeSpec, Scenario  # noqa: E402
+from fallbench.core.plugins import get_plugin_manager  # noqa: E402
 from fallbench.core.robot import Robot  # noqa: E402
 from fallbench.errors import DivergenceError  # noqa: E402
 from fallbench.physics.kinematics import GRAVITY_MPS2, Kinematics  # noqa: E402
@@ -63,8 +64,6 @@ def test_mass_and_report(robot, sim):
 def test_the_implicit_pd_changes_nothing_where_the_explicit_pd_needs_at_most_2_substeps():
     """NAO's explicit PD needs 2 substeps: with the implicit PD it runs the same 2, no
     joint is over the limit there, so a push is the explicit PD's bit for bit."""
-    from fallbench.core.plugins import get_plugin_manager
-
     nao = get_plugin_manager().robot("nao")()
     runs = []
     for settings in ({"pd_integration": "implicit"}, {}):
@@ -286,8 +285,6 @@ def test_the_implicit_pd_keeps_a_landed_hand_s_wrist_implicit():
     """A sphere hand on the floor touches at one point and can still turn about it, so
     its wrist's damping stays implicit: at 2 substeps (wrist ratio 3.1) the explicit one
     sat in a limit cycle at about 20 rad/s once the tripod's hands had landed."""
-    from fallbench.config.scenario import ControllerSpec, EpisodeSpec
-
     runner = EpisodeRunner(scenario(controllers=["tripod"],
                                     engine={"pybullet": {"pd_integration": "implicit"}},
                                     push=dict(duration_s=0.1, magnitudes_N=[240],

@@ -206,6 +206,17 @@ class PybulletSettings(SimSettings):
         "a fall and hide blow-ups, so it is set far above the divergence limits")
 
 
+def _holding_links(links: list[int]) -> frozenset[int]:
+    """The links among one engine step's contact points (one entry per point) that
+    touch at 2 points or more: an edge or a face holds its joint's subtree, a single
+    point (a sphere hand, a corner) lets it turn about that point."""
+    seen: set[int] = set()
+    held: set[int] = set()
+    for link in links:
+        (held if link in seen else seen).add(link)
+    return frozenset(held)
+
+
 # Quaternion helpers (xyzw), vectorised over leading axes: used on whole recordings.
 def _rotate(quat_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
     u, w = quat_xyzw[..., :3], quat_xyzw[..., 3:4]
@@ -514,9 +525,8 @@ class PybulletSimulator(Simulator):
                 links = list(map(_LINK_A, cps))
                 c_link += links
                 c_force += map(_NORMAL_FORCE, cps)
-                if self._implicit:  # links holding at 2 points or more
-                    seen: set[int] = set()
-                    self._touching = frozenset(x for x in links if x in seen or seen.add(x))
+                if self._implicit:
+                    self._touching = _holding_links(links)
             elif self._implicit:
                 self._touching = frozenset()
         self._k += 1
@@ -558,10 +568,14 @@ class PybulletSimulator(Simulator):
         self._kd = np.array(command.kd_Nms_per_rad, float).reshape(nj)
         self._tau_ff = (np.zeros(nj) if command.tau_ff_Nm is None
                         else np.array(command.tau_ff_Nm, float).reshape(nj))
-        # The damping of the implicit joints: backward Euler, -c qd_next with qd_next =
-        # qd + h tau_c / I_eff, i.e. the damping c / (1 + h c / I_eff).
+        self._implicit_scale = self.implicit_damping_scale(self._kd)
+
+    def implicit_damping_scale(self, kd: np.ndarray) -> np.ndarray:
+        """Per joint, the factor backward Euler puts on the damping c = kd + the URDF's:
+        -c qd_next with qd_next = qd + h tau_c / I_eff, i.e. the damping c / (1 + h c /
+        I_eff) at this engine step h (used only on the implicit joints)."""
         h = self.timestep_s / self._n_sub
-        self._implicit_scale = 1.0 / (1.0 + h * (self._kd + self._damping) / self._i_eff)
+        return 1.0 / (1.0 + h * (np.asarray(kd, float) + self._damping) / self._i_eff)
 
     # Outputs -----------------------------------------------------------------------
     def _base_origin(self, com: np.ndarray, com_quat: np.ndarray
