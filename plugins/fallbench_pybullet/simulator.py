@@ -206,14 +206,17 @@ class PybulletSettings(SimSettings):
         "a fall and hide blow-ups, so it is set far above the divergence limits")
 
 
-def _holding_links(links: list[int]) -> frozenset[int]:
-    """The links among one engine step's contact points (one entry per point) that
-    touch at 2 points or more: an edge or a face holds its joint's subtree, a single
-    point (a sphere hand, a corner) lets it turn about that point."""
+def _holding_links(links: list[int], forces_N: list[float]) -> frozenset[int]:
+    """The links among one engine step's contact points (one entry per point, with its
+    normal force) that press on the floor at 2 points or more: a loaded edge or face
+    holds its joint's subtree; a single loaded point (a sphere hand, a corner, a foot on
+    an edge whose other end has lifted) lets it turn about that point. A point the
+    solver left without force does not hold anything."""
     seen: set[int] = set()
     held: set[int] = set()
-    for link in links:
-        (held if link in seen else seen).add(link)
+    for link, force in zip(links, forces_N):
+        if force > 0.0:
+            (held if link in seen else seen).add(link)
     return frozenset(held)
 
 
@@ -355,6 +358,7 @@ class PybulletSimulator(Simulator):
             (i, frozenset(link_index[x] for x in urdf.subtree(urdf.joint(name).child)))
             for i, name in enumerate(self.joint_names) if self._implicit_joints[i]]
         self._touching: frozenset[int] = frozenset()
+        self._damping_cache: tuple[frozenset[int], tuple[np.ndarray, np.ndarray]] | None = None
         c.setPhysicsEngineParameter(
             fixedTimeStep=self.timestep_s / self._n_sub,
             numSubSteps=0,
@@ -474,16 +478,22 @@ class PybulletSimulator(Simulator):
 
     def _damping_now(self) -> tuple[np.ndarray, np.ndarray | None]:
         """The damping gains of this engine step: implicit (scaled) on the joints whose
-        subtree is free, the plain ones elsewhere; and the URDF damping the law adds."""
+        subtree is free, the plain ones elsewhere; and the URDF damping of the implicit
+        joints, which the law applies (pybullet's own is off there), scaled alike.
+        Cached until the holding links or the command change."""
         if not self._implicit:
             return self._kd, None
         touching = self._touching
+        if self._damping_cache is not None and self._damping_cache[0] == touching:
+            return self._damping_cache[1]
         free = self._implicit_joints.copy()
         for i, links in self._subtrees:
             if not touching.isdisjoint(links):
                 free[i] = False
         scale = np.where(free, self._implicit_scale, 1.0)
-        return self._kd * scale, self._damping * free * scale
+        gains = (self._kd * scale, self._damping * self._implicit_joints * scale)
+        self._damping_cache = (touching, gains)
+        return gains
 
     def joint_torques(self) -> np.ndarray:
         """The actuator torques of the last step: the clipped PD, mean over the substeps."""
@@ -523,10 +533,11 @@ class PybulletSimulator(Simulator):
             cps = self._contacts(b, plane)
             if cps:
                 links = list(map(_LINK_A, cps))
+                forces = list(map(_NORMAL_FORCE, cps))
                 c_link += links
-                c_force += map(_NORMAL_FORCE, cps)
+                c_force += forces
                 if self._implicit:
-                    self._touching = _holding_links(links)
+                    self._touching = _holding_links(links, forces)
             elif self._implicit:
                 self._touching = frozenset()
         self._k += 1
@@ -569,6 +580,7 @@ class PybulletSimulator(Simulator):
         self._tau_ff = (np.zeros(nj) if command.tau_ff_Nm is None
                         else np.array(command.tau_ff_Nm, float).reshape(nj))
         self._implicit_scale = self.implicit_damping_scale(self._kd)
+        self._damping_cache = None
 
     def implicit_damping_scale(self, kd: np.ndarray) -> np.ndarray:
         """Per joint, the factor backward Euler puts on the damping c = kd + the URDF's:
