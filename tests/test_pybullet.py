@@ -14,7 +14,7 @@ from fallbench.errors import DivergenceError  # noqa: E402
 from fallbench.physics.kinematics import GRAVITY_MPS2, Kinematics  # noqa: E402
 from fallbench.run.runner import EpisodeRunner  # noqa: E402
 from fallbench_controllers.baselines import NoControl  # noqa: E402
-from fallbench_pybullet.simulator import PybulletSimulator  # noqa: E402
+from fallbench_pybullet.simulator import PybulletSimulator, _holding_links  # noqa: E402
 
 DT = 0.001
 RAW = ("time_s", "base_pos_W", "base_quat_xyzw", "base_linvel_W", "base_angvel_W",
@@ -46,14 +46,15 @@ def test_mass_and_report(robot, sim):
     report = sim.report()
     assert report["timestep_s"] == DT
     assert report["engine_timestep_s"] == pytest.approx(DT / report["substeps"])
-    assert report["substeps"] == 4  # "auto": the wrists' explicit PD needs 4 at 1 ms
-    assert report["pd_integration"] == "explicit"
-    # with the implicit PD, more than 2 explicit substeps become 2, where the wrists'
-    # implicit damping ratio is 3.1
-    implicit = PybulletSimulator(robot, DT, {"pd_integration": "implicit"})
-    assert implicit.report()["substeps"] == 2
-    assert implicit.report()["substeps_auto"]["sized_for"] == "implicit damping"
-    implicit.close()
+    # the implicit PD (the default): the explicit PD's 4 substeps (the wrists need them
+    # at 1 ms) become 2, where the wrists' implicit damping ratio is 3.1
+    assert report["pd_integration"] == "implicit"
+    assert report["substeps"] == 2
+    assert report["substeps_auto"]["sized_for"] == "implicit damping"
+    explicit = PybulletSimulator(robot, DT, {"pd_integration": "explicit"})
+    assert explicit.report()["substeps"] == 4
+    assert explicit.report()["substeps_auto"]["sized_for"] == "explicit PD"
+    explicit.close()
     assert report["gravity_mps2"] == pytest.approx(GRAVITY_MPS2)
     assert report["num_sub_steps"] == 0
     assert report["solver_iterations"] == sim.settings.solver_iterations
@@ -66,7 +67,7 @@ def test_the_implicit_pd_changes_nothing_where_the_explicit_pd_needs_at_most_2_s
     joint is over the limit there, so a push is the explicit PD's bit for bit."""
     nao = get_plugin_manager().robot("nao")()
     runs = []
-    for settings in ({"pd_integration": "implicit"}, {}):
+    for settings in ({}, {"pd_integration": "explicit"}):
         sim = PybulletSimulator(nao, DT, settings)
         assert sim.report()["substeps"] == 2 and not sim._implicit_joints.any()
         sim.reset(Kinematics(nao).standing_base_height())
@@ -298,3 +299,14 @@ def test_the_implicit_pd_keeps_a_landed_hand_s_wrist_implicit():
     qd = result.record.arrays["joint_vel_radps"][-500:]  # the last 0.5 s, hands down
     wrists = [names.index(w) for w in ("l_wrist", "r_wrist")]
     assert np.abs(qd[:, wrists]).max() < 5.0
+
+
+def test_a_link_holds_only_at_two_loaded_points():
+    """A foot on its toe edge whose other end has lifted keeps one loaded point and a
+    point the solver left without force: it can still roll about the loaded one, so its
+    ankle stays implicit (counted as holding, the landed tripod's foot rocked at 6 rad/s
+    and never came to rest at 2 substeps)."""
+    foot, hand = 7, 12
+    assert _holding_links([foot, foot, hand], [239.3, 0.0, 141.8]) == frozenset()
+    assert _holding_links([foot, foot, hand], [189.0, 60.9, 108.4]) == {foot}
+    assert _holding_links([hand, hand], [0.0, 0.0]) == frozenset()

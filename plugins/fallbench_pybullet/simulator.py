@@ -47,28 +47,27 @@ step under 1 ms x sqrt(leg / 0.67 m) (:data:`AUTO_MAX_STEP_S`): for the explicit
 engine steps of 0.25 ms for ``fullsize``, 2 for NAO and the G1, 1 for the Talos, the PD
 re-evaluated and the push re-applied at each.
 
-``pd_integration: implicit`` integrates the damping backward on exactly the joints over
-the limit whose subtree does not hold the floor (a link of it touching at 2 points or
-more: a standing foot, or one on an edge, makes the joint move much more than its
-subtree, and its explicit damper stable; one point, such as a sphere hand, does not):
-``tau_damp = -(kd + d) qd / (1 + h (kd + d) / I_eff)``, as MuJoCo does (there with the
-whole M); every other joint keeps the explicit law. ``substeps: auto`` then keeps the
-explicit PD's own substeps where they are at most :data:`AUTO_MAX_EXPLICIT_SUBSTEPS` (2:
-NAO, the G1 and the Talos, whose joints then all stay explicit, bit for bit as with
-``explicit``), and otherwise takes the fewest that bring the implicit joints' ratio under
-:data:`AUTO_IMPLICIT_DAMPING_LIMIT` (``fullsize``: 2 engine steps of 0.5 ms, the wrists
-at 3.1 and the ankles at 2.7, instead of 4 explicit ones; 0.43-0.62x the time).
-Measured on the full-size robot's 21 pushes of scenarios/push_sweep.yaml against 4
-explicit substeps: ``none`` the same first non-foot contact link on 21 of 21, within 2
-ms, peak KE within 1.3 %, impulse within 1.7 %; the knee fall (ankles at 0, the robot's
-own default) the shanks first on 21/21, within 62 ms; the tripod's PyBullet store,
-learned with the explicit PD, 21/21 tripods at 0.250 (worst 0.309) of ``none``'s 10 ms
-peak against 0.219 (0.271). It is not the default yet: a landed tripod's feet rock on
-their edges (an ankle roll at 6.4 rad/s, against 4.7 with 4 explicit substeps), so
-the robot is not at rest 3.2 s into a 240 N push, and the shipped PyBullet stores were
-learned with the explicit PD (docs/engines.md).
-``pd_integration: explicit`` (the default) is the plain law everywhere, stable only while
-``(kd + d) h / I_eff < 2``: with ``substeps: auto``, 4 engine steps for ``fullsize``.
+``pd_integration: implicit`` (the default) integrates the damping backward on exactly
+the joints over the limit whose subtree does not hold the floor (a link of it pressing
+on it at 2 loaded points or more: a standing foot, or one on a loaded edge, makes the
+joint move much more than its subtree, and its explicit damper stable; one loaded point,
+such as a sphere hand or a foot's corner, does not, nor does a point the solver left
+without force): ``tau_damp = -(kd + d) qd / (1 + h (kd + d) / I_eff)``, as MuJoCo does
+(there with the whole M); every other joint keeps the explicit law. ``substeps: auto``
+then keeps the explicit PD's own substeps where they are at most
+:data:`AUTO_MAX_EXPLICIT_SUBSTEPS` (2: NAO, the G1 and the Talos, whose joints then all
+stay explicit, bit for bit as with ``explicit``), and otherwise takes the fewest that
+bring the implicit joints' ratio under :data:`AUTO_IMPLICIT_DAMPING_LIMIT` (``fullsize``:
+2 engine steps of 0.5 ms, the wrists at 3.1 and the ankles at 2.7, instead of 4
+explicit ones; about half the time). Measured on the full-size robot's 21 pushes of
+scenarios/push_sweep.yaml against 4 explicit substeps (docs/engines.md): ``none`` the
+same first non-foot contact link on 21 of 21, within 2 ms, peak KE within 0.5 %,
+impulse within 1.3 %; the knee fall the shanks first on 21/21, 20-82 ms later (the
+explicit PD at 2 substeps is 15-34 ms late too: the 0.5 ms step, not the law); a landed
+tripod at rest. ``pd_integration: explicit`` is the plain law everywhere, stable only
+while ``(kd + d) h / I_eff < 2``: with ``substeps: auto``, 4 engine steps for
+``fullsize`` (the default before 2026-12-25; every store learned before then records
+it).
 Scaling the whole PD torque by that factor (the springs too) was worse: a standing
 robot's legs got too weak (first contact 41 ms early). Recorded and reported contact
 forces are the mean over the substeps of a step, i.e. the step's impulse /
@@ -179,17 +178,18 @@ class PybulletSettings(SimSettings):
         True, description="sort the broadphase's overlapping pairs so that the contact order, "
         "and hence the sequential solver's result, does not depend on memory layout")
     pd_integration: Literal["implicit", "explicit"] = Field(
-        "explicit", description="how the PD's damping is integrated on the joints where it "
+        "implicit", description="how the PD's damping is integrated on the joints where it "
         "would be unstable explicitly ((kd + d) h / I_eff above the limit with the robot's own "
         "gains, d the URDF joint damping, I_eff = 1 / (M^-1)_ii of the standing "
         "free-floating robot: light end links such as wrists and a foot in the air). "
-        "'implicit': there, while no link of the joint's subtree touches the floor at 2 "
-        "points or more, backward Euler on the damping, tau_damp = -(kd + d) qd / "
-        "(1 + h (kd + d) / I_eff), as MuJoCo's implicitfast treats kd and d (there with the "
-        "whole M), and the other joints explicit; with substeps 'auto' the full-size robot "
-        "runs 2 engine steps a millisecond instead of 4 (docs/engines.md). 'explicit' (the "
-        "default): tau = kp e + tau_ff - kd qd and pybullet's own joint damping everywhere, "
-        "stable only while (kd + d) h / I_eff < 2")
+        "'implicit' (the default): there, while no link of the joint's subtree presses on "
+        "the floor at 2 loaded points or more, backward Euler on the damping, tau_damp = "
+        "-(kd + d) qd / (1 + h (kd + d) / I_eff), as MuJoCo's implicitfast treats kd and d "
+        "(there with the whole M), and the other joints explicit; with substeps 'auto' the "
+        "full-size robot runs 2 engine steps a millisecond instead of 4, the other shipped "
+        "robots as with 'explicit' (docs/engines.md). 'explicit': tau = kp e + tau_ff - kd "
+        "qd and pybullet's own joint damping everywhere, stable only while (kd + d) h / "
+        "I_eff < 2")
     substeps: Annotated[int, Field(ge=1, le=AUTO_MAX_SUBSTEPS)] | Literal["auto"] = Field(
         "auto", description="engine steps per fallbench step (engine step h = timestep_s / "
         "substeps); the Python PD is re-evaluated and the push re-applied every engine step, "
