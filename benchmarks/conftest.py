@@ -131,10 +131,10 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     pb = next((b.extra_info for b in session.benchmarks
                if "pybullet_after_over_before" in b.extra_info), None)
     if pb:
-        tr.write_sep("-", "a PyBullet episode: explicit PD (default) vs pd_integration: implicit")
+        tr.write_sep("-", "a PyBullet episode: the explicit PD (before) vs the implicit PD (the default)")
         tr.write_line(f"explicit {pb['pybullet_before_s']:.3f} s, implicit "
                       f"{pb['pybullet_after_s']:.3f} s: {pb['pybullet_after_over_before']:.2f}x "
-                      "the time (not the default yet: docs/engines.md)")
+                      "the time (docs/engines.md)")
     robots = [b.extra_info for b in session.benchmarks if "robot_vs_fullsize" in b.extra_info]
     if robots:
         tr.write_sep("-", "episode speed per robot vs the full-size robot, alternating rounds")

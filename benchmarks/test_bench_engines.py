@@ -127,10 +127,10 @@ def test_episode_loop_vs_engine_step(benchmark, engine, monkeypatch):
 
 @pytest.mark.skipif("pybullet" not in ENGINES, reason="pybullet not installed")
 def test_pybullet_episode_before_and_after(benchmark):
-    """A whole PyBullet episode (280 N, ``none``, metrics included) with the explicit PD
-    (the default: 4 substeps of 0.25 ms for the full-size robot's wrists) and with
-    ``pd_integration: implicit`` (the light joints' damping implicit: 2 substeps),
-    alternating rounds."""
+    """A whole PyBullet episode (280 N, ``none``, metrics included) before and after the
+    implicit PD became the default: ``pd_integration: explicit`` (4 substeps of 0.25 ms
+    for the full-size robot's wrists) and the default (the light joints' damping
+    implicit: 2 substeps), alternating rounds."""
     import statistics
 
     def runner(settings):
@@ -142,7 +142,7 @@ def test_pybullet_episode_before_and_after(benchmark):
         r = EpisodeRunner(scenario, manager=MANAGER)
         return r, scenario.episodes()[0]
 
-    pairs = {"explicit": runner({}), "default": runner({"pd_integration": "implicit"})}
+    pairs = {"explicit": runner({"pd_integration": "explicit"}), "default": runner({})}
     times: dict[str, list[float]] = {k: [] for k in pairs}
 
     def pair():

@@ -62,7 +62,7 @@ bring the implicit joints' ratio under :data:`AUTO_IMPLICIT_DAMPING_LIMIT` (``fu
 explicit ones; about half the time). Measured on the full-size robot's 21 pushes of
 scenarios/push_sweep.yaml against 4 explicit substeps (docs/engines.md): ``none`` the
 same first non-foot contact link on 21 of 21, within 2 ms, peak KE within 0.5 %,
-impulse within 1.3 %; the knee fall the shanks first on 21/21, 20-82 ms later (the
+impulse within 1.3 %; the knee fall the shanks first on 21/21, 11-82 ms later (the
 explicit PD at 2 substeps is 15-34 ms late too: the 0.5 ms step, not the law); a landed
 tripod at rest. ``pd_integration: explicit`` is the plain law everywhere, stable only
 while ``(kd + d) h / I_eff < 2``: with ``substeps: auto``, 4 engine steps for
