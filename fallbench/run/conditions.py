@@ -2,8 +2,8 @@
 
 A store's values are the best ones for the engine, time step and settings of its
 learning trials (``learned_with``, :mod:`fallbench.core.store`): the full-size robot's
-PyBullet store, learned with the explicit PD at 4 substeps and run with the implicit PD
-at 1, keeps 19 of its 21 real tripods at 0.31x of ``none`` instead of 21 at 0.22x
+PyBullet store learned with the explicit PD at 4 substeps kept, run with the implicit
+PD at 1, 19 of its 21 real tripods at 0.31x of ``none`` instead of 21 at 0.22x
 (docs/engines.md). :func:`store_mismatches` lists, before a run, every store it will
 read whose conditions differ from the run's, so ``fallbench run`` can say so once.
 """
