@@ -131,7 +131,8 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     pb = next((b.extra_info for b in session.benchmarks
                if "pybullet_after_over_before" in b.extra_info), None)
     if pb:
-        tr.write_sep("-", "a PyBullet episode: the explicit PD (before) vs the implicit PD (the default)")
+        tr.write_sep("-", "a PyBullet episode: the explicit PD (before) vs the implicit PD "
+                     "(the default)")
         tr.write_line(f"explicit {pb['pybullet_before_s']:.3f} s, implicit "
                       f"{pb['pybullet_after_s']:.3f} s: {pb['pybullet_after_over_before']:.2f}x "
                       "the time (docs/engines.md)")
