@@ -416,6 +416,45 @@ def test_table1_ratios_paper_columns_and_tripod_check(tmp_path):
     assert rec["learned_is_tripod"] == "False"  # trunk contact and a low CoM
     md = (tmp_path / "table1_mujoco.md").read_text()
     assert "real tripods: 0 of 1" in md and "learned/none 0.44" in md
+    assert "Time step 0.001 s" in md
+
+
+def test_a_time_step_study_gets_one_table1_per_time_step(tmp_path):
+    """Each time step's Table I compares the episodes of that step only, and says which."""
+    import csv
+
+    from fallbench.cli import main
+
+    pytest.importorskip("placo")
+    learned = "store:tripod-fullsize-mujoco.json#280N_0deg@mujoco/fullsize"
+
+    def row(ctrl, dt, peak, source):
+        return {"episode_id": f"mujoco__{ctrl}__280N_0deg__{dt}", "simulator": "mujoco",
+                "robot": "fullsize", "controller": ctrl, "controller_name": ctrl.split("_")[0],
+                "push_N": "280", "angle_deg": "0", "status": "ok", "timestep_s": dt,
+                "peak_force_10ms_N": peak, "peak_force_N": 2 * peak,
+                "contact_order": "r_foot;l_hand;r_hand", "final_com_height_m": 0.4,
+                "initial_com_height_m": 0.7, "max_kinetic_energy_J": 100,
+                "params_source": source, "landing_as_intended": "yes"}
+
+    rows = [row("none", "0.001", 12000, "initial"), row("tripod", "0.001", 3000, learned),
+            row("none", "0.0005", 10000, "initial"), row("tripod", "0.0005", 4000, learned)]
+    with (tmp_path / "summary.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    scenario = {"name": "t", "robot": "fullsize", "simulators": ["mujoco"],
+                "controllers": ["none", "tripod"], "timestep_s": [0.001, 0.0005],
+                "settle_s": 0.5, "duration_s": 3.0,
+                "push": {"duration_s": 0.1, "magnitudes_N": [280], "angles_deg": [0]}}
+    (tmp_path / "run.json").write_text(json.dumps({"scenario": scenario}))
+    assert main(["compare", str(tmp_path)]) == 0
+    assert not (tmp_path / "table1_mujoco.csv").exists()
+    for dt, ratio in (("0.001", 0.25), ("0.0005", 0.4)):
+        with (tmp_path / f"table1_mujoco_{dt}s.csv").open() as f:
+            (rec,) = list(csv.DictReader(f))
+        assert float(rec["learned_10ms_ratio"]) == pytest.approx(ratio)
+        assert f"Time step {dt} s" in (tmp_path / f"table1_mujoco_{dt}s.md").read_text()
 
 
 # Stopping rule and warm start ---------------------------------------------------------

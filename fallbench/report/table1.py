@@ -53,17 +53,18 @@ def _first(rows: list[dict | None]) -> dict | None:
     return next((r for r in rows if r is not None), None)
 
 
-def table1(view: RunView, engine: str, labels: list[str]) -> list[dict]:
-    """One record per push of ``engine``: baseline, initial and learned rows of the
-    controller behind ``labels``."""
+def table1(view: RunView, engine: str, labels: list[str],
+           timestep_s: float | None = None) -> list[dict]:
+    """One record per push of ``engine`` at ``timestep_s`` (the run's first by default):
+    baseline, initial and learned rows of the controller behind ``labels``."""
     paper = paper_table() if view.scenario.report.compare_with_paper else {}
     base_label = view.baseline_label
     out = []
     for push in view.pushes:
-        none = view.get(engine, base_label, push)
+        none = view.get(engine, base_label, push, timestep_s)
         if none is None:
             continue
-        rows = [view.get(engine, label, push) for label in labels]
+        rows = [view.get(engine, label, push, timestep_s) for label in labels]
         init = _first([r for r in rows if r is not None and view.source_kind(r) == "initial"])
         learned = _first([r for r in rows if view.learned_here(r)])
         p = paper.get(push, {})
@@ -138,7 +139,7 @@ _COLUMNS_PAPER = [
     _column("final CoM m", "learned_final_com_m", 3), _TRIPOD]
 
 
-def _table1_md(view: RunView, engine: str, recs: list[dict]) -> str:
+def _table1_md(view: RunView, engine: str, recs: list[dict], timestep_s: float) -> str:
     paper = _has_paper(recs)
     columns = _COLUMNS_PAPER if paper else _COLUMNS_NO_PAPER
     measured = ("10 ms windowed and raw (per step). Paper: Table I (Webots, raw peaks, "
@@ -147,8 +148,10 @@ def _table1_md(view: RunView, engine: str, recs: list[dict]) -> str:
                 "accelerometer's norm |a - g|, 10 ms average). The paper gives no numbers "
                 "for this robot.")
     lines = [f"# Table I on {engine}", "",
-             "Peak impact force (N) over the impact links (see `fallbench.metrics`): "
-             f"{measured} *none* is the baseline `{view.baseline_label}`; *learned* holds "
+             f"Time step {timestep_s:g} s (the engine's settings and contact model are in "
+             "`run.json`). Peak impact force (N) over the impact links (see "
+             f"`fallbench.metrics`): {measured} *none* is the baseline "
+             f"`{view.baseline_label}`; *learned* holds "
              "only parameters learned for this robot on this engine. " + _tripod_note(view),
              "", "| " + " | ".join(h for h, _ in columns) + " |", "|" + "---|" * len(columns)]
     lines += ["| " + " | ".join(cell(r) for _, cell in columns) + " |" for r in recs]
@@ -233,27 +236,30 @@ class Table1Report(Report):
             name = next(r for r in view.ok if r["controller"] == label).get(
                 "controller_name") or label
             groups.setdefault(name, []).append(label)
+        study = len(view.timesteps) > 1  # one table per time step, named by it
         for name, labels in groups.items():
-            suffix = "" if len(groups) == 1 else f"_{name}"
-            for engine in view.engines:
-                recs = table1(view, engine, labels)
-                if not recs or all(not np.isfinite(r["learned_10ms_N"]) for r in recs):
-                    continue
-                written.append(view.write_dicts(f"table1_{engine}{suffix}.csv",
-                                                _csv_rows(recs)))
-                written.append(view.write_text(f"table1_{engine}{suffix}.md",
-                                               _table1_md(view, engine, recs)))
-                written += self._energy_plots(view, engine, labels, suffix)
+            for dt in view.timesteps:
+                suffix = ("" if len(groups) == 1 else f"_{name}") + (f"_{dt:g}s" if study
+                                                                     else "")
+                for engine in view.engines:
+                    recs = table1(view, engine, labels, dt)
+                    if not recs or all(not np.isfinite(r["learned_10ms_N"]) for r in recs):
+                        continue
+                    written.append(view.write_dicts(f"table1_{engine}{suffix}.csv",
+                                                    _csv_rows(recs)))
+                    written.append(view.write_text(f"table1_{engine}{suffix}.md",
+                                                   _table1_md(view, engine, recs, dt)))
+                    written += self._energy_plots(view, engine, labels, suffix, dt)
         return written
 
     @staticmethod
-    def _energy_plots(view: RunView, engine: str, labels: list[str], suffix: str
-                      ) -> list[Path]:
+    def _energy_plots(view: RunView, engine: str, labels: list[str], suffix: str,
+                      timestep_s: float) -> list[Path]:
         from fallbench.report.plots import plot_energies, plot_pe_ke
 
         focus = view.focus()
-        rows = [view.get(engine, label, focus) for label in labels]
-        chosen = [view.get(engine, view.baseline_label, focus),
+        rows = [view.get(engine, label, focus, timestep_s) for label in labels]
+        chosen = [view.get(engine, view.baseline_label, focus, timestep_s),
                   _first([r for r in rows if r is not None and view.source_kind(r) == "initial"]),
                   _first([r for r in rows if view.learned_here(r)])]
         recs = {}
