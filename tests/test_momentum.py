@@ -331,3 +331,13 @@ def test_auto_goes_to_the_tripod_when_a_sole_tilts_while_balancing(monkeypatch):
     modes = [m for m, _ in info["modes"]]
     assert modes[:2] == ["balance", "tripod"], modes
     assert "sole tilted" in info["switch"]["why"] and "gave_up_s" not in info
+
+
+def test_the_momentum_report_counts_the_balanced_pushes_when_the_smallest_falls():
+    """A run of the paper's pushes only (240-360 N, all tripods) says how many balanced,
+    not that 'not every push of the smallest' did."""
+    from fallbench_controllers.momentum_report import _up_to
+
+    assert _up_to(200.0, 50.0, "balanced", 23, 45) == "every push up to 200 N balanced"
+    assert _up_to(0.0, 240.0, "balanced", 0, 21) == (
+        "balanced 0 of 21 pushes (the smallest, 240 N, not at every angle)")

@@ -77,10 +77,12 @@ def _sources(rows: list[dict]) -> str:
     return ", ".join(f"{k} ({n})" for k, n in sorted(counts.items()))
 
 
-def _up_to(push_N: float, smallest_N: float, what: str) -> str:
-    """'every push up to X N <what>', or that the smallest push was not."""
+def _up_to(push_N: float, smallest_N: float, what: str, n_done: int, n: int) -> str:
+    """'every push up to X N <what>'; where the smallest push was not <what> at every
+    angle, how many pushes of all were: '<what> 0 of 21 pushes (...)'."""
     return (f"every push up to {push_N:g} N {what}" if push_N else
-            f"not every push of the smallest ({smallest_N:g} N) {what}")
+            f"{what} {n_done} of {n} pushes (the smallest, {smallest_N:g} N, not at every "
+            "angle)")
 
 
 def chosen(row: dict) -> str:
@@ -208,8 +210,11 @@ class MomentumReport(Report):
             ratios = [x for x in ratios if math.isfinite(x)]
             mean = f"{np.mean(ratios):.3f}" if ratios else "-"
             smallest = min(by_push)
-            out += [f"**{label}**: {_up_to(balance_to, smallest, 'balanced')}; "
-                    f"{_up_to(recover_to, smallest, 'recovered (balance or step)')}; "
+            outcomes = [o for push in by_push.values() for o in push]
+            n_bal = outcomes.count("balanced")
+            n_rec, n = n_bal + outcomes.count("stepped"), len(outcomes)
+            out += [f"**{label}**: {_up_to(balance_to, smallest, 'balanced', n_bal, n)}; "
+                    f"{_up_to(recover_to, smallest, 'recovered (balance or step)', n_rec, n)}; "
                     f"among the {len(paper)} "
                     f"pushes of {PAPER_PUSHES_N[0]:g}-{PAPER_PUSHES_N[1]:g} N, "
                     f"{len(tripods)} real tripods, 10 ms peak / none's {mean} on average "
