@@ -54,10 +54,12 @@ def _pybullet_bare(runner, spec, sim, command):
     c, body, jidx = sim.client, sim.body, sim._jidx
     trunk = sim._link_index[runner.robot.link("trunk")]
     kp = np.asarray(command.kp_Nm_per_rad, float)
-    kd = np.asarray(command.kd_Nms_per_rad, float)
-    # with pd_integration: implicit, the joints it treats get their damping backward
-    # Euler, as fallbench gives them while their subtree is off the floor
-    kd = np.where(sim._implicit_joints, kd * sim.implicit_damping_scale(kd), kd)
+    # the simulator's own law with every subtree off the floor: with pd_integration:
+    # implicit, kd and the URDF damping of the joints it treats integrated backward
+    sim.apply(command)
+    kd, passive = sim.damping_gains(frozenset())
+    if passive is not None:
+        kd = kd + passive
     q_des = np.asarray(command.q_des_rad, float)
     effort = sim._effort
     force = push_force_W(spec.push_N, spec.angle_deg).tolist()

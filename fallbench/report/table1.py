@@ -53,10 +53,9 @@ def _first(rows: list[dict | None]) -> dict | None:
     return next((r for r in rows if r is not None), None)
 
 
-def table1(view: RunView, engine: str, labels: list[str],
-           timestep_s: float | None = None) -> list[dict]:
-    """One record per push of ``engine`` at ``timestep_s`` (the run's first by default):
-    baseline, initial and learned rows of the controller behind ``labels``."""
+def table1(view: RunView, engine: str, labels: list[str], timestep_s: float) -> list[dict]:
+    """One record per push of ``engine`` at ``timestep_s``: baseline, initial and learned
+    rows of the controller behind ``labels``."""
     paper = paper_table() if view.scenario.report.compare_with_paper else {}
     base_label = view.baseline_label
     out = []

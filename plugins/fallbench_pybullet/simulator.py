@@ -477,23 +477,28 @@ class PybulletSimulator(Simulator):
         self._apply(JointCommand(q0, zeros, zeros))
 
     def _damping_now(self) -> tuple[np.ndarray, np.ndarray | None]:
-        """The damping gains of this engine step: implicit (scaled) on the joints whose
-        subtree is free, the plain ones elsewhere; and the URDF damping of the implicit
-        joints, which the law applies (pybullet's own is off there), scaled alike.
-        Cached until the holding links or the command change."""
+        """:meth:`damping_gains` for this engine step's holding links, cached until they
+        or the command change."""
         if not self._implicit:
             return self._kd, None
         touching = self._touching
-        if self._damping_cache is not None and self._damping_cache[0] == touching:
-            return self._damping_cache[1]
+        if self._damping_cache is None or self._damping_cache[0] != touching:
+            self._damping_cache = (touching, self.damping_gains(touching))
+        return self._damping_cache[1]
+
+    def damping_gains(self, holding: frozenset[int]) -> tuple[np.ndarray, np.ndarray | None]:
+        """The commanded kd as the law applies it while the links ``holding`` hold the
+        floor: implicit (scaled) on the joints whose subtree holds none of them, plain
+        elsewhere; and the URDF damping of the implicit joints, which the law applies
+        (pybullet's own is off there), scaled alike (None: no implicit joint)."""
+        if not self._implicit:
+            return self._kd, None
         free = self._implicit_joints.copy()
         for i, links in self._subtrees:
-            if not touching.isdisjoint(links):
+            if not holding.isdisjoint(links):
                 free[i] = False
         scale = np.where(free, self._implicit_scale, 1.0)
-        gains = (self._kd * scale, self._damping * self._implicit_joints * scale)
-        self._damping_cache = (touching, gains)
-        return gains
+        return self._kd * scale, self._damping * self._implicit_joints * scale
 
     def joint_torques(self) -> np.ndarray:
         """The actuator torques of the last step: the clipped PD, mean over the substeps."""
@@ -579,10 +584,10 @@ class PybulletSimulator(Simulator):
         self._kd = np.array(command.kd_Nms_per_rad, float).reshape(nj)
         self._tau_ff = (np.zeros(nj) if command.tau_ff_Nm is None
                         else np.array(command.tau_ff_Nm, float).reshape(nj))
-        self._implicit_scale = self.implicit_damping_scale(self._kd)
+        self._implicit_scale = self._implicit_damping_scale(self._kd)
         self._damping_cache = None
 
-    def implicit_damping_scale(self, kd: np.ndarray) -> np.ndarray:
+    def _implicit_damping_scale(self, kd: np.ndarray) -> np.ndarray:
         """Per joint, the factor backward Euler puts on the damping c = kd + the URDF's:
         -c qd_next with qd_next = qd + h tau_c / I_eff, i.e. the damping c / (1 + h c /
         I_eff) at this engine step h (used only on the implicit joints)."""
