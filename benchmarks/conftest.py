@@ -113,6 +113,12 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
                       f"{trials['step_by_step'] * 1e3:.1f} ms: "
                       f"{1 / trials['bulk']:.2f} vs {1 / trials['step_by_step']:.2f} trials/s "
                       f"per core ({trials['step_by_step'] / trials['bulk']:.2f}x)")
+    per_engine = {b.extra_info["trial_engine"]: b.stats.median for b in session.benchmarks
+                  if b.group == "learning-trial-per-engine" and b.stats is not None
+                  and b.stats.data}
+    if per_engine:
+        tr.write_sep("-", "one tripod learning trial per engine (learn_tripod.yaml's, one core)")
+        tr.write_line(", ".join(f"{e} {t * 1e3:.0f} ms" for e, t in per_engine.items()))
     sweeps = {b.extra_info["workers"]: b.stats.median for b in session.benchmarks
               if b.group == "sweep-workers" and b.stats is not None and b.stats.data}
     if 1 in sweeps and 2 in sweeps:

@@ -26,6 +26,7 @@ import pytest
 from fallbench.config.learning import LearningSpec
 from fallbench.config.scenario import ControllerSpec, EpisodeSpec, Scenario
 from fallbench.core.executor import map_tasks
+from fallbench.core.plugins import PluginManager
 from fallbench.learn.jobs import Job
 from fallbench.learn.tasks import run_trial
 from fallbench.run.tasks import run_episode, run_episode_files
@@ -68,6 +69,23 @@ def test_learning_trial(benchmark, stepping, monkeypatch):
                              rounds=5, warmup_rounds=1)
     assert out["metrics"]["status"] == "ok" and out["cost"] > 0
     benchmark.extra_info["stepping"] = stepping
+
+
+ENGINES = [e for e in ("mujoco", "pybullet", "dart")
+           if PluginManager().registry("simulator").get(e).available]
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_learning_trial_per_engine(benchmark, engine):
+    """One tripod trial as `fallbench learn scenarios/learn_tripod.yaml` runs it (280 N,
+    0 deg, the trial ended once the robot is at rest), per engine."""
+    benchmark.group = "learning-trial-per-engine"
+    sc = scenario(["tripod"], simulators=[engine])
+    spec = LearningSpec.model_validate({"controller": "tripod", "end_at_rest": {}})
+    out = benchmark.pedantic(run_trial, args=((sc, spec, Job(engine, 280.0, 0.0), {}),),
+                             rounds=3, warmup_rounds=1)
+    assert out["metrics"]["status"] == "ok" and out["cost"] > 0
+    benchmark.extra_info["trial_engine"] = engine
 
 
 def _sweep_items(sc):
