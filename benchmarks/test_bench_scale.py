@@ -118,7 +118,9 @@ def test_sweep_workers(benchmark, workers, tmp_path):
                 results.write_episode(result)
                 results.write_summary()
 
-        benchmark.pedantic(sweep, rounds=2, warmup_rounds=0)
+        # a warm-up sweep first: every worker has run both controllers once (their
+        # first episode builds the IK and kinematics models) before a round is timed
+        benchmark.pedantic(sweep, rounds=3, warmup_rounds=1)
     assert len(list((tmp_path / "sweep").rglob("*.mcap"))) == len(items)
     benchmark.extra_info.update({"episodes": len(items), "workers": workers,
                                  "cpu_count": os.cpu_count(),
