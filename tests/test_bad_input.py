@@ -103,7 +103,7 @@ def test_unknown_key(tmp_path, capsys, key, field):
 def test_an_exponent_yaml_reads_as_text_says_how_to_write_it(tmp_path, capsys):
     text = yaml.safe_dump(scenario(), sort_keys=False).replace("- 280", "- 1e3")
     line = bad_input_line(capsys, write(tmp_path, text), tmp_path)
-    assert ": push.magnitudes_N[0]: " in line and "write 1.0e+9" in line
+    assert ": push.magnitudes_N[0]: " in line and "write 1.0e+3" in line
 
 
 def test_wrong_type(tmp_path, capsys):

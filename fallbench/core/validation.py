@@ -33,6 +33,17 @@ def _shown(value: Any) -> str:
 _YAML_TEXT_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE]\d+$")
 
 
+def _yaml_number(text: str) -> str:
+    """``text`` (a number YAML 1.1 reads as text, e.g. ``1e7``) written so that it reads
+    as a number: a point in the mantissa and a signed exponent (``1.0e+7``)."""
+    mantissa, exponent = re.split(r"[eE]", text)
+    if "." not in mantissa:
+        mantissa += ".0"
+    elif mantissa.endswith("."):
+        mantissa += "0"
+    return f"{mantissa}e+{exponent}"
+
+
 #: Where the keys of a scenario are listed (the default ``keys`` of the message).
 SCENARIO_KEYS = "`fallbench schema` lists the keys"
 
@@ -108,7 +119,8 @@ def format_validation_error(source: str, exc: ValidationError, prefix: str = "",
                 err["type"] == "value_error" and isinstance(err["input"], dict | list)):
             msg = f"{msg} (got {_shown(err['input'])})"
             if isinstance(err["input"], str) and _YAML_TEXT_NUMBER.match(err["input"]):
-                msg += "; YAML reads an exponent without its sign as text: write 1.0e+9"
+                msg += ("; YAML reads an exponent without its sign as text: write "
+                        f"{_yaml_number(err['input'])}")
         lines.append(f"{source}: {field}: {msg}")
     # One line per field: a union of str|model reports each branch; keep the first.
     seen, unique = set(), []
