@@ -239,8 +239,10 @@ def _run(args, scenario, executor, folder: Path, EpisodeRunner, ResultsDir) -> i
                 progress.update(task, description=spec.episode_id)
                 if not ok:  # the worker died twice, or the task could not run
                     failures += 1
-                    err.print(f"{spec.episode_id}: error: {type(result).__name__}: {result}",
-                              markup=False)
+                    reason = f"{type(result).__name__}: {result}"
+                    err.print(f"{spec.episode_id}: error: {reason}", markup=False)
+                    results.write_episode(runner.lost(spec, reason))  # its row, rerun later
+                    results.write_summary()
                     progress.advance(task)
                     continue
                 results.write_episode(result)

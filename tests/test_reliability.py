@@ -162,6 +162,62 @@ def test_a_worker_that_dies_twice_stops_learning_and_keeps_every_real_trial(tmp_
     assert not list(folder.glob("*-fullsize-*.json"))  # no store from an unfinished run
 
 
+class DyingRunExecutor:
+    """The in-process executor, except that the 300 N episodes' worker "dies"."""
+
+    @fallbench.hookimpl
+    def register_executors(self, register):
+        from fallbench.core.executor import Executor, WorkerDied
+
+        class DyingRun(Executor):
+            name = "test_dying_run"
+
+            def __init__(self, workers=None, **options):
+                super().__init__(workers, **options)
+                self._done, self._calls = [], 0
+
+            def submit(self, fn, arg):
+                self._calls += 1
+                _, spec = arg
+                died = spec.push_N == 300.0
+                self._done.append((self._calls, not died,
+                                   WorkerDied("killed by SIGABRT") if died else fn(arg)))
+                return self._calls
+
+            def wait(self):
+                return self._done.pop(0)
+
+            def pending(self):
+                return len(self._done)
+
+        register("test_dying_run", DyingRun)
+
+
+def test_an_episode_whose_worker_died_keeps_its_row_and_is_rerun(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    reset_plugin_manager(PluginManager(plugins=[DyingRunExecutor()]))
+    data = {**SMALL, "push": {"duration_s": 0.1, "magnitudes_N": [200, 300],
+                              "angles_deg": [0]}}
+    path, out = write(tmp_path, data), tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--executor", "test_dying_run"]) == 1
+    assert "mujoco__none__300N_0deg: error: WorkerDied: killed by SIGABRT" in (
+        capsys.readouterr().err.replace("\n", ""))
+    lost, kept = sorted(rows(out), key=lambda r: -float(r["push_N"]))
+    assert (lost["status"], lost["error"]) == ("error", "WorkerDied: killed by SIGABRT")
+    assert lost["peak_force_N"] == "" and kept["status"] == "ok"
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    assert "skipping 1 finished episode(s)" in capsys.readouterr().out
+    assert [r["status"] for r in rows(out)] == ["ok", "ok"]
+
+
+def test_a_worker_killed_by_a_signal_says_which():
+    from fallbench_executors.local import _exit_reason
+
+    assert _exit_reason(-6) == "killed by SIGABRT"
+    assert _exit_reason(-9) == "killed by SIGKILL"
+    assert _exit_reason(13) == "exit code 13"
+
+
 # 4. Episodes that failed, are missing or cut off are rerun ------------------------------
 def test_errored_and_cut_off_episodes_are_rerun(tmp_path, capsys):
     pytest.importorskip("mujoco")
@@ -373,12 +429,17 @@ def test_a_non_finite_learner_setting_is_one_line(tmp_path, capsys):
 
 
 # 9. Divergence -------------------------------------------------------------------------
-@pytest.mark.parametrize("engine", ["mujoco", "dart"])
-def test_a_diverging_push_gets_a_row_with_blank_metrics_and_reports_go_on(tmp_path, capsys,
-                                                                          engine, monkeypatch):
+@pytest.mark.parametrize("engine, settings", [
+    ("mujoco", {}), ("dart", {}),
+    # ODE's collision check aborted the process (an assertion) the step after the blow-up,
+    # before the runner's periodic check: the backend stops at that step itself.
+    ("dart", {"collision_detector": "ode"})])
+def test_a_diverging_push_gets_a_row_with_blank_metrics_and_reports_go_on(
+        tmp_path, capsys, engine, settings, monkeypatch):
     pytest.importorskip({"mujoco": "mujoco", "dart": "dartpy"}[engine])
     monkeypatch.chdir(tmp_path)
     data = {**SMALL, "simulators": [engine], "controllers": ["none", "limp"],
+            "engine": {engine: settings},
             "push": {"duration_s": 0.1, "magnitudes_N": [1e9], "angles_deg": [0]}}
     out = tmp_path / "out"
     code = main(["run", str(write(tmp_path, data)), "--out", str(out), "--workers", "1"])
@@ -391,12 +452,16 @@ def test_a_diverging_push_gets_a_row_with_blank_metrics_and_reports_go_on(tmp_pa
     for row in summary:
         assert row["status"] in ("diverged", "error") and row["error"]
         assert row["peak_force_N"] == "" and row["final_com_height_m"] == ""
-        if row["status"] == "diverged":  # when, on the runner's clock (MuJoCo resets its own)
+        if row["status"] == "diverged" and "between" in row["error"]:
+            # when, on the runner's clock (MuJoCo resets its own)
             t_ok, t_bad = (float(x) for x in re.findall(
                 r"between t=([0-9.]+) s \(the last check that passed\) and t=([0-9.]+) s",
                 row["error"])[0])
             settle = SMALL["settle_s"]
             assert settle <= t_ok < t_bad <= settle + 0.1 + 1e-9  # during the push
+        elif row["status"] == "diverged":  # caught by the backend at the step itself
+            (t_bad,) = (float(x) for x in re.findall(r"at t=([0-9.]+) s$", row["error"]))
+            assert SMALL["settle_s"] < t_bad <= SMALL["settle_s"] + 0.1 + 1e-9
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # MuJoCo's warnings stay in the row
 
 

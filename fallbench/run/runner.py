@@ -104,12 +104,7 @@ class EpisodeRunner:
         reason in ``error`` and its metrics blank (the finite part of a diverged episode
         is kept in its record, not in the row)."""
         wall0 = time.perf_counter()
-        row = {
-            "episode_id": spec.episode_id, "simulator": spec.simulator, "robot": self.robot.name,
-            "controller": spec.controller.display, "controller_name": spec.controller.name,
-            "push_N": spec.push_N, "angle_deg": spec.angle_deg, "timestep_s": spec.timestep_s,
-            "error": "",
-        }
+        row = self._identity(spec)
         record, controller, per_link, intent = None, None, [], None
         try:
             sim = self.simulator(spec.simulator, spec.timestep_s)
@@ -150,6 +145,20 @@ class EpisodeRunner:
         row["wall_s"] = round(time.perf_counter() - wall0, 3)
         return EpisodeResult(spec, status, {c: row.get(c, "") for c in self.columns()},
                              record, per_link, intent=intent_json)
+
+    def _identity(self, spec: EpisodeSpec) -> dict:
+        """The row's columns that name the episode (no outcome yet)."""
+        return {"episode_id": spec.episode_id, "simulator": spec.simulator,
+                "robot": self.robot.name, "controller": spec.controller.display,
+                "controller_name": spec.controller.name, "push_N": spec.push_N,
+                "angle_deg": spec.angle_deg, "timestep_s": spec.timestep_s, "error": ""}
+
+    def lost(self, spec: EpisodeSpec, reason: str) -> EpisodeResult:
+        """The result of an episode whose task never came back (its worker process died):
+        its row, status ``error`` with ``reason``, metrics blank, no data files."""
+        row = {**self._identity(spec), "status": "error", "error": reason}
+        return EpisodeResult(spec, "error", {c: row.get(c, "") for c in self.columns()},
+                             files={})
 
     def _measure(self, record, sim, controller, intent, row: dict, link_poses: bool) -> list:
         """Derive the record, fill ``row`` with every registered metric and the landing

@@ -95,7 +95,8 @@ from pydantic import Field
 from scipy.spatial.transform import Rotation
 
 from fallbench.core.robot import Robot
-from fallbench.core.simulator import JointCommand, SimSettings, Simulator, State
+from fallbench.core.simulator import DIVERGENCE, JointCommand, SimSettings, Simulator, State
+from fallbench.errors import DivergenceError
 
 _DETECTORS = {
     "bullet": dart.collision.BulletCollisionDetector,
@@ -108,6 +109,7 @@ FLOOR_SIZE_M = (100.0, 100.0, 1.0)  # floor box; its top face is z = 0
 RESTITUTION = 0.0
 # Root FreeJoint DOFs: [rotation vector (3), translation (3)], velocities in the world frame.
 _ROT, _POS = slice(0, 3), slice(3, 6)
+_MAX_BASE_SPEED2 = DIVERGENCE.max_linear_speed_mps ** 2  # (m/s)^2
 
 
 class DartSettings(SimSettings):
@@ -332,9 +334,25 @@ class DartSimulator(Simulator):
         self.world.step()
         self._pos = skel.getPositions()
         self._vel = skel.getVelocities()
+        self._guard()
         if self._correct_damping:
             self._dv = skel.getVelocityChanges()
         self._forces_stale = True
+
+    def _guard(self) -> None:
+        """Raise :class:`DivergenceError` at the first step whose state is non-finite or
+        whose base outruns :data:`DIVERGENCE`: the next step's collision check would be
+        made on it, and ODE's aborts the whole process on a body far out of range (an
+        assertion in ``collide()``, e.g. after a 1e9 N push), before the runner's
+        periodic check could see it."""
+        v = self._vel
+        lin = v[_POS]
+        speed2 = float(lin @ lin)
+        if speed2 <= _MAX_BASE_SPEED2 and math.isfinite(float(v.sum())):
+            return
+        reason = ("non-finite state" if not math.isfinite(speed2 + float(v.sum()))
+                  else f"base speed above {DIVERGENCE.max_linear_speed_mps:g} m/s")
+        raise DivergenceError(f"{self.name}: {reason}", self.time_s)
 
     def _record(self, k: int) -> None:  # raw engine arrays, converted once at the end
         self._raw_t[k] = self.world.getTime()

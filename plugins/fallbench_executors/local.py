@@ -18,6 +18,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import queue
+import signal
 import threading
 from collections import deque
 from multiprocessing.connection import wait as wait_ready
@@ -25,6 +26,18 @@ from multiprocessing.connection import wait as wait_ready
 from fallbench.core.executor import Executor, WorkerDied
 
 PREFETCH = 1  # tasks a busy worker holds in reserve while the queue is long
+
+
+def _exit_reason(code: int | None) -> str:
+    """A dead worker's exit code in words: a negative one is the signal that killed it
+    (SIGABRT: native code aborted, its message is printed above; SIGKILL: e.g. out of
+    memory)."""
+    if code is not None and code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
 
 
 def _serve(conn) -> None:
@@ -146,7 +159,7 @@ class LocalExecutor(Executor):
             worker.stop(wait=False)
             ticket = worker.tickets.popleft()[0]
             self._queue.extendleft(reversed(worker.tickets))  # the reserve, untried
-            return ticket, False, WorkerDied(f"worker process died (exit code {code})")
+            return ticket, False, WorkerDied(f"worker process died ({_exit_reason(code)})")
         worker.tickets.popleft()
         return reply
 
