@@ -81,7 +81,8 @@ Engine facts measured with dartpy 6.20 (pip wheel) that this backend relies on:
   standing robot and DART then zeroes the impulses. dartpy binds no constructors for
   the LCP solvers.
 - On a blow-up DART prints warnings and keeps going, so :meth:`DartSimulator.diverged`
-  checks the state itself.
+  checks the state itself; with ODE collisions it does not keep going (ODE aborts the
+  process on a body far out of range), so every step checks the base (``_guard``).
 """
 
 from __future__ import annotations
