@@ -82,7 +82,7 @@ Engine facts measured with dartpy 6.20 (pip wheel) that this backend relies on:
   the LCP solvers.
 - On a blow-up DART prints warnings and keeps going, so :meth:`DartSimulator.diverged`
   checks the state itself; with ODE collisions it does not keep going (ODE aborts the
-  process on a body far out of range), so every step checks the base (``_guard``).
+  process on a body far out of range), so every step checks the state.
 """
 
 from __future__ import annotations
@@ -97,7 +97,6 @@ from scipy.spatial.transform import Rotation
 
 from fallbench.core.robot import Robot
 from fallbench.core.simulator import DIVERGENCE, JointCommand, SimSettings, Simulator, State
-from fallbench.errors import DivergenceError
 
 _DETECTORS = {
     "bullet": dart.collision.BulletCollisionDetector,
@@ -110,7 +109,8 @@ FLOOR_SIZE_M = (100.0, 100.0, 1.0)  # floor box; its top face is z = 0
 RESTITUTION = 0.0
 # Root FreeJoint DOFs: [rotation vector (3), translation (3)], velocities in the world frame.
 _ROT, _POS = slice(0, 3), slice(3, 6)
-_MAX_BASE_SPEED2 = DIVERGENCE.max_linear_speed_mps ** 2  # (m/s)^2
+#: Every velocity (m/s, rad/s) under this is within DIVERGENCE: no full check needed.
+_SURELY_FINE = min(DIVERGENCE.max_linear_speed_mps, DIVERGENCE.max_joint_speed_radps)
 
 
 class DartSettings(SimSettings):
@@ -335,25 +335,15 @@ class DartSimulator(Simulator):
         self.world.step()
         self._pos = skel.getPositions()
         self._vel = skel.getVelocities()
-        self._guard()
+        # The runner checks the state every few steps; ODE's collision check, made on the
+        # next step's state, aborts the whole process on a body far out of range (an
+        # assertion in collide(), e.g. after a 1e9 N push): check every step. A state
+        # whose every velocity is under _SURELY_FINE passes (NaN fails the test): 2 us.
+        if not np.abs(self._vel).max() <= _SURELY_FINE:
+            self.check()
         if self._correct_damping:
             self._dv = skel.getVelocityChanges()
         self._forces_stale = True
-
-    def _guard(self) -> None:
-        """Raise :class:`DivergenceError` at the first step whose state is non-finite or
-        whose base outruns :data:`DIVERGENCE`: the next step's collision check would be
-        made on it, and ODE's aborts the whole process on a body far out of range (an
-        assertion in ``collide()``, e.g. after a 1e9 N push), before the runner's
-        periodic check could see it."""
-        v = self._vel
-        lin = v[_POS]
-        speed2 = float(lin @ lin)
-        if speed2 <= _MAX_BASE_SPEED2 and math.isfinite(float(v.sum())):
-            return
-        reason = ("non-finite state" if not math.isfinite(speed2 + float(v.sum()))
-                  else f"base speed above {DIVERGENCE.max_linear_speed_mps:g} m/s")
-        raise DivergenceError(f"{self.name}: {reason}", self.time_s)
 
     def _record(self, k: int) -> None:  # raw engine arrays, converted once at the end
         self._raw_t[k] = self.world.getTime()
