@@ -472,9 +472,11 @@ def _learn_on(executor, args, scenario, spec, pm, robot, workers: int, folder: P
         out.print(f"report: {path}")
     for line in failed:
         err.print(f"error: {line}", markup=False)
-    out.print(f"learned {len(jobs)} push(es) x {spec.trials} trials with {spec.learner} in "
-              f"{wall_s:.0f} s ({workers} worker(s))")
-    return EXIT_OK
+    skipped = sum(r.unused is not None for r in results)
+    out.print(f"learned {len(jobs) - skipped} push(es) x {spec.trials} trials with "
+              f"{spec.learner} in {wall_s:.0f} s ({workers} worker(s))"
+              + (f"; {skipped} not learned (above)" if skipped else ""))
+    return EXIT_FAILURE if failed else EXIT_OK
 
 
 def _merged(store, target: Path, scenario_name: str, defaults: dict | None = None):

@@ -407,6 +407,26 @@ def test_a_corrupt_store_is_one_line(tmp_path, capsys, store, words):
 LEARN = {**SMALL, "controllers": ["tripod"], "learning": {"learner": "pg", "trials": 2}}
 
 
+def test_a_push_that_diverges_before_the_fall_is_not_learned_and_the_others_are(
+        tmp_path, capsys):
+    """Trial 0 blows the engine up before the controller acts (no parameters looked up):
+    the push is listed as not learned, with the field to change; the others learn."""
+    pytest.importorskip("placo")
+    pytest.importorskip("dartpy")
+    data = {**LEARN, "simulators": ["dart"],
+            "push": {"duration_s": 0.1, "magnitudes_N": [300, 1e9], "angles_deg": [0]}}
+    folder = tmp_path / "o" / "learn_pg"
+    assert main(["learn", str(write(tmp_path, data)), "--out", str(tmp_path / "o"),
+                 "--workers", "1", "--no-install"]) == 0
+    out = capsys.readouterr().out.replace("\n", "")
+    assert ("not learned: dart__1e+09N_0deg diverged before the controller acted (dart: "
+            "base speed above 100 m/s at t=") in out
+    assert "lower the push (push.magnitudes_N)" in out and "1 not learned" in out
+    (store,) = folder.glob("tripod-fullsize-dart.json")
+    assert [e["id"] for e in json.loads(store.read_text())["entries"]] == ["300N_0deg"]
+    assert "- not learned: dart__1e+09N_0deg diverged" in (folder / "learning.md").read_text()
+
+
 @pytest.mark.parametrize("record", ["null", "{}", '{"trial": 0, "cost": "high"}', "garbage"])
 def test_bad_checkpoint_records_are_one_line(tmp_path, capsys, record):
     pytest.importorskip("placo")

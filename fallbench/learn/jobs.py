@@ -307,10 +307,15 @@ class JobState:
     def unused(self) -> str | None:
         """Why this push is not learned: its trial 0 looked up other parameters than the
         learned ones (a directional push that lands otherwise than the learned landing),
-        so no trial could change it. None otherwise (or before trial 0)."""
+        or it diverged before the controller looked up any (the push itself blows the
+        engine up), so no trial could change it. None otherwise (or before trial 0)."""
         if not self.trials:
             return None
         params = self.trials[0]["params"]
+        metrics = self.trials[0].get("metrics", {})
+        if not params and metrics.get("status") == "diverged":
+            return (f"diverged before the controller acted ({metrics.get('error')}): "
+                    "nothing to learn; lower the push (push.magnitudes_N) or the time step")
         if not params or all(k in params for k in self.names):
             return None  # (a controller that reports nothing fails in _start_learner)
         landing = self.trials[0].get("info", {}).get("landing")

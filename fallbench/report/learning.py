@@ -63,13 +63,16 @@ class LearnView(ReportFolder):
 
     @property
     def engines(self) -> list[str]:
-        return list(dict.fromkeys(r.job.engine for r in self.results))
+        """The engines with at least one learned push."""
+        return list(dict.fromkeys(r.job.engine for r in self.results if r.unused is None))
 
     def of(self, engine: str) -> list:
-        return [r for r in self.results if r.job.engine == engine]
+        """The learned pushes of ``engine`` (those not learned are in ``results``, with
+        their reason in ``unused``)."""
+        return [r for r in self.results if r.job.engine == engine and r.unused is None]
 
     def focus(self, engine: str):
-        """The job of the push of interest on ``engine`` (the first job if absent)."""
+        """The learned push of interest on ``engine`` (the first learned one if absent)."""
         focus = self.scenario.focus_push()
         mine = self.of(engine)
         return next((r for r in mine if (r.job.push_N, r.job.angle_deg) == focus), mine[0])
