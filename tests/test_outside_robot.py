@@ -120,6 +120,14 @@ def _drop_mesh(urdf: ET.Element, pkg: Path) -> None:
     (pkg / "meshes" / "torso_0.stl").unlink()
 
 
+def _flatten_mesh(urdf: ET.Element, pkg: Path) -> None:
+    import trimesh
+
+    square = trimesh.Trimesh(vertices=[[0, 0, 0], [0.2, 0, 0], [0, 0.3, 0], [0.2, 0.3, 0]],
+                             faces=[[0, 1, 2], [1, 3, 2]])
+    square.export(pkg / "meshes" / "torso_0.stl")
+
+
 def _capsule(urdf: ET.Element, pkg: Path) -> None:
     link = next(x for x in urdf.findall("link") if x.get("name") == "head")
     geometry = link.find("collision/geometry")
@@ -155,6 +163,9 @@ BAD = {
     "a missing mesh": (dict(mutate_urdf=_drop_mesh),
                        f"{PACKAGE}.urdf: links.torso.collision[0]: mesh file not found",
                        "torso_0.stl"),
+    "a flat mesh": (dict(mutate_urdf=_flatten_mesh),
+                    f"{PACKAGE}.urdf: links.torso.collision: mesh torso_0.stl is flat",
+                    "give the link `collision_box`"),
     "unsupported geometry": (dict(mutate_urdf=_capsule),
                              f"{PACKAGE}.urdf: links.head.collision[0]: unsupported geometry "
                              "<capsule>", "box, cylinder, sphere, mesh"),

@@ -479,6 +479,14 @@ def convex_hull(path: Path, scale: np.ndarray, urdf: Path, tag: str) -> bytes:
 
     where = f"links.{tag.rsplit('_', 1)[0]}.collision"
     vertices = mesh_vertices(path, scale, urdf, where)
+    centred = vertices - vertices.mean(axis=0)
+    axes = np.linalg.svd(centred, full_matrices=False)[2]
+    extent = np.ptp(centred @ axes.T, axis=0)  # along its principal axes, largest first
+    if extent[-1] <= 1e-6 * max(extent[0], 1e-12):
+        raise InputError.at(str(urdf), where, (
+            f"mesh {path.name} is flat ({extent[0]:.3g} m across, {extent[-1]:.2g} m thick): "
+            "a collision needs a volume; give the link `collision_box` (or "
+            "`collision_from_visual`) in robot.yaml"))
     try:
         hull = trimesh.Trimesh(vertices=vertices).convex_hull
     except Exception as exc:  # noqa: BLE001 - qhull on a flat or degenerate mesh
