@@ -341,9 +341,13 @@ def cmd_learn(args) -> int:
     from fallbench.core.plugins import get_plugin_manager
     from fallbench.core.validation import format_validation_error
 
-    if args.merge and not args.install:
-        raise InputError.at("command line", "--merge", (
-            "merges into the installed store, and --no-install installs nothing: drop one"))
+    for flag in ("merge", "replace"):
+        if getattr(args, flag) and not args.install:
+            raise InputError.at("command line", f"--{flag}", (
+                f"{flag}s the installed store, and --no-install installs nothing: drop one"))
+    if args.merge and args.replace:
+        raise InputError.at("command line", "--replace", (
+            "--merge keeps the store's other pushes, --replace drops them: choose one"))
     scenario = load_scenario(args.scenario)
     spec = scenario.learning or LearningSpec()
     update = {k: v for k, v in (("learner", args.learner), ("trials", args.trials))
@@ -377,8 +381,35 @@ def cmd_learn(args) -> int:
         return _learn(args, scenario, spec, pm, robot, workers, folder)
 
 
+def _refuse_shrinking_install(source: str, scenario, spec, pm, robot) -> None:
+    """Installing replaces the robot's store of each engine: refuse, before any trial,
+    where that would drop pushes it holds that this run does not learn (a quick run on
+    one push would otherwise wipe a shipped store)."""
+    from fallbench.core.store import ParameterStore, store_path
+
+    ctrl = pm.controller(spec.controller)
+    name = ctrl.store_name(ctrl.resolved_params(robot, spec.controller_params))
+    learns = {f"{m:g}N_{a:g}deg" for m in scenario.push.magnitudes_N
+              for a in scenario.push.angles_deg}
+    for sim in scenario.simulators:
+        target = store_path(robot.root, name, robot.name, sim)
+        if not target.is_file():
+            continue
+        # a merged store's ids are "<scenario>:<push>"
+        held = {e["id"].rsplit(":", 1)[-1] for e in ParameterStore.load(target).entries}
+        dropped = sorted(held - learns)
+        if dropped:
+            shown = ", ".join(dropped[:3]) + (", ..." if len(dropped) > 3 else "")
+            raise InputError.at(str(target), "entries", (
+                f"installing {source}'s store would drop {len(dropped)} push(es) this run "
+                f"does not learn ({shown}): add --merge to add its pushes to the store, "
+                "--replace to replace it, or --no-install to leave it"))
+
+
 def _learn(args, scenario, spec, pm, robot, workers: int, folder: Path) -> int:
     with _executor(args, workers) as executor:  # the trials, the checks, the held-out pushes
+        if args.install and not (args.merge or args.replace):
+            _refuse_shrinking_install(args.scenario, scenario, spec, pm, robot)
         return _learn_on(executor, args, scenario, spec, pm, robot, workers, folder)
 
 
@@ -629,6 +660,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="install by adding this scenario's entries to the robot's store, "
                    "in place of its earlier ones and of those for the same pushes, instead "
                    "of replacing the whole store")
+    p.add_argument("--replace", action="store_true",
+                   help="install by replacing the robot's store even where it holds pushes "
+                   "this run does not learn (refused without it)")
     p.set_defaults(func=cmd_learn)
     p = sub.add_parser("validate", help="check a scenario file without running it")
     p.add_argument("scenario")

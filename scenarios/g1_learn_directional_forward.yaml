@@ -4,7 +4,8 @@
 # six tripod parameters go into the directional controller's own store
 # (robots/g1/stores/directional-g1-<engine>.json), which its forward landing reads before
 # the tripod's; the tripod keeps its stores. Three engines, as the G1's other landings.
-#   fallbench learn scenarios/g1_learn_directional_forward.yaml
+#   fallbench learn scenarios/g1_learn_directional_forward.yaml --replace
+# (--replace: it starts the stores afresh; later refinements add the 60 and 300 deg pushes)
 # The cost: the 10 ms windowed peak of every link's impact force, 30 N per J of peak
 # kinetic energy, 2000 N per second that a joint is held at its effort limit, and Gamma
 # when the landing is not the declared tripod (the head, trunk, pelvis, a knee or an arm

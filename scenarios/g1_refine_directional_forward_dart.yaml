@@ -2,7 +2,7 @@
 # scenarios/g1_learn_directional_forward.yaml on DART only, trial 0 from the DART store that
 # scenario installs (robots/g1/stores/directional-g1-dart.json), the neighbour check; it
 # installs the refined DART store in its place. Run after g1_learn_directional_forward.yaml:
-#   fallbench learn scenarios/g1_refine_directional_forward_dart.yaml
+#   fallbench learn scenarios/g1_refine_directional_forward_dart.yaml --merge
 # (2026-12-23: 435 s on 2 cores; in scenarios/g1_directions.yaml on DART, 0 deg went from
 # 0.51x to 0.47x `none`'s 10 ms peak, 330 deg from 0.54x to 0.52x.)
 name: g1_refine_directional_forward_dart

@@ -2,7 +2,7 @@
 # scenarios/g1_learn_directional_forward.yaml on MuJoCo only, trial 0 from the MuJoCo store that
 # scenario installs (robots/g1/stores/directional-g1-mujoco.json), the neighbour check; it
 # installs the refined MuJoCo store in its place. Run after g1_learn_directional_forward.yaml:
-#   fallbench learn scenarios/g1_refine_directional_forward_mujoco.yaml
+#   fallbench learn scenarios/g1_refine_directional_forward_mujoco.yaml --merge
 # (2026-12-23: 81 s on 2 cores; in a MuJoCo-only copy of scenarios/g1_directions.yaml, 0 deg
 # went from 0.69x to 0.57x `none`'s 10 ms peak, 30 deg 0.62x -> 0.56x, 330 deg 0.79x -> 0.55x.)
 name: g1_refine_directional_forward_mujoco

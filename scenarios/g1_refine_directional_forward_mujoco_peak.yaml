@@ -4,7 +4,7 @@
 # check, the cost without `effort_limit_weight_N_per_s` (the forward landing spends 2.2-2.3 s
 # at an effort limit at 0 and 30 deg whatever its values: the term there only blurs the
 # peak); it installs the refined MuJoCo store in its place. Run after that scenario:
-#   fallbench learn scenarios/g1_refine_directional_forward_mujoco_peak.yaml
+#   fallbench learn scenarios/g1_refine_directional_forward_mujoco_peak.yaml --merge
 # (2026-12-23: 107 s on 2 cores; in a MuJoCo-only copy of scenarios/g1_directions.yaml, 0 deg
 # went from 0.57x to 0.50x `none`'s 10 ms peak, 30 deg 0.56x -> 0.51x, 60 deg 0.55x -> 0.43x,
 # 330 deg 0.55x -> 0.56x, and MuJoCo's one head hit (0 deg) went.)

@@ -4,7 +4,7 @@
 # store that scenario installs (robots/g1/stores/directional-g1-pybullet.json), the
 # neighbour check, the cost without `effort_limit_weight_N_per_s`. It installs the refined
 # PyBullet store in its place. Run after g1_learn_directional_forward.yaml:
-#   fallbench learn scenarios/g1_refine_directional_forward_pybullet_peak.yaml
+#   fallbench learn scenarios/g1_refine_directional_forward_pybullet_peak.yaml --merge
 # (2026-12-23: 518 s on 2 cores; in a PyBullet-only copy of scenarios/g1_directions.yaml, 30 deg
 # went from 0.66x to 0.52x `none`'s 10 ms peak, 330 deg 0.64x -> 0.54x, but 60 deg 0.44x ->
 # 0.54x: its 227.33 N push falls forward and reads the values of the pushes around it, 0.24x

@@ -321,6 +321,10 @@ def test_learning_result_does_not_depend_on_the_worker_count(tmp_path):
     (["--set", "sigma"], "--set"),
     (["--trials", "0"], "trials"),
     (["--executor", "nope"], "--executor"),
+    (["--merge", "--replace"], "--replace"),
+    (["--replace", "--no-install"], "--replace"),
+    # the shipped store holds 21 pushes, this run learns one: installing would drop 20
+    ([], "robots/fullsize/stores/tripod-fullsize-mujoco.json: entries"),
 ])
 def test_learn_bad_input_is_one_line(tmp_path, capsys, argv, field):
     from fallbench.cli import main
