@@ -114,3 +114,82 @@ def test_contact_checks_use_the_robots_own_link_names(tmp_path):
                          )[0] == "no"
     assert check_landing(intent, {"RFoot": 1.0, "LForearm": 1.1, "LHand": 1.2, "RHand": 1.3}
                          )[0] == "no"
+
+
+SHOULDER_ANGLES = [(0.0, 0.0), (37.5, 20.0), (60.0, 45.0), (-10.0, 5.0)]
+
+
+def _hands_and_directions(robot, targets):
+    """Where the hands are and where each straight arm points, the robot standing."""
+    from fallbench.physics.kinematics import kinematics_for
+
+    kin = kinematics_for(robot)
+    posture = {**robot.standing_posture(),
+               **{j: robot.straight_arm(j) for side in ("left", "right")
+                  for j in robot.group(f"{side}_arm")}, **targets}
+    q = kin.neutral_q(posture)
+    q[:7] = kin.standing_q()[:7]
+    pos, _ = kin.link_poses(q)
+    names = robot.link_names
+    out = {}
+    for side in ("left", "right"):
+        hand = pos[names.index(robot.link(f"{side}_hand"))]
+        joint = robot.urdf.joint(robot.joint(f"{side}_arm", "shoulder_pitch"))
+        d = hand - pos[names.index(joint.child)]
+        out[side] = (hand, d / np.linalg.norm(d))
+    return out
+
+
+def test_the_paper_arm_direction():
+    from fallbench_controllers.arms import arm_direction
+
+    assert np.allclose(arm_direction(0, 0, "left"), [1, 0, 0])  # forward
+    assert np.allclose(arm_direction(90, 0, "right"), [0, 0, 1])  # raised to the head
+    assert np.allclose(arm_direction(0, 90, "left"), [0, 1, 0])  # out to the left
+    assert np.allclose(arm_direction(0, 90, "right"), [0, -1, 0])
+
+
+@pytest.mark.parametrize("pitch, roll", SHOULDER_ANGLES)
+def test_pointed_shoulders_are_the_joint_offsets_on_the_full_size_robot(pitch, roll):
+    """Its shoulder axes are the trunk's: the arms point along the paper's direction at
+    the joint offsets, and pointing them changes nothing (its stores keep their meaning)."""
+    from fallbench_controllers.arms import arm_direction, pointed_shoulders, shoulder_targets
+
+    robot = MANAGER.robot("fullsize")()
+    six = {f"{s}_shoulder_{k}_deg": v for s in ("left", "right")
+           for k, v in (("pitch", pitch), ("roll", roll))}
+    assert pointed_shoulders(robot, six) == shoulder_targets(robot, six)
+    for side, (_, d) in _hands_and_directions(robot, shoulder_targets(robot, six)).items():
+        assert np.allclose(d, arm_direction(pitch, roll, side), atol=1e-9)
+
+
+@pytest.mark.parametrize("pitch, roll", SHOULDER_ANGLES[1:])
+def test_pointed_shoulders_point_the_g1s_tilted_arms(pitch, roll):
+    """The G1's shoulder pitch axis is tilted: at the joint offsets its arms point 10-26
+    deg inward; pointed, along the paper's direction, the hands wider apart."""
+    from fallbench_controllers.arms import arm_direction, pointed_shoulders, shoulder_targets
+
+    if not MANAGER.registry("robot").get("g1").available:
+        pytest.skip("the G1 comes from example-robot-data")
+    robot = MANAGER.robot("g1")()
+    six = {f"{s}_shoulder_{k}_deg": v for s in ("left", "right")
+           for k, v in (("pitch", pitch), ("roll", roll))}
+    offsets = _hands_and_directions(robot, shoulder_targets(robot, six))
+    pointed = _hands_and_directions(robot, pointed_shoulders(robot, six))
+    for side in ("left", "right"):
+        want = arm_direction(pitch, roll, side)
+        assert np.degrees(np.arccos(offsets[side][1] @ want)) > 5.0
+        assert np.allclose(pointed[side][1], want, atol=1e-5)
+    gap = {k: v["left"][0][1] - v["right"][0][1] for k, v in (("offsets", offsets),
+                                                               ("pointed", pointed))}
+    assert gap["pointed"] > gap["offsets"] + 0.05
+
+
+def test_robots_whose_stores_predate_pointed_arms_keep_the_joint_offsets():
+    from fallbench_controllers.tripod import Tripod
+
+    for name in ("nao", "talos"):
+        if not MANAGER.registry("robot").get(name).available:
+            continue
+        assert Tripod.resolved_params(MANAGER.robot(name)()).shoulder_angles == "joints"
+    assert Tripod.resolved_params(MANAGER.robot("fullsize")()).shoulder_angles == "trunk"

@@ -69,6 +69,7 @@ from fallbench.core.intent import LandingIntent, Stage
 from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
+from fallbench_controllers.arms import arm_shoulders
 from fallbench_controllers.directional import fall_direction_deg
 from fallbench_controllers.momentum_qp import Task, WholeBodyQP, proxsuite_build
 from fallbench_controllers.tripod import (
@@ -76,7 +77,6 @@ from fallbench_controllers.tripod import (
     SIX,
     SIZED,
     TripodParams,
-    shoulder_targets,
     sized,
     smoothstep,
 )
@@ -665,7 +665,7 @@ class Momentum(Controller):
     def _arm_targets(self) -> np.ndarray:
         """Straight arms at the shoulder angles of the six (the kinematic tripod's)."""
         r = self.robot
-        targets = shoulder_targets(r, self.six)
+        targets = arm_shoulders(r, self.six, self.params.shoulder_angles)
         return np.array([targets.get(j, r.straight_arm(j)) for j in self.arms])
 
     def _summarise(self) -> None:

@@ -10,13 +10,11 @@ pitch and roll of each arm. Their defaults are the paper's initial values: the s
 the midpoint between the initial right-foot location and the GFPE, and shoulder angles
 of 0 and 20 deg.
 
-Shoulder angles, paper convention -> this robot's joints:
-
-- pitch 0 deg puts the straight arm perpendicular to the trunk, pointing forward, seen
-  from the side; a positive pitch raises it toward the head. Our shoulder pitch turns
-  about +y with the arm hanging at 0, so ``q_pitch = -(90 deg + pitch)`` on both sides;
-- roll is abduction (outward); our roll joints turn about +x with the same axis on both
-  sides, so ``q_roll = +roll`` on the left arm and ``-roll`` on the right.
+Shoulder angles, paper convention: pitch 0 deg puts the straight arm perpendicular to
+the trunk, pointing forward, seen from the side; a positive pitch raises it toward the
+head; roll is abduction (outward). :mod:`fallbench_controllers.arms` puts them on the
+robot's shoulder joints (``shoulder_angles``: the arm pointed in the standing robot's
+frame, by default, or offsets of the joints from the straight arms).
 
 The motion around the six parameters (all in :class:`TripodParams`): a short weight
 shift onto the stance (left) foot, then a swing of the right foot to the step point
@@ -41,6 +39,7 @@ from fallbench.core.learnable import Learnable, LearnableContract, LearnablePara
 from fallbench.core.simulator import JointCommand
 from fallbench.physics.gfpe import gfpe
 from fallbench.physics.kinematics import kinematics_for
+from fallbench_controllers.arms import arm_shoulders
 
 IK_PERIOD_S = 0.005  # s, inverse kinematics update period
 ARM_LOCK_TOL_RAD = math.radians(3.0)  # arm joints this close to target lock
@@ -119,6 +118,12 @@ class TripodParams(LearnableParams):
         "touchdown", description="when the legs lock: at the swing-foot touchdown (the "
         "paper's), or when a hand touches, the swing and trunk bend going on until then")
     lock_gain_scale: float = Field(1.5, gt=0, description="PD gain scale of locked joints")
+    shoulder_angles: Literal["trunk", "joints"] = Field(
+        "trunk", description="how the four shoulder angles reach the joints: trunk, the "
+        "straight arm pointed at them in the standing robot's frame (the shoulder joints "
+        "solved for it); joints, offsets of the shoulder pitch and roll joints from the "
+        "straight arms (the same where those axes are the trunk's lateral and the arm's "
+        "forward axes, as on the full-size robot; see fallbench_controllers.arms)")
     touchdown_N: float | None = Field(None, gt=0, description="swing-foot force that counts "
                                       "as its touchdown (N)")
     # The arms at contact (the paper's future work): stiff (its PD, the default), or an
@@ -181,23 +186,6 @@ def _ik_robot(urdf_path: str):
     if urdf_path not in _IK_ROBOTS:
         _IK_ROBOTS[urdf_path] = placo.RobotWrapper(urdf_path, placo.Flags.ignore_collisions)
     return _IK_ROBOTS[urdf_path]
-
-
-def shoulder_targets(robot, six) -> dict[str, float]:
-    """Both arms' shoulder pitch and roll joints (rad) at the six's shoulder angles.
-
-    Paper convention: pitch 0 points the straight arm forward, perpendicular to the trunk
-    (a shoulder flexion of 90 deg), a positive pitch raises it further; roll is abduction.
-    The robot's signs map both onto its joints, from its straight-arm posture."""
-    r, targets = robot, {}
-    for side in ("left", "right"):
-        arm = f"{side}_arm"
-        pitch, roll = r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll")
-        targets[pitch] = r.straight_arm(pitch) + r.sign(arm, "shoulder_pitch") * math.radians(
-            90.0 + six[f"{side}_shoulder_pitch_deg"])
-        targets[roll] = r.straight_arm(roll) + r.sign(arm, "shoulder_roll") * math.radians(
-            six[f"{side}_shoulder_roll_deg"])
-    return targets
 
 
 def smoothstep(s: float) -> float:
@@ -480,9 +468,9 @@ class Tripod(Controller):
 
     def _arm_targets(self) -> np.ndarray:
         """Straight arms (the robot's straight-arm posture) at the shoulder angles
-        (:func:`shoulder_targets`); with compliant arms, the elbows bent."""
+        (:mod:`fallbench_controllers.arms`); with compliant arms, the elbows bent."""
         r = self.robot
-        targets = shoulder_targets(r, self.six)
+        targets = arm_shoulders(r, self.six, self.params.shoulder_angles)
         for side in ("left", "right"):
             arm = f"{side}_arm"
             elbow = r.joint(arm, "elbow")

@@ -82,4 +82,7 @@ gains:                 # within the effort limits (legs 35-139 N m, arms 25, wri
 # until then (with the lock at touchdown no tripod was found on MuJoCo).
 controllers:
   tripod: {leg_lock: hands, initial_step_fraction_x: 1.9, initial_step_fraction_y: 0.9,
-           initial_shoulder_pitch_deg: 37.5}
+           initial_shoulder_pitch_deg: 37.5, shoulder_angles: joints}
+  # Its stores were learned with the shoulder angles as joint offsets (the arms 19.6 deg
+  # inward of the paper's direction: fallbench_controllers.arms).
+  directional: {shoulder_angles: joints}

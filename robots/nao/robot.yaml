@@ -97,6 +97,7 @@ controllers:
     max_step_m: 0.24         # m, stance-to-swing foot distance
     min_feet_gap_m: 0.10     # m, the feet are 0.09 m wide
     touchdown_N: 5.0         # N, a tenth of NAO's weight
+    shoulder_angles: joints  # its stores were learned with the joint offsets (5 deg off)
   # The NAO's shoulders reach 29.5 deg behind the body (ShoulderPitch +0.51 rad): they
   # cannot catch a backward sit-down on the hands, and the head hit the floor in every
   # backward fall. With the arms overhead, the hands and forearms reach the floor first.
@@ -104,4 +105,5 @@ controllers:
   # directional default), not folded across the chest: with it folded, the NAO's falls
   # to its left landed at 0.49-0.58x `none`, with it straight 0.30-0.38x (the right arm
   # was straight then only because its elbow sign was wrong; nao_directions.yaml).
-  directional: {back_arms: overhead, side_other_elbow_flexion_rad: 0.05}
+  directional: {back_arms: overhead, side_other_elbow_flexion_rad: 0.05,
+                shoulder_angles: joints}

@@ -97,4 +97,7 @@ controllers:
   # The Talos's shoulder pitch (arm_2) does not reach behind the body (0 to 2.88 rad of
   # flexion): the backward sit-down's hands never caught it (its learned extension was
   # clipped at 0, the arms hanging). It rolls back with its arms overhead instead.
-  directional: {back_arms: overhead}
+  directional: {back_arms: overhead, shoulder_angles: joints}
+  # Its stores were learned with the shoulder angles as joint offsets (4.4 deg off the
+  # paper's arm direction at pitch 37.5, roll 20 deg; fallbench_controllers.arms).
+  tripod: {shoulder_angles: joints}
