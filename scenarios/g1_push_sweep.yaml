@@ -14,7 +14,7 @@ controllers:
   - limp
   - knee
   - {name: tripod, label: tripod_initial, params: {parameters: initial}}
-  - tripod                 # learned parameters (robots/g1/stores/tripod-g1-<engine>.json)
+  - tripod                 # learned (robots/g1/stores/tripod_compliant-g1-<engine>.json)
 timestep_s: 0.001
 settle_s: 0.5
 duration_s: 3.0
@@ -28,11 +28,12 @@ push:
 learning:
   controller: tripod
   learner: cma
-  trials: 40
-  # Each push is learned on MuJoCo first; PyBullet and DART start from its best values
-  # (trial 1); a push stops when 10 trials bring under 1 % (after at least 12).
+  # The tripod's eight (six and the compliant arms' two: robots/g1/robot.yaml). Each push
+  # is learned on MuJoCo first; PyBullet and DART start from its best values (trial 1).
+  # 60 trials without a stop rule: on MuJoCo 21 real tripods of 21 at 0.45x `none`'s
+  # 10 ms peak, where 40 with a stop after 10 trials under 1 % gave 19 at 0.46x.
+  trials: 60
   warm_start: first_simulator
-  stop: {patience_trials: 10, min_improvement: 0.01, min_trials: 12}
   cost:
     peak: 10ms
     ke_weight_N_per_J: 30.0

@@ -1,13 +1,16 @@
 # The Unitree G1's tripod on DART refined from its store: the pushes of
 # scenarios/g1_push_sweep.yaml, trial 0 from the store that scenario's learning installed
-# for DART (robots/g1/stores/tripod-g1-dart.json), the neighbour check, each trial ended
+# for DART (then robots/g1/stores/tripod-g1-dart.json), the neighbour check, each trial ended
 # once the robot is at rest; it installs the refined store in its place. That store was
 # learned with DART's Bullet collision detector; since DART collides mesh robots with ODE
 # (collision_detector: auto, docs/engines.md) its values landed fewer tripods. Run after
 # g1_push_sweep.yaml's learning:
 #   fallbench learn scenarios/g1_refine_tripod_dart.yaml
 # (2026-12-23: 630 s on 2 cores; with ODE collisions the store's values went from 3 to 8 of
-# 21 real tripods, 0.60x to 0.43x `none`'s 10 ms peak, worst 1.03x to 0.57x.)
+# 21 real tripods, 0.60x to 0.43x `none`'s 10 ms peak, worst 1.03x to 0.57x.) Since
+# 2026-12-25 the G1's tripod points its arms and they are compliant (robots/g1/robot.yaml):
+# its stores, tripod_compliant-g1-<engine>.json, come from g1_push_sweep.yaml learned with
+# ODE, and this refinement is not part of them (run, it refines that DART store).
 name: g1_refine_tripod_dart
 description: on the Unitree G1 (DART), the tripod's store refined from its values
 robot: g1

@@ -79,10 +79,14 @@ gains:                 # within the effort limits (legs 35-139 N m, arms 25, wri
   right_wrist_yaw_joint: {kp_Nm_per_rad: 10.0, kd_Nms_per_rad: 0.05}
 # The G1's shoulders (25 N m) and waist (35 N m) are weak for its mass: its legs lock
 # when a hand lands rather than at the swing-foot touchdown, the trunk bend going on
-# until then (with the lock at touchdown no tripod was found on MuJoCo).
+# until then (with the lock at touchdown 2 real tripods of 21 on MuJoCo, against 17).
+# Its arms are pointed at the paper's shoulder angles (shoulder_angles: trunk, the
+# default: as joint offsets its tilted shoulders put them 19.6 deg inward, the hands
+# 0.21 m apart instead of 0.44 m) and compliant from the first hand touchdown. Learned
+# afresh on MuJoCo with the sweep's settings (2026-12-25; docs/robots.md): joint offsets
+# 9 real tripods of 21, pointed 17, pointed and compliant 19 (60 trials, no stop: 21).
 controllers:
   tripod: {leg_lock: hands, initial_step_fraction_x: 1.9, initial_step_fraction_y: 0.9,
-           initial_shoulder_pitch_deg: 37.5, shoulder_angles: joints}
-  # Its stores were learned with the shoulder angles as joint offsets (the arms 19.6 deg
-  # inward of the paper's direction: fallbench_controllers.arms).
+           initial_shoulder_pitch_deg: 37.5, arms: compliant}
+  # Its directional stores were learned with the shoulder angles as joint offsets.
   directional: {shoulder_angles: joints}
