@@ -193,3 +193,22 @@ def test_robots_whose_stores_predate_pointed_arms_keep_the_joint_offsets():
             continue
         assert Tripod.resolved_params(MANAGER.robot(name)()).shoulder_angles == "joints"
     assert Tripod.resolved_params(MANAGER.robot("fullsize")()).shoulder_angles == "trunk"
+
+
+def test_the_g1_lands_its_learned_tripod_on_a_diagonal_push():
+    """A push that the G1 fell over sideways from with its arms as joint offsets (both
+    hands right of its midline): with them pointed and compliant, and the shipped
+    MuJoCo store, it stops on its feet and both hands with the CoM high."""
+    if not MANAGER.registry("robot").get("g1").available or "mujoco" not in ENGINES:
+        pytest.skip("needs the G1 (example-robot-data) and MuJoCo")
+    sc = Scenario.model_validate(dict(
+        name="t", robot="g1", simulators=["mujoco"], controllers=["none", "tripod"],
+        timestep_s=0.001, settle_s=0.5, duration_s=3.0,
+        push=dict(duration_s=0.1, magnitudes_N=[169.74], angles_deg=[30.0])))
+    runner = EpisodeRunner(sc)
+    rows = {spec.controller.display: runner.run(spec).row for spec in sc.episodes()}
+    none, tripod = rows["none"], rows["tripod"]
+    assert tripod["params_source"].startswith("store:tripod_compliant-g1-mujoco.json")
+    assert tripod["landing_as_intended"] == "yes", tripod["landing_detail"]
+    assert tripod["final_com_height_m"] >= 0.5 * tripod["initial_com_height_m"]
+    assert tripod["peak_force_10ms_N"] <= 0.6 * none["peak_force_10ms_N"]
