@@ -113,11 +113,17 @@ def test_a_non_finite_command_never_reaches_the_engine():
 
 # 3. A dead worker is not a trial -------------------------------------------------------
 class DyingExecutor:
-    """The local executor, except that one task's worker "dies" every time."""
+    """The in-process executor, except that the worker of every task for which
+    ``dies(arg)`` is true "dies" (each time): it comes back as ``WorkerDied(reason)``."""
+
+    def __init__(self, dies, reason: str = "killed"):
+        self.dies, self.reason = dies, reason
 
     @fallbench.hookimpl
     def register_executors(self, register):
         from fallbench.core.executor import Executor, WorkerDied
+
+        plugin = self
 
         class Dying(Executor):
             name = "test_dying"
@@ -127,14 +133,11 @@ class DyingExecutor:
                 self._done, self._calls = [], 0
 
             def submit(self, fn, arg):
-                ticket = self._calls
                 self._calls += 1
-                _, _, job, params = arg
-                if params and params.get("step_x_m", 0) > 0 and job.push_N == 300.0:
-                    self._done.append((ticket, False, WorkerDied("killed")))
-                else:
-                    self._done.append((ticket, True, fn(arg)))
-                return ticket
+                died = plugin.dies(arg)
+                self._done.append((self._calls, not died,
+                                   WorkerDied(plugin.reason) if died else fn(arg)))
+                return self._calls
 
             def wait(self):
                 return self._done.pop(0)
@@ -145,9 +148,14 @@ class DyingExecutor:
         register("test_dying", Dying)
 
 
+def _a_300N_trial_of_the_search(arg) -> bool:
+    _, _, job, params = arg
+    return bool(params) and params.get("step_x_m", 0) > 0 and job.push_N == 300.0
+
+
 def test_a_worker_that_dies_twice_stops_learning_and_keeps_every_real_trial(tmp_path, capsys):
     pytest.importorskip("placo")
-    reset_plugin_manager(PluginManager(plugins=[DyingExecutor()]))
+    reset_plugin_manager(PluginManager(plugins=[DyingExecutor(_a_300N_trial_of_the_search)]))
     data = {**SMALL, "controllers": ["tripod"], "duration_s": 1.2,
             "push": {"duration_s": 0.1, "magnitudes_N": [280, 300], "angles_deg": [0]},
             "learning": {"learner": "cma", "trials": 3}}
@@ -162,44 +170,14 @@ def test_a_worker_that_dies_twice_stops_learning_and_keeps_every_real_trial(tmp_
     assert not list(folder.glob("*-fullsize-*.json"))  # no store from an unfinished run
 
 
-class DyingRunExecutor:
-    """The in-process executor, except that the 300 N episodes' worker "dies"."""
-
-    @fallbench.hookimpl
-    def register_executors(self, register):
-        from fallbench.core.executor import Executor, WorkerDied
-
-        class DyingRun(Executor):
-            name = "test_dying_run"
-
-            def __init__(self, workers=None, **options):
-                super().__init__(workers, **options)
-                self._done, self._calls = [], 0
-
-            def submit(self, fn, arg):
-                self._calls += 1
-                _, spec = arg
-                died = spec.push_N == 300.0
-                self._done.append((self._calls, not died,
-                                   WorkerDied("killed by SIGABRT") if died else fn(arg)))
-                return self._calls
-
-            def wait(self):
-                return self._done.pop(0)
-
-            def pending(self):
-                return len(self._done)
-
-        register("test_dying_run", DyingRun)
-
-
 def test_an_episode_whose_worker_died_keeps_its_row_and_is_rerun(tmp_path, capsys):
     pytest.importorskip("mujoco")
-    reset_plugin_manager(PluginManager(plugins=[DyingRunExecutor()]))
+    reset_plugin_manager(PluginManager(plugins=[DyingExecutor(
+        lambda arg: arg[1].push_N == 300.0, reason="killed by SIGABRT")]))
     data = {**SMALL, "push": {"duration_s": 0.1, "magnitudes_N": [200, 300],
                               "angles_deg": [0]}}
     path, out = write(tmp_path, data), tmp_path / "out"
-    assert main(["run", str(path), "--out", str(out), "--executor", "test_dying_run"]) == 1
+    assert main(["run", str(path), "--out", str(out), "--executor", "test_dying"]) == 1
     assert "mujoco__none__300N_0deg: error: WorkerDied: killed by SIGABRT" in (
         capsys.readouterr().err.replace("\n", ""))
     lost, kept = sorted(rows(out), key=lambda r: -float(r["push_N"]))
