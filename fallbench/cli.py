@@ -381,22 +381,28 @@ def cmd_learn(args) -> int:
         return _learn(args, scenario, spec, pm, robot, workers, folder)
 
 
+def _entry_push(entry: dict) -> str:
+    """A store entry's push (:func:`fallbench.config.scenario.push_key`), without the
+    scenario a ``learn --merge`` tagged its id with (``<scenario>:<push>``)."""
+    return entry["id"].split(":")[-1]
+
+
 def _refuse_shrinking_install(source: str, scenario, spec, pm, robot) -> None:
     """Installing replaces the robot's store of each engine: refuse, before any trial,
     where that would drop pushes it holds that this run does not learn (a quick run on
     one push would otherwise wipe a shipped store)."""
+    from fallbench.config.scenario import push_key
     from fallbench.core.store import ParameterStore, store_path
 
     ctrl = pm.controller(spec.controller)
     name = ctrl.store_name(ctrl.resolved_params(robot, spec.controller_params))
-    learns = {f"{m:g}N_{a:g}deg" for m in scenario.push.magnitudes_N
+    learns = {push_key(m, a) for m in scenario.push.magnitudes_N
               for a in scenario.push.angles_deg}
     for sim in scenario.simulators:
         target = store_path(robot.root, name, robot.name, sim)
         if not target.is_file():
             continue
-        # a merged store's ids are "<scenario>:<push>"
-        held = {e["id"].rsplit(":", 1)[-1] for e in ParameterStore.load(target).entries}
+        held = {_entry_push(e) for e in ParameterStore.load(target).entries}
         dropped = sorted(held - learns)
         if dropped:
             shown = ", ".join(dropped[:3]) + (", ..." if len(dropped) > 3 else "")
@@ -518,15 +524,12 @@ def _merged(store, target: Path, scenario_name: str, defaults: dict | None = Non
     counts as its default (``defaults``: the controller's, for the robot)."""
     from fallbench.core.store import ParameterStore, condition_differences
 
-    def push_id(entry) -> str:  # the push, without the scenario a merge tagged it with
-        return entry["id"].split(":")[-1]
-
     def push(entry) -> tuple:
-        return push_id(entry), tuple(round(float(x), 6) for x in entry["key"])
+        return _entry_push(entry), tuple(round(float(x), 6) for x in entry["key"])
 
     for entry in store.entries:
         entry["scenario"] = scenario_name
-        entry["id"] = f"{scenario_name}:{push_id(entry)}"
+        entry["id"] = f"{scenario_name}:{_entry_push(entry)}"
     if not target.is_file():
         return store
     old = ParameterStore.load(target)

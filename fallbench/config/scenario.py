@@ -260,6 +260,11 @@ class Scenario(StrictModel):
         return float(mag), float(angle)
 
 
+def push_key(push_N: float, angle_deg: float) -> str:
+    """A push's id in episode ids, learning jobs and store entries: ``280N_20deg``."""
+    return f"{push_N:g}N_{angle_deg:g}deg"
+
+
 @dataclass(frozen=True)
 class EpisodeSpec:
     simulator: str
@@ -272,9 +277,8 @@ class EpisodeSpec:
     @property
     def episode_id(self) -> str:
         dt = f"__dt{self.timestep_s * 1e3:g}ms" if self.in_timestep_study else ""
-        return (f"{self.simulator}{dt}__{self.controller.display}__"
-                f"{self.push_N:g}N_{self.angle_deg:g}deg")
+        return f"{self.simulator}{dt}__{self.controller.display}__{self.push_key}"
 
     @property
     def push_key(self) -> str:
-        return f"{self.push_N:g}N_{self.angle_deg:g}deg"
+        return push_key(self.push_N, self.angle_deg)

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from fallbench.config.learning import LearningSpec
-from fallbench.config.scenario import ControllerSpec, EpisodeSpec
+from fallbench.config.scenario import ControllerSpec, EpisodeSpec, push_key
 from fallbench.core.learnable import LearnableContract, LearnableParams
 from fallbench.core.store import ParameterStore
 from fallbench.errors import FallbenchError, InputError
@@ -61,7 +61,7 @@ class Job:
 
     @property
     def key(self) -> str:
-        return f"{self.engine}__{self.push_N:g}N_{self.angle_deg:g}deg"
+        return f"{self.engine}__{push_key(self.push_N, self.angle_deg)}"
 
 
 @dataclass
@@ -858,7 +858,7 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
                   if spec.mirror else None)
         if mirror is not None and mirror.best["cost"] < best["cost"]:
             best = mirror.best
-            provenance.update(mirrored_from=f"{mirror.job.push_N:g}N_{mirror.job.angle_deg:g}deg",
+            provenance.update(mirrored_from=push_key(mirror.job.push_N, mirror.job.angle_deg),
                               cost_after_N=best["cost"], own_cost_after_N=res.best["cost"])
         if best.get("neighbour"):  # (the mirror image's, where it was mirrored)
             provenance["from_neighbour"] = best["neighbour"]
@@ -866,7 +866,7 @@ def store_from_results(robot, engine: str, spec: LearningSpec, results: list[Job
             provenance["robust_check"] = res.robust
             if res.best["trial"] != res.cheapest["trial"]:
                 provenance["cheapest_cost_N"] = res.cheapest["cost"]
-        store.add(f"{res.job.push_N:g}N_{res.job.angle_deg:g}deg", first["info"]["key"],
+        store.add(push_key(res.job.push_N, res.job.angle_deg), first["info"]["key"],
                   best["params"], push_N=res.job.push_N, angle_deg=res.job.angle_deg,
                   provenance=provenance)
     return store
