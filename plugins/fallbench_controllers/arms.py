@@ -63,8 +63,11 @@ def pointed_shoulders(robot, six) -> dict[str, float]:
     from :func:`shoulder_targets`, within their limits, the rest of the robot standing
     with straight arms. Offsets already within :data:`POINT_TOL_RAD` are returned as
     they are."""
+    from fallbench.physics.kinematics import kinematics_for
+
     r = robot
     targets = shoulder_targets(r, six)
+    standing = kinematics_for(r).standing_q()  # turned by base_yaw_deg: it faces world +x
     posture = {**r.standing_posture(),
                **{j: r.straight_arm(j) for side in ("left", "right")
                   for j in r.group(f"{side}_arm")}}
@@ -73,20 +76,20 @@ def pointed_shoulders(robot, six) -> dict[str, float]:
         joints = (r.joint(arm, "shoulder_pitch"), r.joint(arm, "shoulder_roll"))
         want = arm_direction(six[f"{side}_shoulder_pitch_deg"],
                              six[f"{side}_shoulder_roll_deg"], side)
-        x = _point_arm(r, posture, joints, r.link(f"{side}_hand"), want,
+        x = _point_arm(r, posture, standing, joints, r.link(f"{side}_hand"), want,
                        np.array([targets[j] for j in joints]))
         targets.update({j: float(v) for j, v in zip(joints, x, strict=True)})
     return targets
 
 
-def _point_arm(robot, posture: dict[str, float], joints: tuple[str, str], hand: str,
-               want: np.ndarray, x: np.ndarray) -> np.ndarray:
+def _point_arm(robot, posture: dict[str, float], standing: np.ndarray,
+               joints: tuple[str, str], hand: str, want: np.ndarray, x: np.ndarray
+               ) -> np.ndarray:
     """The two shoulder joints' angles, from ``x``, that point the shoulder-to-``hand``
-    vector of the standing robot along ``want``."""
+    vector of the robot standing (its base at ``standing``) along ``want``."""
     from fallbench.physics.kinematics import kinematics_for
 
     kin = kinematics_for(robot)
-    standing = kin.standing_q()  # turned by base_yaw_deg: the robot faces world +x
     names = robot.link_names
     shoulder = names.index(robot.urdf.joint(joints[0]).child)
     tip = names.index(hand)
