@@ -79,6 +79,7 @@ from fallbench_controllers.tripod import (
     TripodParams,
     sized,
     smoothstep,
+    trunk_bend,
 )
 
 MODES = ("balance", "step", "tripod")
@@ -631,14 +632,16 @@ class Momentum(Controller):
                 tasks.append(Task("swing", J, np.concatenate((a_lin, a_ang)) - drift,
                                   p.swing_weight))
             if self.regime == "tripod":
-                self._trunk_task(tasks, s)
+                self._trunk_task(tasks, trunk_bend(p, tau))
         elif self.regime == "tripod":
             self._trunk_task(tasks, 1.0)
         return tasks, fz_max
 
-    def _trunk_task(self, tasks, s) -> None:
+    def _trunk_task(self, tasks, bend: float) -> None:
+        """The trunk pitched by ``bend`` (0..1) of ``trunk_pitch_deg``; once the swing
+        foot has landed, the whole bend."""
         p, w = self.params, self.wbc
-        pitch = math.radians(p.trunk_pitch_deg) * smoothstep(s)
+        pitch = math.radians(p.trunk_pitch_deg) * bend
         c, sn = math.cos(pitch), math.sin(pitch)
         R_des = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]]) @ self.trunk_R0
         T, J, fv, drift = w.frame(self.trunk_fid)

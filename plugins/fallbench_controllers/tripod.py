@@ -107,7 +107,13 @@ class TripodParams(LearnableParams):
     swing_s: float | None = Field(None, gt=0, description="swing duration (s)")
     step_height_m: float | None = Field(None, ge=0, description="swing-foot clearance (m)")
     trunk_pitch_deg: float = Field(55.0, ge=-90, le=135,
-                                   description="forward trunk bend at the end of the swing")
+                                   description="forward trunk bend at the end of the bend "
+                                   "(trunk_bend_s)")
+    trunk_bend_s: float | None = Field(
+        None, gt=0, description="time the trunk takes to bend, from the swing's start (s; "
+        "unset: the swing's time). A bend much faster than the robot can follow throws "
+        "it up off its stance foot (on the G1 at 0.28 s: a 4 cm hop, the stepping foot "
+        "landing at 0.85 m/s; at 0.45 s 0.13 m/s)")
     arm_s: float | None = Field(None, gt=0, description="time to bring the arms to their "
                                 "targets (s)")
     max_step_m: float | None = Field(None, gt=0, description="reach: max stance-to-swing "
@@ -191,6 +197,13 @@ def _ik_robot(urdf_path: str):
 def smoothstep(s: float) -> float:
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10 - 15 * s + 6 * s * s)  # quintic: zero velocity and acceleration
+
+
+def trunk_bend(params, tau_s: float) -> float:
+    """The fraction of the trunk bend done ``tau_s`` after the trigger: from the swing's
+    start, over ``trunk_bend_s`` (unset: over the swing)."""
+    bend_s = params.trunk_bend_s if params.trunk_bend_s is not None else params.swing_s
+    return smoothstep((tau_s - params.weight_shift_s) / bend_s)
 
 
 class Tripod(Controller):
@@ -494,7 +507,7 @@ class Tripod(Controller):
         toward = math.copysign(1.0, self.stance_y - self.com_y0)
         self.com_task.target_world = np.array([0.0, self.com_y0 + toward * shift
                                                * p.weight_shift_m, 0.0])
-        pitch = math.radians(p.trunk_pitch_deg) * smoothstep(s)
+        pitch = math.radians(p.trunk_pitch_deg) * trunk_bend(p, tau)
         c, sn = math.cos(pitch), math.sin(pitch)
         R_pitch = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
         self.trunk_task.R_world_frame = R_pitch @ self.trunk_R0
