@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -212,3 +214,27 @@ def test_the_g1_lands_its_learned_tripod_on_a_diagonal_push():
     assert tripod["landing_as_intended"] == "yes", tripod["landing_detail"]
     assert tripod["final_com_height_m"] >= 0.5 * tripod["initial_com_height_m"]
     assert tripod["peak_force_10ms_N"] <= 0.6 * none["peak_force_10ms_N"]
+
+
+def test_a_slower_trunk_bend_keeps_the_g1_from_hopping_onto_its_stepping_foot():
+    """The sized bend (55 deg over the swing's 0.28 s) throws the G1 up off its stance
+    foot and its stepping foot lands from a hop; bent over 0.45 s (``trunk_bend_s``, the
+    G1's robot.yaml) it lands at a walking pace. The same push, parameters and engine."""
+    if not MANAGER.registry("robot").get("g1").available or "mujoco" not in ENGINES:
+        pytest.skip("needs the G1 (example-robot-data) and MuJoCo")
+    landing = {}
+    for bend_s in (0.28, 0.45):
+        sc = Scenario.model_validate(dict(
+            name="t", robot="g1", simulators=["mujoco"], timestep_s=0.001, settle_s=0.5,
+            duration_s=1.2, controllers=[{"name": "tripod", "params": {
+                "parameters": "initial", "trunk_bend_s": bend_s}}],
+            push=dict(duration_s=0.1, magnitudes_N=[169.74], angles_deg=[0.0])))
+        (spec,) = sc.episodes()
+        result = EpisodeRunner(sc).run(spec)
+        assert result.status == "ok", result.row["error"]
+        touchdown_s = json.loads(result.row["controller_info"])["touchdown_s"]
+        rec = result.record
+        k = int(np.searchsorted(rec["time_s"], touchdown_s))
+        landing[bend_s] = float(rec["com_vel_W"][k, 2])  # m/s, + up
+    assert landing[0.28] < -0.5, landing  # landing from a hop
+    assert landing[0.45] > 0.5 * landing[0.28], landing
