@@ -30,13 +30,12 @@ learning:
   learner: cma
   # The tripod's eight (six and the compliant arms' two: robots/g1/robot.yaml). Each push
   # is learned on MuJoCo first; PyBullet and DART start from its best values (trial 1).
-  # 60 trials without a stop rule (40 with a stop after 10 trials under 1 % gave 19 real
-  # tripods of 21 at 0.46x `none`'s 10 ms peak on MuJoCo, against 21 at 0.45x). The
-  # paper's cost, without a kinetic-energy term: with 30 N/J of it, 0.37x against 0.34x
-  # on MuJoCo with the G1's gentler motion (robot.yaml; docs/robots.md).
+  # 60 trials without a stop rule: on MuJoCo 21 real tripods of 21 at 0.45x `none`'s
+  # 10 ms peak, where 40 with a stop after 10 trials under 1 % gave 19 at 0.46x.
   trials: 60
   warm_start: first_simulator
   cost:
     peak: 10ms
+    ke_weight_N_per_J: 30.0
     body_contact_penalty: true   # Gamma also for a trunk, pelvis or head contact
     # com_threshold: half the CoM height at the push start (the default)

@@ -218,8 +218,8 @@ def test_the_g1_lands_its_learned_tripod_on_a_diagonal_push():
 
 def test_a_slower_trunk_bend_keeps_the_g1_from_hopping_onto_its_stepping_foot():
     """The sized bend (55 deg over the swing's 0.28 s) throws the G1 up off its stance
-    foot and its stepping foot lands from a hop; bent over 0.45 s (``trunk_bend_s``, the
-    G1's robot.yaml) it lands at a walking pace. The same push, parameters and engine."""
+    foot and its stepping foot lands from a hop; bent over 0.45 s (``trunk_bend_s``) it
+    lands at a walking pace. The same push, parameters and engine."""
     if not MANAGER.registry("robot").get("g1").available or "mujoco" not in ENGINES:
         pytest.skip("needs the G1 (example-robot-data) and MuJoCo")
     landing = {}

@@ -85,14 +85,8 @@ gains:                 # within the effort limits (legs 35-139 N m, arms 25, wri
 # 0.21 m apart instead of 0.44 m) and compliant from the first hand touchdown. Learned
 # afresh on MuJoCo with the sweep's settings (2026-12-25; docs/robots.md): joint offsets
 # 9 real tripods of 21, pointed 17, pointed and compliant 19 (60 trials, no stop: 21).
-# Its motion is gentler than the sized one (docs/robots.md, "The G1's three impacts"):
-# no lateral weight shift (the sized 4 cm in 0.06 s rolls the stance foot onto its edge
-# and it slaps down at 1000 N), the trunk bent over 0.45 s instead of the swing's 0.28 s
-# (faster, the bend throws the G1 4 cm up off its stance foot and the stepping foot lands
-# at 0.85 m/s), and the elbows bent 45 deg (20 by default) for the hands' landing.
 controllers:
   tripod: {leg_lock: hands, initial_step_fraction_x: 1.9, initial_step_fraction_y: 0.9,
-           initial_shoulder_pitch_deg: 37.5, arms: compliant, weight_shift_m: 0.0,
-           trunk_bend_s: 0.45, compliant_elbow_deg: 45.0}
+           initial_shoulder_pitch_deg: 37.5, arms: compliant}
   # Its directional stores were learned with the shoulder angles as joint offsets.
   directional: {shoulder_angles: joints}
