@@ -111,7 +111,8 @@ class TripodParams(LearnableParams):
                                    "(trunk_bend_s)")
     trunk_bend_s: float | None = Field(
         None, gt=0, description="time the trunk takes to bend, from the swing's start (s; "
-        "unset: the swing's time). A bend much faster than the robot can follow throws "
+        "unset: the swing's time; the momentum controller's tripod bends the rest at once "
+        "when the swing foot lands). A bend much faster than the robot can follow throws "
         "it up off its stance foot (on the G1 at 0.28 s: a 4 cm hop, the stepping foot "
         "landing at 0.85 m/s; at 0.45 s 0.13 m/s)")
     arm_s: float | None = Field(None, gt=0, description="time to bring the arms to their "
