@@ -219,7 +219,8 @@ def test_the_g1_lands_its_learned_tripod_on_a_diagonal_push():
 def test_a_slower_trunk_bend_keeps_the_g1_from_hopping_onto_its_stepping_foot():
     """The sized bend (55 deg over the swing's 0.28 s) throws the G1 up off its stance
     foot and its stepping foot lands from a hop; bent over 0.45 s (``trunk_bend_s``) it
-    lands at a walking pace. The same push, parameters and engine."""
+    lands at a walking pace. The same push, parameters and engine (the G1's tripod as
+    it was when this was measured: the sized weight shift, the waist bending)."""
     if not MANAGER.registry("robot").get("g1").available or "mujoco" not in ENGINES:
         pytest.skip("needs the G1 (example-robot-data) and MuJoCo")
     landing = {}
@@ -227,7 +228,8 @@ def test_a_slower_trunk_bend_keeps_the_g1_from_hopping_onto_its_stepping_foot():
         sc = Scenario.model_validate(dict(
             name="t", robot="g1", simulators=["mujoco"], timestep_s=0.001, settle_s=0.5,
             duration_s=1.2, controllers=[{"name": "tripod", "params": {
-                "parameters": "initial", "trunk_bend_s": bend_s}}],
+                "parameters": "initial", "trunk_bend_s": bend_s, "weight_shift_m": None,
+                "waist": "bends"}}],
             push=dict(duration_s=0.1, magnitudes_N=[169.74], angles_deg=[0.0])))
         (spec,) = sc.episodes()
         result = EpisodeRunner(sc).run(spec)
@@ -238,3 +240,47 @@ def test_a_slower_trunk_bend_keeps_the_g1_from_hopping_onto_its_stepping_foot():
         landing[bend_s] = float(rec["com_vel_W"][k, 2])  # m/s, + up
     assert landing[0.28] < -0.5, landing  # landing from a hop
     assert landing[0.45] > 0.5 * landing[0.28], landing
+
+
+def test_a_held_waist_is_commanded_at_its_trigger_angles_and_the_hips_bend_the_trunk(
+        monkeypatch):
+    """``waist: held``: until the legs lock, every command holds the waist joints at
+    their angles at the trigger, and the trunk still bends (the hips do it); with
+    ``bends`` the IK moves the waist pitch."""
+    if not MANAGER.registry("robot").get("g1").available or "mujoco" not in ENGINES:
+        pytest.skip("needs the G1 (example-robot-data) and MuJoCo")
+    from fallbench_controllers.tripod import Tripod
+
+    commands = []
+    real_command = Tripod.command
+
+    def command(self, t_s, sim):
+        cmd = real_command(self, t_s, sim)
+        if cmd is not None and not self.legs_locked:
+            commands[-1].append(cmd.q_des_rad.copy())
+        return cmd
+
+    monkeypatch.setattr(Tripod, "command", command)
+    waist_moves, hip_moves = {}, {}
+    for waist in ("bends", "held"):
+        commands.append([])
+        sc = Scenario.model_validate(dict(
+            name="t", robot="g1", simulators=["mujoco"], timestep_s=0.001, settle_s=0.5,
+            duration_s=1.0, controllers=[{"name": "tripod", "params": {
+                "parameters": "initial", "waist": waist}}],
+            push=dict(duration_s=0.1, magnitudes_N=[169.74], angles_deg=[0.0])))
+        (spec,) = sc.episodes()
+        runner = EpisodeRunner(sc)
+        result = runner.run(spec)
+        assert result.status == "ok", result.row["error"]
+        names = result.record.joint_names
+        q_des = np.array(commands[-1])
+        assert len(q_des) > 50
+        waist_idx = [names.index(j) for j in
+                     ("waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint")]
+        hip = names.index("right_hip_pitch_joint")
+        waist_moves[waist] = float(np.ptp(q_des[:, waist_idx], axis=0).max())
+        hip_moves[waist] = float(np.ptp(q_des[:, hip]))
+    assert waist_moves["held"] < 1e-9, waist_moves
+    assert waist_moves["bends"] > 0.1, waist_moves  # rad
+    assert hip_moves["held"] > hip_moves["bends"], hip_moves

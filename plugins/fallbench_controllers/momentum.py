@@ -133,6 +133,9 @@ class MomentumParams(TripodParams):
     # The kinematic tripod's compliant arms are not implemented here: stiff only.
     arms: Literal["stiff"] = Field("stiff", description="the arms at contact: stiff (the "
                                    "kinematic tripod's `compliant` is not implemented here)")
+    waist: Literal["bends"] = Field("bends", description="the waist joints bend the trunk "
+                                    "in the QP (the kinematic tripod's `held` is not "
+                                    "implemented here)")
     balance_gamma11_per_s: float = Field(1.0, ge=0, description="balance: Gamma11")
     balance_gamma21_per_s: float = Field(20.0, ge=0, description="balance: Gamma21")
     balance_gamma22_per_s2: float = Field(100.0, ge=0, description="balance: Gamma22")

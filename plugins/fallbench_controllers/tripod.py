@@ -115,6 +115,11 @@ class TripodParams(LearnableParams):
         "when the swing foot lands). A bend much faster than the robot can follow throws "
         "it up off its stance foot (on the G1 at 0.28 s: a 4 cm hop, the stepping foot "
         "landing at 0.85 m/s; at 0.45 s 0.13 m/s)")
+    waist: Literal["bends", "held"] = Field(
+        "bends", description="the waist joints during the swing: bends, solved by the IK "
+        "with the legs to bend the trunk; held, commanded at their angles at the trigger, "
+        "the hips bending the trunk alone (the G1, whose 35 N m waist saturates either "
+        "way: its hands land 40 ms sooner with 28 % less kinetic energy; docs/robots.md)")
     arm_s: float | None = Field(None, gt=0, description="time to bring the arms to their "
                                 "targets (s)")
     max_step_m: float | None = Field(None, gt=0, description="reach: max stance-to-swing "
@@ -339,8 +344,8 @@ class Tripod(Controller):
         self.solver.mask_fbase(False)
         self.solver.enable_joint_limits(True)
         self.solver.enable_velocity_limits(False)
-        for j in self.arms:
-            self.solver.mask_dof(j)
+        for j in self.arms + (self.robot.group("waist") if p.waist == "held" else []):
+            self.solver.mask_dof(j)  # held at the trigger's angles
         stance = self.solver.add_frame_task(self.stance_foot, T_stance)
         stance.configure("stance", "hard", 1.0)
         self.swing_task = self.solver.add_frame_task(self.swing_foot, T_swing0)
