@@ -30,10 +30,12 @@ learning:
   learner: cma
   # The tripod's eight (six and the compliant arms' two: robots/g1/robot.yaml). Each push
   # is learned on MuJoCo first; PyBullet and DART start from its best values (trial 1).
-  # 60 trials without a stop rule: on MuJoCo 21 real tripods of 21 at 0.45x `none`'s
-  # 10 ms peak, where 40 with a stop after 10 trials under 1 % gave 19 at 0.46x.
+  # 60 trials without a stop rule (40 with a stop after 10 trials under 1 % learned
+  # fewer real tripods), then the neighbour check: each push tries its neighbours' best
+  # values (on MuJoCo it mended 157.61 N at 20 deg, 0.504x `none`'s 10 ms peak -> 0.388x).
   trials: 60
   warm_start: first_simulator
+  neighbour_check: true
   cost:
     peak: 10ms
     ke_weight_N_per_J: 30.0

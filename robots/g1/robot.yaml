@@ -85,8 +85,13 @@ gains:                 # within the effort limits (legs 35-139 N m, arms 25, wri
 # 0.21 m apart instead of 0.44 m) and compliant from the first hand touchdown. Learned
 # afresh on MuJoCo with the sweep's settings (2026-12-25; docs/robots.md): joint offsets
 # 9 real tripods of 21, pointed 17, pointed and compliant 19 (60 trials, no stop: 21).
+# Its motion is gentler than the sized one: no sideways weight shift (the sized 4 cm in
+# 0.06 s rolled its stance ankle), the trunk bent over 0.45 s (over the 0.28 s swing it
+# hops), by the hips alone (waist: held), and the elbows bent 37.5 deg: learned afresh
+# on MuJoCo 21 real tripods at 0.336x none's 10 ms peak, against 21 at 0.447x before.
 controllers:
   tripod: {leg_lock: hands, initial_step_fraction_x: 1.9, initial_step_fraction_y: 0.9,
-           initial_shoulder_pitch_deg: 37.5, arms: compliant}
+           initial_shoulder_pitch_deg: 37.5, arms: compliant, compliant_elbow_deg: 37.5,
+           weight_shift_m: 0.0, trunk_bend_s: 0.45, waist: held}
   # Its directional stores were learned with the shoulder angles as joint offsets.
   directional: {shoulder_angles: joints}
