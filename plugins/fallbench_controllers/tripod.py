@@ -344,8 +344,9 @@ class Tripod(Controller):
         self.solver.mask_fbase(False)
         self.solver.enable_joint_limits(True)
         self.solver.enable_velocity_limits(False)
+        # The arms are commanded apart from the IK; a held waist stays at the trigger's angles.
         for j in self.arms + (self.robot.group("waist") if p.waist == "held" else []):
-            self.solver.mask_dof(j)  # held at the trigger's angles
+            self.solver.mask_dof(j)
         stance = self.solver.add_frame_task(self.stance_foot, T_stance)
         stance.configure("stance", "hard", 1.0)
         self.swing_task = self.solver.add_frame_task(self.swing_foot, T_swing0)
